@@ -1,0 +1,201 @@
+"""Plain data types shared by the core, the ROS shell and the simulator.
+
+Conventions, written down once (REP-103):
+
+* Angles are radians unless a name ends in ``_deg``. Times are seconds (``_s``), a float on one clock
+  (ROS time in the node, simulation time in the simulator); nothing in the core reads a clock.
+* ``HeadYaw`` is positive to the robot's left; ``HeadPitch`` is positive **down** (Pepper's joint
+  convention), so "looking up" is a negative pitch.
+* Images are ``(row, col)`` arrays; pixel coordinates of faces are ``(x, y) = (col, row)`` with the
+  origin at the top-left pixel centre.
+* The world frame is the localisation frame: x, y in metres, heading ``theta_rad`` counter-clockwise
+  from the world x axis (the wire carries degrees; the conversion happens in the ROS shell only).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Optional, Tuple
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class HeadPose:
+    """Head joint angles at one instant."""
+
+    pitch_rad: float
+    yaw_rad: float
+
+
+@dataclass(frozen=True)
+class JointStateSample:
+    """Measured head joint angles, stamped with the time they were measured."""
+
+    stamp_s: float
+    pitch_rad: float
+    yaw_rad: float
+    pitch_vel_rad_s: float = 0.0
+    yaw_vel_rad_s: float = 0.0
+
+    @property
+    def pose(self) -> HeadPose:
+        return HeadPose(self.pitch_rad, self.yaw_rad)
+
+
+@dataclass(frozen=True)
+class RobotPose:
+    """Robot base pose in the world frame."""
+
+    stamp_s: float
+    x_m: float
+    y_m: float
+    theta_rad: float
+
+
+@dataclass(frozen=True)
+class Face:
+    """One detected face, as the face detection node reports it.
+
+    ``x_px``/``y_px`` are the box centre in the detector's image; ``depth_m`` is 0.0 when the depth
+    is unknown; ``width_px``/``height_px`` the box size (0.0 when not given).
+    """
+
+    label: str
+    x_px: float
+    y_px: float
+    depth_m: float
+    width_px: float = 0.0
+    height_px: float = 0.0
+    mutual_gaze: bool = False
+
+
+@dataclass(frozen=True)
+class FaceFrame:
+    """All faces of one face-detection message, stamped with the capture time of its image."""
+
+    stamp_s: float
+    faces: Tuple[Face, ...]
+
+
+@dataclass(frozen=True)
+class SoundDirection:
+    """Direction of a detected voice, relative to the head, positive to the robot's left."""
+
+    stamp_s: float
+    azimuth_rad: float
+
+
+@dataclass(frozen=True)
+class CameraFrame:
+    """One camera image, ``pixels`` of shape (H, W, 3) uint8 in RGB order, or (H, W) for mono."""
+
+    stamp_s: float
+    pixels: np.ndarray = field(repr=False)
+
+    @property
+    def width_px(self) -> int:
+        return int(self.pixels.shape[1])
+
+    @property
+    def height_px(self) -> int:
+        return int(self.pixels.shape[0])
+
+
+@dataclass(frozen=True)
+class Percepts:
+    """A consistent snapshot of the latest inputs, handed to the core once per control tick.
+
+    ``received_s`` maps an input name (``joints``, ``faces``, ``sound``, ``pose``, ``image``) to the
+    time its latest message arrived, so modes can tell a stale input from a missing one.
+    """
+
+    joints: Optional[JointStateSample] = None
+    faces: Optional[FaceFrame] = None
+    sound: Optional[SoundDirection] = None
+    pose: Optional[RobotPose] = None
+    image: Optional[CameraFrame] = None
+
+
+@dataclass(frozen=True)
+class TrajectoryPoint:
+    """One point of a head trajectory, relative to the trajectory's start time."""
+
+    time_from_start_s: float
+    pitch_rad: float
+    yaw_rad: float
+    pitch_vel_rad_s: float = 0.0
+    yaw_vel_rad_s: float = 0.0
+    pitch_acc_rad_s2: float = 0.0
+    yaw_acc_rad_s2: float = 0.0
+
+
+@dataclass(frozen=True)
+class HeadTrajectory:
+    """A head goal: points sampled from a planned motion, to start at ``start_s``."""
+
+    start_s: float
+    points: Tuple[TrajectoryPoint, ...]
+
+    @property
+    def duration_s(self) -> float:
+        return self.points[-1].time_from_start_s if self.points else 0.0
+
+    @property
+    def final(self) -> HeadPose:
+        last = self.points[-1]
+        return HeadPose(last.pitch_rad, last.yaw_rad)
+
+
+@dataclass(frozen=True)
+class BaseRotation:
+    """A base rotation command.
+
+    ``angle_rad`` is a relative rotation (counter-clockwise positive) to be done as a displacement;
+    ``angular_vel_rad_s`` is a velocity command. Exactly one is set; ``stop`` asks for zero motion.
+    """
+
+    angle_rad: Optional[float] = None
+    angular_vel_rad_s: Optional[float] = None
+    stop: bool = False
+
+
+class ModeName(str, enum.Enum):
+    """The attention modes; the value is the wire string of the service and the status topic."""
+
+    DISABLED = "disabled"
+    SOCIAL = "social"
+    SCANNING = "scanning"
+    SEEKING = "seeking"
+    LOCATION = "location"
+
+
+class ModeStatus(enum.Enum):
+    """What a mode reports about its progress; the wire integers live in the conversions only."""
+
+    IDLE = "idle"
+    """Disabled: the head is centred and still (wire 0)."""
+    DEFAULT = "default"
+    """Social or location working, nothing to report (wire -1)."""
+    WORKING = "working"
+    """Scanning or seeking in progress (wire 1)."""
+    SUCCESS = "success"
+    """A visitor found or mutual gaze established (wire 2)."""
+    FAILURE = "failure"
+    """Seeking covered the full circle without mutual gaze (wire 3)."""
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the core wants done this tick, and why.
+
+    ``head`` is a new head goal (``None``: keep the current one), ``cancel_head`` pre-empts the running
+    goal without a new one, ``base`` a base command, ``reason`` a human-readable explanation.
+    """
+
+    status: ModeStatus
+    head: Optional[HeadTrajectory] = None
+    cancel_head: bool = False
+    base: Optional[BaseRotation] = None
+    reason: str = ""
