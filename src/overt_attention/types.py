@@ -6,8 +6,10 @@ Conventions, written down once (REP-103):
   (ROS time in the node, simulation time in the simulator); nothing in the core reads a clock.
 * ``HeadYaw`` is positive to the robot's left; ``HeadPitch`` is positive **down** (Pepper's joint
   convention), so "looking up" is a negative pitch.
-* Images are ``(row, col)`` arrays; pixel coordinates of faces are ``(x, y) = (col, row)`` with the
-  origin at the top-left pixel centre.
+* Images are ``(row, col)`` arrays. Pixel coordinates (face centroids, saliency winners) are
+  continuous ``(x, y)`` = (towards the right, downwards) with ``(0, 0)`` at the top-left *corner* of
+  the image: the pixel at (row r, col c) covers ``[c, c+1) x [r, r+1)``, its centre is
+  ``(c + 0.5, r + 0.5)``, and the optical centre of an ideal camera is ``(W/2, H/2)``.
 * The world frame is the localisation frame: x, y in metres, heading ``theta_rad`` counter-clockwise
   from the world x axis (the wire carries degrees; the conversion happens in the ROS shell only).
 """
