@@ -1,0 +1,26 @@
+# The two commands a user needs: `make demo` (the main job) and `make test`. Both set up first.
+SHELL := /bin/bash
+PY := .venv/bin/python
+
+.PHONY: setup demo test test-unit test-ros bench clean
+
+setup:
+	@bash tools/setup.sh
+
+demo: setup
+	@$(PY) -m overt_attention.cli demo
+
+test: setup
+	@$(PY) -m pytest -q -p no:cacheprovider tests
+
+test-unit: setup
+	@$(PY) -m pytest -q -p no:cacheprovider tests/unit
+
+test-ros: setup
+	@$(PY) -m pytest -q -p no:cacheprovider tests/ros
+
+bench: setup
+	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf build output

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# One idempotent set-up step: Debian's ROS1 packages, the venv, the project, generated messages.
+# A second run only checks and takes seconds. Called by `make setup` (and so by `make demo`/`make test`).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+APT_PACKAGES=(
+  python3-rospy python3-rosmaster python3-roslaunch python3-rostopic python3-rosservice
+  python3-rosnode python3-rosparam python3-rosmsg python3-genpy python3-genmsg
+  python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs
+  python3-trajectory-msgs python3-actionlib python3-actionlib-msgs python3-venv python3-yaml
+  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs
+)
+
+step() { printf '[setup] %s\n' "$*"; }
+
+missing=()
+for pkg in "${APT_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  step "installing ${#missing[@]} Debian packages: ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "[setup] error: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+    SUDO=sudo
+  fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+else
+  step "Debian ROS1 packages present"
+fi
+
+if [ ! -x .venv/bin/python ]; then
+  step "creating .venv from /usr/bin/python3 with system site packages"
+  /usr/bin/python3 -m venv --system-site-packages .venv
+fi
+
+mkdir -p build
+deps_digest=$(cat pyproject.toml | sha256sum | cut -d' ' -f1)
+if [ ! -f build/.pip-stamp ] || [ "$(cat build/.pip-stamp)" != "$deps_digest" ]; then
+  step "installing the project and its pinned dependencies into .venv"
+  .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,sim]'
+  echo "$deps_digest" > build/.pip-stamp
+else
+  step "project installed in .venv"
+fi
+
+.venv/bin/python -m overt_attention.ros.msggen --repo . --out build | sed 's/^/[setup] /'
+
+if [ -f tools/build_sim_model.py ]; then
+  .venv/bin/python tools/build_sim_model.py --out build/sim/pepper_nomesh.urdf | sed 's/^/[setup] /'
+fi
+step "done: '.venv/bin/overt-attention node' runs the node; 'source build/setup.bash' sets up the ROS tools"
