@@ -1,0 +1,74 @@
+"""The mode lifecycle every attention mode follows.
+
+A mode is a small state machine driven by the controller, one tick at a time:
+
+* ``enter(now_s, request)`` runs once when the mode becomes active (also when the same mode is
+  requested again): reset all of the mode's state here; nothing is sent yet.
+* ``step(percepts, now_s) -> Decision`` runs every control tick while the mode is active. It must be
+  almost instantaneous and never block: waiting is a state (``until_s`` fields), not a sleep.
+* ``exit(now_s)`` runs once when another mode takes over; release anything the mode holds.
+
+Modes never import ROS and never read a clock: time and inputs come in as arguments.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+from typing import Callable, Optional, Tuple
+
+from ..config import Config
+from ..geometry import CameraSpec
+from ..safety import SafetyEnvelope
+from ..types import Decision, HeadPose, HeadTrajectory, JointStateSample, ModeName, Percepts
+
+#: Where the head rests: centred, slightly up (the original node's home pose).
+CENTRE_POSE = HeadPose(pitch_rad=-0.2, yaw_rad=0.0)
+
+#: Plans a smooth head move: (goal, now_s, measured joints or None) -> trajectory starting at now_s.
+HeadMovePlanner = Callable[[HeadPose, float, Optional[JointStateSample]], HeadTrajectory]
+
+
+@dataclass(frozen=True)
+class ModeRequest:
+    """What ``set_mode`` asked for: the mode and, for location mode, the world point in metres."""
+
+    mode: ModeName
+    location_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ModeContext:
+    """What every mode may use: the configuration, the camera, the envelope and the motion planner."""
+
+    config: Config
+    camera: CameraSpec
+    envelope: SafetyEnvelope
+    plan_move: HeadMovePlanner
+
+
+class Mode(abc.ABC):
+    """Base class of the attention modes (see the module docstring for the lifecycle)."""
+
+    name: ModeName
+
+    def __init__(self, context: ModeContext) -> None:
+        self.context = context
+        self.waiting_for: Tuple[str, ...] = ()
+        """Inputs the mode needs and does not have yet (topic roles), for the shell's throttled log."""
+
+    @abc.abstractmethod
+    def enter(self, now_s: float, request: ModeRequest) -> None:
+        """Reset the mode's state for a new request."""
+
+    @abc.abstractmethod
+    def step(self, percepts: Percepts, now_s: float) -> Decision:
+        """Decide what to do this tick; never blocks."""
+
+    def exit(self, now_s: float) -> None:
+        """Release what the mode holds; the default has nothing to release."""
+
+    @property
+    def idle(self) -> bool:
+        """True when the mode has nothing left to do until its inputs change (the loop may slow down)."""
+        return False

@@ -1,0 +1,39 @@
+"""Disabled mode: centre the head once, stop the base, then stay still."""
+
+from __future__ import annotations
+
+from ..types import BaseRotation, Decision, ModeName, ModeStatus, Percepts
+from .base import CENTRE_POSE, Mode, ModeRequest
+
+
+class DisabledMode(Mode):
+    """Centres the head (yaw 0, pitch −0.2 rad) and stops the base on entry, then does nothing.
+
+    States: ``centring`` (the first tick after entry sends the goal and the stop) → ``still``.
+    In ``still`` the mode is idle: the controller sends nothing and the loop may run slowly.
+    """
+
+    name = ModeName.DISABLED
+
+    def __init__(self, context) -> None:
+        super().__init__(context)
+        self._centred = False
+
+    def enter(self, now_s: float, request: ModeRequest) -> None:
+        self._centred = False
+
+    def step(self, percepts: Percepts, now_s: float) -> Decision:
+        if self._centred:
+            return Decision(ModeStatus.IDLE)
+        self._centred = True
+        trajectory = self.context.plan_move(CENTRE_POSE, now_s, percepts.joints)
+        return Decision(
+            ModeStatus.IDLE,
+            head=trajectory,
+            base=BaseRotation(stop=True),
+            reason="disabled: centring the head and stopping the base",
+        )
+
+    @property
+    def idle(self) -> bool:
+        return self._centred
