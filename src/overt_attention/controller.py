@@ -126,7 +126,7 @@ class AttentionController:
         self._pending: Optional[ModeRequest] = ModeRequest(ModeName.DISABLED)
         self._active: Mode = self._modes[ModeName.DISABLED]
         self._last_now_s: Optional[float] = None
-        self.status: ModeStatus = ModeStatus.IDLE
+        self._status: ModeStatus = ModeStatus.IDLE
         self.last_reason = ""
 
     # -- requests ------------------------------------------------------------------------------
@@ -134,6 +134,13 @@ class AttentionController:
     def mode(self) -> ModeName:
         """The mode in force (a pending request counts: it is what the status reports)."""
         return self._pending.mode if self._pending else self._active.name
+
+    @property
+    def status(self) -> ModeStatus:
+        """The status to publish; a request not yet ticked reports its mode's initial status."""
+        if self._pending is not None:
+            return self._modes[self._pending.mode].initial_status
+        return self._status
 
     @property
     def active_mode(self) -> Mode:
@@ -184,7 +191,7 @@ class AttentionController:
         if switched and decision.head is None:
             decision = replace(decision, cancel_head=True)
         decision = self._make_safe(decision)
-        self.status = decision.status
+        self._status = decision.status
         if decision.reason:
             self.last_reason = decision.reason
         return decision

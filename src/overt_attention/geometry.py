@@ -247,8 +247,8 @@ def axis_miss_angle_rad(pose: HeadPose, spec: CameraSpec, point_base_m: np.ndarr
     position, rotation = camera_pose_in_base(pose, spec)
     to_point = np.asarray(point_base_m, dtype=float) - position
     axis = rotation[:, 0]
-    cosine = float(np.dot(axis, to_point) / np.linalg.norm(to_point))
-    return math.acos(max(-1.0, min(1.0, cosine)))
+    # atan2 of |cross| and dot stays accurate for tiny angles, where acos loses half the digits.
+    return math.atan2(float(np.linalg.norm(np.cross(axis, to_point))), float(np.dot(axis, to_point)))
 
 
 def wrap_angle_rad(angle_rad: float) -> float:

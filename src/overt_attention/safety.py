@@ -83,6 +83,9 @@ class BaseLimits:
     max_angle_per_command_rad: float = math.pi
 
 
+#: Smallest time step between two points of a head goal.
+MIN_POINT_STEP_S = 1e-3
+
 PEPPER_HEAD_LIMITS = HeadLimits()
 PEPPER_BASE_LIMITS = BaseLimits()
 
@@ -150,26 +153,23 @@ class SafetyEnvelope:
     def _limit_speed(self, points: List[TrajectoryPoint]) -> List[TrajectoryPoint]:
         """Stretch the time between points where the mean speed would exceed the limits.
 
-        The first point keeps its time (a point at t=0 may differ from where the head is; the
-        controller reaches it as fast as it can, which the joint controller itself limits).
+        Times become strictly increasing (at least ``MIN_POINT_STEP_S`` apart). The first point keeps
+        its time: the joint controller itself limits how fast the head reaches it.
         """
         out = [points[0]]
-        shift_s = 0.0
         for prev, cur in zip(points, points[1:]):
-            dt = max(cur.time_from_start_s - prev.time_from_start_s, 0.0)
+            dt_in = cur.time_from_start_s - prev.time_from_start_s
             need = max(
                 abs(cur.pitch_rad - prev.pitch_rad) / self.pitch_vel_max_rad_s,
                 abs(cur.yaw_rad - prev.yaw_rad) / self.yaw_vel_max_rad_s,
-                1e-3 if dt <= 0.0 else 0.0,
+                MIN_POINT_STEP_S,
             )
-            scale = 1.0
-            if need > dt:
-                shift_s += need - dt
-                scale = dt / need if need > 0 else 1.0
+            dt_out = max(dt_in, need)
+            scale = min(1.0, dt_in / dt_out) if dt_in > 0 else 1.0
             out.append(
                 replace(
                     cur,
-                    time_from_start_s=cur.time_from_start_s + shift_s,
+                    time_from_start_s=out[-1].time_from_start_s + dt_out,
                     pitch_vel_rad_s=cur.pitch_vel_rad_s * scale,
                     yaw_vel_rad_s=cur.yaw_vel_rad_s * scale,
                     pitch_acc_rad_s2=cur.pitch_acc_rad_s2 * scale * scale,

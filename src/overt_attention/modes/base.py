@@ -20,7 +20,7 @@ from typing import Callable, Optional, Tuple
 from ..config import Config
 from ..geometry import CameraSpec
 from ..safety import SafetyEnvelope
-from ..types import Decision, HeadPose, HeadTrajectory, JointStateSample, ModeName, Percepts
+from ..types import Decision, HeadPose, HeadTrajectory, JointStateSample, ModeName, ModeStatus, Percepts
 
 #: Where the head rests: centred, slightly up (the original node's home pose).
 CENTRE_POSE = HeadPose(pitch_rad=-0.2, yaw_rad=0.0)
@@ -51,6 +51,8 @@ class Mode(abc.ABC):
     """Base class of the attention modes (see the module docstring for the lifecycle)."""
 
     name: ModeName
+    #: What the mode reports from the moment it is requested until its first decision.
+    initial_status: ModeStatus = ModeStatus.DEFAULT
 
     def __init__(self, context: ModeContext) -> None:
         self.context = context

@@ -14,6 +14,7 @@ class DisabledMode(Mode):
     """
 
     name = ModeName.DISABLED
+    initial_status = ModeStatus.IDLE
 
     def __init__(self, context) -> None:
         super().__init__(context)

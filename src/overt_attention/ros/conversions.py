@@ -1,0 +1,260 @@
+"""Every conversion between ROS messages and the core's types, as pure functions.
+
+Unit and sign conventions change here and nowhere else: the pose's theta and the sound azimuth
+arrive in degrees, the core works in radians; the sound sign is a parameter; the status integers
+exist only in this module.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Dict, Optional
+
+import numpy as np
+from geometry_msgs.msg import Point, Pose2D, Twist
+from sensor_msgs.msg import Image, JointState
+from std_msgs.msg import Float32
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+import rospy
+
+from ..types import (
+    BaseRotation,
+    CameraFrame,
+    Face,
+    FaceFrame,
+    HeadTrajectory,
+    JointStateSample,
+    ModeName,
+    ModeStatus,
+    RobotPose,
+    SoundDirection,
+    TrajectoryPoint,
+)
+from .messages import FollowJointTrajectoryGoal, Status, face_detection_msg_file
+
+#: Joint order of head goals (the original node's order; the controller accepts any order).
+HEAD_JOINT_NAMES = ("HeadPitch", "HeadYaw")
+
+STATUS_WIRE_VALUES: Dict[ModeStatus, int] = {
+    ModeStatus.IDLE: 0,
+    ModeStatus.DEFAULT: -1,
+    ModeStatus.WORKING: 1,
+    ModeStatus.SUCCESS: 2,
+    ModeStatus.FAILURE: 3,
+}
+_STATUS_FROM_WIRE = {value: status for status, value in STATUS_WIRE_VALUES.items()}
+
+
+# -- inputs ----------------------------------------------------------------------------------------
+
+
+def joint_state_from_msg(msg: JointState, stamp_s: float) -> Optional[JointStateSample]:
+    """Head joints from a JointState (names in any order); None when HeadYaw or HeadPitch is absent."""
+    try:
+        pitch_index = list(msg.name).index("HeadPitch")
+        yaw_index = list(msg.name).index("HeadYaw")
+    except ValueError:
+        return None
+    if max(pitch_index, yaw_index) >= len(msg.position):
+        return None
+    pitch, yaw = float(msg.position[pitch_index]), float(msg.position[yaw_index])
+    if not (math.isfinite(pitch) and math.isfinite(yaw)):
+        return None
+    velocities = list(msg.velocity)
+    pitch_vel = float(velocities[pitch_index]) if len(velocities) > max(pitch_index, yaw_index) else 0.0
+    yaw_vel = float(velocities[yaw_index]) if len(velocities) > max(pitch_index, yaw_index) else 0.0
+    stamp = msg.header.stamp.to_sec() if msg.header.stamp and not msg.header.stamp.is_zero() else stamp_s
+    return JointStateSample(stamp, pitch, yaw, pitch_vel, yaw_vel)
+
+
+def joint_state_to_msg(sample: JointStateSample) -> JointState:
+    msg = JointState()
+    msg.header.stamp = rospy.Time.from_sec(sample.stamp_s)
+    msg.name = list(HEAD_JOINT_NAMES)
+    msg.position = [sample.pitch_rad, sample.yaw_rad]
+    msg.velocity = [sample.pitch_vel_rad_s, sample.yaw_vel_rad_s]
+    msg.effort = []
+    return msg
+
+
+def faces_from_msg(msg: face_detection_msg_file, stamp_s: float) -> Optional[FaceFrame]:
+    """Faces from the face detection message; None when the message is empty or inconsistent.
+
+    The message has no header, so ``stamp_s`` (its receipt time) stands for the capture time.
+    Missing ``width``/``height``/``face_label_id`` entries are tolerated; centroids define the count.
+    """
+    count = len(msg.centroids)
+    if count == 0:
+        return None
+    faces = []
+    for i, centroid in enumerate(msg.centroids):
+        x, y, depth = float(centroid.x), float(centroid.y), float(centroid.z)
+        if not (math.isfinite(x) and math.isfinite(y)):
+            continue
+        faces.append(
+            Face(
+                label=str(msg.face_label_id[i]) if i < len(msg.face_label_id) else str(i + 1),
+                x_px=x,
+                y_px=y,
+                depth_m=depth if math.isfinite(depth) and depth > 0.0 else 0.0,
+                width_px=float(msg.width[i]) if i < len(msg.width) else 0.0,
+                height_px=float(msg.height[i]) if i < len(msg.height) else 0.0,
+                mutual_gaze=bool(msg.mutualGaze[i]) if i < len(msg.mutualGaze) else False,
+            )
+        )
+    if not faces:
+        return None
+    return FaceFrame(stamp_s, tuple(faces))
+
+
+def faces_to_msg(frame: FaceFrame) -> face_detection_msg_file:
+    msg = face_detection_msg_file()
+    msg.face_label_id = [f.label for f in frame.faces]
+    msg.centroids = [Point(f.x_px, f.y_px, f.depth_m) for f in frame.faces]
+    msg.width = [f.width_px for f in frame.faces]
+    msg.height = [f.height_px for f in frame.faces]
+    msg.mutualGaze = [f.mutual_gaze for f in frame.faces]
+    return msg
+
+
+def sound_from_msg(msg: Float32, stamp_s: float, *, sign: float = -1.0) -> Optional[SoundDirection]:
+    """Sound direction from degrees on the wire to radians, positive to the robot's left.
+
+    ``sign`` is +1 when a positive wire value means the left, −1 when it means the right (the
+    sound node's GCC-PHAT convention, the default). Non-finite values and values beyond ±90° are
+    rejected (the original accepted ±inf).
+    """
+    degrees = float(msg.data)
+    if not math.isfinite(degrees) or abs(degrees) > 90.0:
+        return None
+    return SoundDirection(stamp_s, math.radians(sign * degrees))
+
+
+def sound_to_msg(direction: SoundDirection, *, sign: float = -1.0) -> Float32:
+    return Float32(math.degrees(direction.azimuth_rad) * sign)
+
+
+def pose_from_msg(msg: Pose2D, stamp_s: float) -> Optional[RobotPose]:
+    """Robot pose; theta arrives in degrees ([0, 360) or (−180, 180]) and becomes radians."""
+    values = (msg.x, msg.y, msg.theta)
+    if not all(math.isfinite(v) for v in values):
+        return None
+    return RobotPose(stamp_s, float(msg.x), float(msg.y), math.radians(float(msg.theta)))
+
+
+def pose_to_msg(pose: RobotPose) -> Pose2D:
+    return Pose2D(pose.x_m, pose.y_m, math.degrees(pose.theta_rad) % 360.0)
+
+
+ENCODINGS = ("rgb8", "bgr8", "mono8")
+
+
+def image_from_msg(msg: Image, stamp_s: float) -> CameraFrame:
+    """An RGB (or grey) array from an Image; raises ValueError for an encoding it cannot read."""
+    if msg.encoding not in ENCODINGS:
+        raise ValueError(f"image encoding {msg.encoding!r} is not supported; expected one of {', '.join(ENCODINGS)}")
+    channels = 1 if msg.encoding == "mono8" else 3
+    row = msg.width * channels
+    buffer = np.frombuffer(msg.data, dtype=np.uint8)
+    if msg.step < row or buffer.size < msg.step * msg.height:
+        raise ValueError(f"image of {msg.width}x{msg.height} {msg.encoding} has {buffer.size} bytes, step {msg.step}")
+    pixels = buffer[: msg.step * msg.height].reshape(msg.height, msg.step)[:, :row]
+    pixels = pixels.reshape(msg.height, msg.width, channels) if channels == 3 else pixels.reshape(msg.height, msg.width)
+    if msg.encoding == "bgr8":
+        pixels = pixels[:, :, ::-1]
+    stamp = msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else stamp_s
+    return CameraFrame(stamp, np.ascontiguousarray(pixels))
+
+
+def image_to_msg(frame: CameraFrame, *, encoding: str = "rgb8") -> Image:
+    if encoding not in ENCODINGS:
+        raise ValueError(f"`encoding` must be one of {', '.join(ENCODINGS)}; got {encoding!r}")
+    pixels = frame.pixels
+    if encoding == "bgr8":
+        pixels = pixels[:, :, ::-1]
+    elif encoding == "mono8" and pixels.ndim == 3:
+        pixels = pixels.mean(axis=2).astype(np.uint8)
+    msg = Image()
+    msg.header.stamp = rospy.Time.from_sec(frame.stamp_s)
+    msg.height, msg.width = int(pixels.shape[0]), int(pixels.shape[1])
+    msg.encoding = encoding
+    msg.step = msg.width * (1 if encoding == "mono8" else 3)
+    msg.data = np.ascontiguousarray(pixels, dtype=np.uint8).tobytes()
+    return msg
+
+
+# -- outputs ---------------------------------------------------------------------------------------
+
+
+def status_to_msg(mode: ModeName, status: ModeStatus) -> Status:
+    return Status(state=mode.value, value=STATUS_WIRE_VALUES[status])
+
+
+def status_from_msg(msg: Status) -> tuple:
+    return ModeName(msg.state), _STATUS_FROM_WIRE[int(msg.value)]
+
+
+def trajectory_goal_to_msg(trajectory: HeadTrajectory) -> FollowJointTrajectoryGoal:
+    """A FollowJointTrajectory goal; the header stamp is zero, meaning "start on arrival"."""
+    goal = FollowJointTrajectoryGoal()
+    goal.trajectory = JointTrajectory()
+    goal.trajectory.joint_names = list(HEAD_JOINT_NAMES)
+    for point in trajectory.points:
+        msg_point = JointTrajectoryPoint()
+        msg_point.positions = [point.pitch_rad, point.yaw_rad]
+        msg_point.velocities = [point.pitch_vel_rad_s, point.yaw_vel_rad_s]
+        msg_point.accelerations = [point.pitch_acc_rad_s2, point.yaw_acc_rad_s2]
+        msg_point.time_from_start = rospy.Duration.from_sec(point.time_from_start_s)
+        goal.trajectory.points.append(msg_point)
+    return goal
+
+
+def trajectory_from_goal_msg(goal: FollowJointTrajectoryGoal, start_s: float) -> HeadTrajectory:
+    """The inverse of :func:`trajectory_goal_to_msg`, accepting any joint order.
+
+    Raises ValueError when HeadPitch or HeadYaw is missing (the controller answers INVALID_JOINTS).
+    """
+    names = list(goal.trajectory.joint_names)
+    try:
+        pitch_i, yaw_i = names.index("HeadPitch"), names.index("HeadYaw")
+    except ValueError:
+        raise ValueError(f"joint_names must contain HeadPitch and HeadYaw; got {names}") from None
+    points = []
+    for p in goal.trajectory.points:
+        def pick(values, index):
+            return float(values[index]) if len(values) > max(pitch_i, yaw_i) else 0.0
+
+        if len(p.positions) <= max(pitch_i, yaw_i):
+            raise ValueError("a trajectory point has fewer positions than joint names")
+        points.append(
+            TrajectoryPoint(
+                time_from_start_s=p.time_from_start.to_sec(),
+                pitch_rad=float(p.positions[pitch_i]),
+                yaw_rad=float(p.positions[yaw_i]),
+                pitch_vel_rad_s=pick(p.velocities, pitch_i),
+                yaw_vel_rad_s=pick(p.velocities, yaw_i),
+                pitch_acc_rad_s2=pick(p.accelerations, pitch_i),
+                yaw_acc_rad_s2=pick(p.accelerations, yaw_i),
+            )
+        )
+    return HeadTrajectory(start_s, tuple(points))
+
+
+def base_to_twist(command: BaseRotation) -> Twist:
+    """A Twist for the Wheels topic: angular.z is an angle (moveto) or a rate (velocity); stop is 0."""
+    twist = Twist()
+    if command.stop:
+        return twist
+    twist.angular.z = float(command.angle_rad if command.angle_rad is not None else command.angular_vel_rad_s)
+    return twist
+
+
+def twist_to_base(twist: Twist, *, interface: str) -> BaseRotation:
+    """The inverse of :func:`base_to_twist` for a robot that knows which interface it serves."""
+    value = float(twist.angular.z)
+    if value == 0.0:
+        return BaseRotation(stop=True)
+    if interface == "moveto":
+        return BaseRotation(angle_rad=value)
+    return BaseRotation(angular_vel_rad_s=value)

@@ -1,0 +1,56 @@
+"""Make the generated message classes importable, then import them.
+
+``make setup`` generates ``overt_attention.msg``/``.srv`` and ``control_msgs`` into the build folder
+(see :mod:`overt_attention.ros.msggen`). A shell that sourced ``build/setup.bash`` has that folder on
+``PYTHONPATH``; the venv's ``overt-attention`` entry point needs nothing sourced, because this
+module adds the folder itself.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import overt_attention
+
+BUILD_DIR = Path(os.environ.get("OVERT_ATTENTION_BUILD", Path(overt_attention.__file__).resolve().parents[2] / "build"))
+GENERATED_PYTHON_DIR = BUILD_DIR / "python"
+
+
+def ensure_generated_on_path() -> None:
+    """Put the generated messages on ``sys.path`` and merge them into the ``overt_attention`` package."""
+    folder = str(GENERATED_PYTHON_DIR)
+    if not (GENERATED_PYTHON_DIR / "overt_attention" / "msg" / "__init__.py").is_file():
+        raise ImportError(
+            f"generated message classes not found in {GENERATED_PYTHON_DIR}; run `make setup` first"
+        )
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+    portion = str(GENERATED_PYTHON_DIR / "overt_attention")
+    if portion not in overt_attention.__path__:
+        overt_attention.__path__.append(portion)
+
+
+ensure_generated_on_path()
+
+from control_msgs.msg import (  # noqa: E402
+    FollowJointTrajectoryAction,
+    FollowJointTrajectoryFeedback,
+    FollowJointTrajectoryGoal,
+    FollowJointTrajectoryResult,
+)
+from overt_attention.msg import Status, face_detection_msg_file  # noqa: E402
+from overt_attention.srv import setMode, setModeRequest, setModeResponse  # noqa: E402
+
+__all__ = [
+    "FollowJointTrajectoryAction",
+    "FollowJointTrajectoryFeedback",
+    "FollowJointTrajectoryGoal",
+    "FollowJointTrajectoryResult",
+    "Status",
+    "face_detection_msg_file",
+    "setMode",
+    "setModeRequest",
+    "setModeResponse",
+]

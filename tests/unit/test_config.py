@@ -1,0 +1,170 @@
+"""Configuration parsing: the shipped files, every error path, overrides and file resolution."""
+
+from pathlib import Path
+
+import pytest
+
+from overt_attention.config import (
+    DEFAULT_CONFIG_PATH,
+    KEYS,
+    ConfigError,
+    key_reference_markdown,
+    load_config,
+    parse_key_values,
+)
+
+GOOD = """\
+# a comment
+platform    robot
+camera      FrontCamera   # trailing comment
+realignmentThreshold 42.5
+robotTopics pepperTopics.dat
+simulatorTopics simulatorTopics.dat
+
+verboseMode TRUE
+"""
+
+
+def write(tmp_path: Path, text: str, name: str = "attention.ini") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def problems_of(path: Path, **kwargs) -> list:
+    with pytest.raises(ConfigError) as info:
+        load_config(path, **kwargs)
+    return info.value.problems
+
+
+def test_shipped_configuration_loads():
+    config = load_config(DEFAULT_CONFIG_PATH)
+    assert config.platform == "robot"
+    assert config.camera == "FrontCamera"
+    assert config.realignment_threshold_deg == 50.0
+    assert config.topics.head == "/pepper_dcm/Head_controller/follow_joint_trajectory"
+    assert config.topics.camera == "/naoqi_driver/camera/front/image_raw"
+    assert config.topics.wheels == "/pepper_dcm/cmd_moveto"
+
+
+def test_simulator_platform_has_every_topic():
+    config = load_config(DEFAULT_CONFIG_PATH, {"platform": "simulator"})
+    assert config.topics_path.name == "simulatorTopics.dat"
+    assert config.topics.face_detection == "/faceDetection/data"
+    assert config.topics.robot_pose == "/robotLocalization/pose"
+
+
+def test_comments_blank_lines_floats_and_case_insensitive_booleans(tmp_path):
+    config = load_config(write(tmp_path, GOOD))
+    assert config.realignment_threshold_deg == 42.5
+    assert config.verbose is True
+    assert config.social_attention_mode == "saliency"  # default
+    assert config.x_offset_to_head_yaw_deg == 0.0
+
+
+def test_value_is_the_rest_of_the_line():
+    entries, problems = parse_key_values("robotTopics   my topics.dat  \n", "f.ini")
+    assert problems == []
+    assert entries["robotTopics"].value == "my topics.dat"
+    assert entries["robotTopics"].line == 1
+
+
+def test_missing_file_names_the_file(tmp_path):
+    problems = problems_of(tmp_path / "absent.ini")
+    assert len(problems) == 1 and "absent.ini" in problems[0] and "cannot read" in problems[0]
+
+
+@pytest.mark.parametrize(
+    "line, key, expected",
+    [
+        ("camera Front", "camera", "not one of: FrontCamera, RealSenseCamera, StereoCamera"),
+        ("realignmentThreshold abc", "realignmentThreshold", "not a number"),
+        ("realignmentThreshold 0", "realignmentThreshold", "outside (0, 119.5] degrees"),
+        ("realignmentThreshold nan", "realignmentThreshold", "outside"),
+        ("verboseMode yes", "verboseMode", "not one of: true, false"),
+        ("socialAttentionMode Random", "socialAttentionMode", "not one of: saliency, random"),
+        ("platform moon", "platform", "not one of: robot, simulator"),
+        ("cameraProjection fisheye", "cameraProjection", "not one of: pinhole, linear"),
+        ("statusRate 0.1", "statusRate", "outside [1, 100] Hz"),
+    ],
+)
+def test_bad_value_names_file_line_key_and_accepted_values(tmp_path, line, key, expected):
+    text = GOOD.replace("verboseMode TRUE", "verboseMode false") + line + "\n"
+    if line.split()[0] in GOOD:
+        text = "\n".join(l for l in GOOD.splitlines() if not l.startswith(line.split()[0])) + "\n" + line + "\n"
+    path = write(tmp_path, text)
+    problems = problems_of(path)
+    assert len(problems) == 1, problems
+    number = text.splitlines().index(line) + 1
+    assert problems[0].startswith(f"{path}:{number}: key '{key}'")
+    assert expected in problems[0]
+
+
+def test_unknown_key_lists_the_known_keys(tmp_path):
+    problems = problems_of(write(tmp_path, GOOD + "cmaera FrontCamera\n"))
+    assert len(problems) == 1
+    assert ":9: unknown key 'cmaera'" in problems[0]
+    assert "camera" in problems[0] and "realignmentThreshold" in problems[0]
+
+
+def test_duplicate_key_names_both_lines(tmp_path):
+    problems = problems_of(write(tmp_path, GOOD + "camera StereoCamera\n"))
+    assert problems == [f"{tmp_path / 'attention.ini'}:9: key 'camera' is given twice (first at line 3); keep one"]
+
+
+def test_missing_required_keys_are_all_reported(tmp_path):
+    problems = problems_of(write(tmp_path, "platform robot\n"))
+    missing = sorted(p.split("'")[1] for p in problems)
+    assert missing == ["camera", "robotTopics", "simulatorTopics"]
+
+
+def test_all_problems_reported_together(tmp_path):
+    problems = problems_of(write(tmp_path, "camera X\nverboseMode maybe\nfoo 1\n"))
+    assert len(problems) == 5  # camera, verboseMode, foo, robotTopics, simulatorTopics
+
+
+def test_missing_topic_file(tmp_path):
+    path = write(tmp_path, GOOD.replace("pepperTopics.dat", "nowhere.dat"))
+    problems = problems_of(path)
+    assert len(problems) == 1
+    assert f"{path}:5: key 'robotTopics': topic file 'nowhere.dat' not found" in problems[0]
+
+
+def test_topic_file_next_to_config_wins_over_package_data(tmp_path):
+    (tmp_path / "pepperTopics.dat").write_text(
+        "FrontCamera /cam\nHead /head\nWheels /wheels\nRobotPose /pose\nJointStates /joints\n"
+        "FaceDetection /faces\nSoundLocalization /sound\n"
+    )
+    config = load_config(write(tmp_path, GOOD))
+    assert config.topics_path == tmp_path / "pepperTopics.dat"
+    assert config.topics.camera == "/cam" and config.topics.head == "/head"
+
+
+def test_missing_topic_keys_are_reported_with_the_file(tmp_path):
+    (tmp_path / "pepperTopics.dat").write_text("FrontCamera /cam\nHead /head\nWheels relative\n")
+    problems = problems_of(write(tmp_path, GOOD))
+    text = "\n".join(problems)
+    for key in ("JointStates", "FaceDetection", "SoundLocalization", "RobotPose"):
+        assert f"topic key '{key}' is missing" in text
+    assert "pepperTopics.dat:3: topic key 'Wheels': 'relative' is not an absolute topic name" in text
+
+
+def test_camera_key_must_exist_in_topic_file(tmp_path):
+    (tmp_path / "pepperTopics.dat").write_text(
+        "Head /head\nWheels /wheels\nRobotPose /pose\nJointStates /joints\nFaceDetection /f\nSoundLocalization /s\n"
+    )
+    problems = problems_of(write(tmp_path, GOOD))
+    assert len(problems) == 1 and "topic key 'FrontCamera' is missing" in problems[0]
+
+
+def test_overrides_replace_file_values_and_are_validated(tmp_path):
+    path = write(tmp_path, GOOD)
+    assert load_config(path, {"camera": "RealSenseCamera"}).topics.camera == "/camera/color/image_raw"
+    problems = problems_of(path, overrides={"camera": "Nope"})
+    assert problems[0].startswith("parameter ~camera: key 'camera'")
+
+
+def test_reference_table_lists_every_key():
+    table = key_reference_markdown()
+    for spec in KEYS:
+        assert f"`{spec.key}`" in table
