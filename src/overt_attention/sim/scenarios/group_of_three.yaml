@@ -1,0 +1,41 @@
+name: group_of_three
+description: Three people in a loose semicircle about 2 m away; the one on the right speaks, the others look at the robot now and then.
+duration_s: 40
+room:
+  x_range_m: [-3.0, 4.5]
+  y_range_m: [-3.0, 3.0]
+  height_m: 2.7
+  floor: {texture: tiles, colour: [0.80, 0.78, 0.74]}
+  walls:
+    front: {texture: brick, colour: [0.72, 0.42, 0.32]}
+    left: {texture: plaster, colour: [0.86, 0.84, 0.78]}
+    right: {texture: plaster, colour: [0.86, 0.84, 0.78]}
+posters:
+  - {name: rocket, image: rocket, wall: front, centre_m: [-2.0, 1.6], size_m: [0.6, 0.8]}
+people:
+  - name: amara
+    face: astronaut
+    height_m: 1.68
+    position_m: [2.1, 0.9]
+    facing: robot
+    looks_at_robot: [[0.0, 8.0], [20.0, 30.0]]
+    clothes_colour: [0.80, 0.40, 0.10]
+  - name: grace
+    face: grace_hopper
+    height_m: 1.60
+    position_m: [2.4, 0.0]
+    facing: robot
+    looks_at_robot: [[5.0, 15.0]]
+    clothes_colour: [0.10, 0.12, 0.30]
+  - name: kofi
+    face: "lfw:12"
+    height_m: 1.80
+    position_m: [2.1, -0.9]
+    facing: robot
+    looks_at_robot: always
+    speaks: [[1.0, 9.0], [12.0, 25.0], [28.0, 38.0]]
+    clothes_colour: [0.20, 0.50, 0.25]
+robot: {x_m: 0.0, y_m: 0.0, theta_deg: 0.0, head_pitch_deg: -11.46, head_yaw_deg: 0.0}
+camera: {name: FrontCamera, width_px: 320, height_px: 240, rate_hz: 15, renderer: auto}
+face_detector: {latency_s: 0.1, centroid_noise_px: 1.0, miss_rate: 0.05}
+sound: {sign: 1, noise_deg: 3.0}
