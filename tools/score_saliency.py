@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""Score the saliency models on recorded eye fixations and write a markdown table.
+
+    python tools/score_saliency.py ../shared/data/osie-dev --out output/saliency_scores.md
+
+Metrics (``overt_attention.saliency.metrics``): AUC-Judd, shuffled AUC (negatives: the other
+images' fixations), NSS, CC, SIM, KL (lower is better), each the mean over images, and the median
+compute time per image (one thread). A centre-bias baseline (a Gaussian at the image centre, sigma a
+quarter of each side) is scored alongside.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import cv2
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
+
+from overt_attention.saliency import available_models, make_saliency_model  # noqa: E402
+from overt_attention.saliency.fixations import (  # noqa: E402
+    METRIC_NAMES,
+    centre_bias_model,
+    load_fixation_dataset,
+    score_models,
+)
+
+DEFAULT_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
+HEADERS = {"auc_judd": "AUC-Judd ↑", "sauc": "sAUC ↑", "nss": "NSS ↑", "cc": "CC ↑", "sim": "SIM ↑", "kl": "KL ↓"}
+
+
+def format_table(results: dict) -> str:
+    """Markdown table: one row per model, the metrics and the time per image."""
+    cols = [HEADERS[m] for m in METRIC_NAMES] + ["ms / image"]
+    lines = ["| model | " + " | ".join(cols) + " |", "|---|" + "---:|" * len(cols)]
+    for name, r in results.items():
+        cells = [f"{r[m]:.3f}" for m in METRIC_NAMES] + [f"{r['time_ms']:.1f}"]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description="Score saliency models on eye fixations.")
+    parser.add_argument("data_dir", type=Path, help="folder with fixations.json and stimuli/")
+    parser.add_argument("--out", type=Path, required=True, help="markdown file to write")
+    parser.add_argument("--models", nargs="+", default=list(DEFAULT_MODELS), choices=available_models())
+    parser.add_argument("--limit", type=int, default=None, help="score only the first N images")
+    args = parser.parse_args()
+
+    cv2.setNumThreads(1)
+    dataset = load_fixation_dataset(args.data_dir)
+    scored = dataset[: args.limit] if args.limit else dataset
+    models = {"centre bias (baseline)": centre_bias_model()}
+    models.update({name: make_saliency_model(name) for name in args.models})
+
+    def progress(done: int, total: int) -> None:
+        if done % 25 == 0 or done == total:
+            print(f"{done}/{total} images", file=sys.stderr)
+
+    results = score_models(models, scored, negatives_from=dataset, progress=progress)
+    table = format_table(results)
+    text = (
+        f"# Saliency scores on {args.data_dir.name} ({len(scored)} images)\n\n"
+        f"{table}\n\nCommand: `python tools/score_saliency.py {args.data_dir.name} --out {args.out.name}"
+        + (f" --limit {args.limit}" if args.limit else "")
+        + (f" --models {' '.join(args.models)}" if tuple(args.models) != DEFAULT_MODELS else "")
+        + "`\n"
+    )
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text, encoding="utf-8")
+    print(table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
