@@ -13,6 +13,7 @@ from typing import List, Tuple
 
 import numpy as np
 
+from ..geometry import wrap_angle_rad
 from .scenario import PersonSpec, interval_contains
 
 #: Head sphere radius (m); the face quad sits on the front of it.
@@ -92,7 +93,7 @@ class PersonMotion:
         d = self._points[j + 1] - self._points[j]
         heading = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-12 else math.nan
         if backwards and math.isfinite(heading):
-            heading += math.pi
+            heading = wrap_angle_rad(heading + math.pi)
         return point, heading
 
     def _walking_backwards(self, t_s: float) -> bool:

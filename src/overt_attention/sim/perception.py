@@ -134,11 +134,16 @@ def _view_one(state: PersonState, camera: CameraPose, model: CameraModel, settin
     in_front = bool(depth > 0.05 and np.all(corner_depth > 0.05))
     in_image = in_front and bool(model.contains(float(centre_px[0]), float(centre_px[1])))
     if in_front:
+        # The detector's box: the projected face quad's bounding box, clipped to the image. Its
+        # centre is what the real node reports; it differs from the projection of the 3-D face
+        # centre by up to ~2.5 px at 640 x 480 for a near face far off the axis (perspective).
         x0, y0 = np.clip(corners_px.min(axis=0), 0.0, [model.width_px, model.height_px])
         x1, y1 = np.clip(corners_px.max(axis=0), 0.0, [model.width_px, model.height_px])
         width, height = float(x1 - x0), float(y1 - y0)
+        box_x, box_y = float(x0 + x1) / 2.0, float(y0 + y1) / 2.0
     else:
         width = height = 0.0
+        box_x = box_y = math.nan
     to_camera = camera.position_m - state.face_centre_m
     to_camera = to_camera / np.linalg.norm(to_camera)
     face_angle = math.acos(float(np.clip(np.dot(state.gaze_dir, to_camera), -1.0, 1.0)))
@@ -148,7 +153,7 @@ def _view_one(state: PersonState, camera: CameraPose, model: CameraModel, settin
     detectable = in_image and not turned_away and visible_fraction >= settings.min_visible_fraction
     return FaceView(
         name=state.name, label=state.label,
-        x_px=float(centre_px[0]) if in_front else math.nan, y_px=float(centre_px[1]) if in_front else math.nan,
+        x_px=box_x, y_px=box_y,
         depth_m=float(depth), width_px=width, height_px=height, in_image=in_image, in_front=in_front,
         turned_away=turned_away, visible_fraction=visible_fraction, mutual_gaze=mutual,
         angle_from_axis_rad=axis_angle, detectable=detectable,
