@@ -15,7 +15,8 @@ class FineGrained(SaliencyModel):
 
     The original node's choice. It works at full resolution, so the image is first resized to
     ``width_px`` (cost grows with the pixel count). Its raw map is sharp and edge-like; a Gaussian of
-    ``blur_sigma_fraction`` of the image width (about one degree of visual angle on a 56-degree camera)
+    ``blur_sigma_fraction`` of the image width (5 %: about 1.7 degrees of visual angle on Pepper's
+    56-degree camera)
     turns it into a fixation-scale map.
 
     Parameters:
@@ -30,7 +31,7 @@ class FineGrained(SaliencyModel):
         self,
         *,
         width_px: int = 320,
-        blur_sigma_fraction: float = 0.03,
+        blur_sigma_fraction: float = 0.05,
         map_width_px: int = DEFAULT_MAP_WIDTH_PX,
     ) -> None:
         super().__init__(map_width_px=map_width_px)

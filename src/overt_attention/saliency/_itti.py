@@ -121,7 +121,8 @@ class IttiKoch(SaliencyModel):
             scale (intensity 1, colour opponency 3, Gabor energy 0.5): contrasts below 10 % of full
             scale are not stretched to full-scale peaks, so camera noise stays quiet.
         conspicuity_min_range: the same floor for the conspicuity maps (sums of N-maps).
-        blur_sigma_px: optional Gaussian smoothing of the final map, in output-map pixels (0: none).
+        blur_sigma_px: Gaussian smoothing of the final map, in output-map pixels (0: none); 2 px of
+            a 64-px map is about one degree of visual angle on a 56-degree camera.
         map_width_px: output width (see the package docstring).
     """
 
@@ -140,7 +141,7 @@ class IttiKoch(SaliencyModel):
         local_max_threshold: float = 0.5,
         min_contrast: float = 0.1,
         conspicuity_min_range: float = 0.3,
-        blur_sigma_px: float = 0.0,
+        blur_sigma_px: float = 2.0,
         map_width_px: int = DEFAULT_MAP_WIDTH_PX,
     ) -> None:
         super().__init__(map_width_px=map_width_px)

@@ -12,6 +12,9 @@ from ._base import DEFAULT_MAP_WIDTH_PX, SaliencyModel, check_non_negative, chec
 _LOG_FLOOR = 1e-9
 """Added to the amplitude before the log so a zero frequency component does not give -inf."""
 
+_FLAT_RANGE = 1.0 / 1024.0
+"""Grey range (0..1 scale) below which an image counts as flat, i.e. has no saliency."""
+
 _BORDERS = {"zero": cv2.BORDER_CONSTANT, "replicate": cv2.BORDER_REPLICATE, "reflect": cv2.BORDER_REFLECT_101}
 _INTERPOLATIONS = {"area": cv2.INTER_AREA, "linear": cv2.INTER_LINEAR}
 
@@ -127,8 +130,11 @@ class SpectralResidual(SaliencyModel):
         work_h = self.working_height_px or max(8, int(round(h * self.width_px / float(w))))
         # Shrink first (area averaging, anti-aliased), then convert: cheaper than converting 640 x 480.
         small = cv2.resize(image, (self.width_px, work_h), interpolation=_INTERPOLATIONS[self.interpolation])
+        grey = to_grey(small)
+        if float(grey.max() - grey.min()) < _FLAT_RANGE:
+            return np.zeros(grey.shape, np.float32)  # no structure: the residual would be border noise
         return spectral_residual(
-            to_grey(small),
+            grey,
             mean_filter_px=self.mean_filter_px,
             blur_sigma_px=self.blur_sigma_px,
             blur_ksize_px=self.blur_ksize_px,

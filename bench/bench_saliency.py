@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Time per frame of every saliency model at 320 x 240 and 640 x 480, on one core.
+
+    .venv/bin/python bench/bench_saliency.py [--frames N]
+
+Ratios are against OpenCV's spectral residual measured in the same run (the absolute times depend
+on the machine; the ratios travel better). The last lines give the CPU share of one core that the
+default model needs at the camera's 30 Hz, alone and with the motion channel.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Dict
+
+import cv2
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
+
+from overt_attention.saliency import CombinedSaliency, MotionSaliency, make_saliency_model  # noqa: E402
+
+SIZES = ((320, 240), (640, 480))
+CAMERA_RATE_HZ = 30.0
+
+
+def _natural_like(width: int, height: int, seed: int) -> np.ndarray:
+    """A 1/f-spectrum colour texture with a few objects: a stand-in for a camera frame."""
+    rng = np.random.default_rng(seed)
+    fy = np.fft.fftfreq(height)[:, None]
+    fx = np.fft.fftfreq(width)[None, :]
+    amp = 1.0 / np.maximum(np.hypot(fx, fy), 1.0 / max(width, height))
+    chans = [np.real(np.fft.ifft2(amp * np.exp(2j * np.pi * rng.random((height, width))))) for _ in range(3)]
+    img = np.stack(chans, axis=2)
+    img = (img - img.min()) / (img.max() - img.min()) * 200 + 20
+    for _ in range(5):
+        c = (int(rng.integers(0, width)), int(rng.integers(0, height)))
+        cv2.circle(img, c, int(rng.integers(5, height // 8)), tuple(float(v) for v in rng.integers(0, 256, 3)), -1)
+    return img.astype(np.uint8)
+
+
+def _time_ms(fn: Callable[[np.ndarray], object], frames: list, repeats: int) -> float:
+    for f in frames[:3]:
+        fn(f)  # warm-up
+    samples = []
+    for i in range(repeats):
+        start = time.perf_counter()
+        fn(frames[i % len(frames)])
+        samples.append((time.perf_counter() - start) * 1e3)
+    return statistics.median(samples)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=200, help="timed frames per model and size")
+    args = parser.parse_args()
+    cv2.setNumThreads(1)
+
+    ocv_sr = cv2.saliency.StaticSaliencySpectralResidual_create()
+    models: Dict[str, Callable[[np.ndarray], object]] = {
+        "opencv SR (baseline)": lambda img: ocv_sr.computeSaliency(img),
+    }
+    for name in ("spectralResidual", "fineGrained", "ittiKoch", "aim"):
+        models[name] = make_saliency_model(name).compute
+    combined = CombinedSaliency(make_saliency_model("spectralResidual"), MotionSaliency())
+    stamp = [0.0]
+
+    def _combined(img: np.ndarray) -> object:
+        stamp[0] += 1.0 / CAMERA_RATE_HZ
+        return combined.compute(img, stamp_s=stamp[0])
+
+    models["spectralResidual+motion"] = _combined
+
+    results: Dict[str, Dict[tuple, float]] = {name: {} for name in models}
+    for size in SIZES:
+        frames = [_natural_like(size[0], size[1], seed) for seed in range(8)]
+        for name, fn in models.items():
+            slow = name in ("fineGrained", "aim", "ittiKoch")
+            results[name][size] = _time_ms(fn, frames, max(20, args.frames // (4 if slow else 1)))
+
+    header = f"{'model':28s}" + "".join(f"{f'{w}x{h} ms':>14s}{'ratio':>8s}" for w, h in SIZES)
+    print(header)
+    print("-" * len(header))
+    base = results["opencv SR (baseline)"]
+    for name, per in results.items():
+        row = f"{name:28s}" + "".join(f"{per[s]:14.3f}{per[s] / base[s]:8.2f}" for s in SIZES)
+        print(row)
+    print()
+    for name in ("spectralResidual", "spectralResidual+motion"):
+        for s in SIZES:
+            share = results[name][s] * CAMERA_RATE_HZ / 1000.0
+            print(f"CPU share of one core at {CAMERA_RATE_HZ:.0f} Hz, {name} at {s[0]}x{s[1]}: {100 * share:.1f} %")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
