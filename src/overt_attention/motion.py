@@ -50,6 +50,12 @@ MIN_JERK_PEAK_SPEED_FACTOR = 1.875
 #: angular velocities and then a stop (``/cmd_vel``). Same names as the ``baseInterface`` key.
 BASE_INTERFACES = ("moveto", "velocity")
 
+#: Velocity profiles of a base turn: ``trapezoid`` (constant acceleration ramps, what the robot's
+#: own ``moveTo`` and the base plant do) and ``smooth`` (minimum-jerk velocity ramps: the
+#: acceleration is continuous and peaks at MaxAccTheta, so the head's counter-rotation is C² too;
+#: ramps are 1.875 times longer).
+BASE_PROFILES = ("trapezoid", "smooth")
+
 ArrayLike = Union[float, Sequence[float], np.ndarray]
 
 
@@ -222,7 +228,9 @@ class MotionConfig:
         oscillation_max_reversals: reversals per joint allowed in the window before damping.
         oscillation_step_gain: each reversal beyond the allowance shortens the step toward the
             new goal by this factor (0.5 → half, a quarter, ...); once the shortened step falls
-            inside the dead zone the head holds. The guard is per joint.
+            inside the dead zone the head holds. The guard is per joint and counts the direction
+            of every request outside the dead zone, held ones included, so a target that keeps
+            oscillating keeps the head still until the reversals age out of the window.
         realignment_enabled: allow base turns at all (location or scanning may want head only).
         realignment_threshold_deg: a goal yaw beyond this (relative to the base) turns the base
             (the design's ``realignmentThreshold``, 50° by default).
@@ -230,6 +238,11 @@ class MotionConfig:
             next, so the base does not twitch (anchors F3: ≥ 3 s).
         base_vel_fraction, base_acc_fraction: fraction of MaxVelTheta / MaxAccTheta a turn uses.
         base_interface: ``moveto`` (one displacement) or ``velocity`` (a stream, then a stop).
+            ``moveto`` by default, the real robot's ``naoqi_dcm_driver`` interface.
+        base_velocity_profile: the profile streamed on the ``velocity`` interface: ``smooth``
+            (acceleration continuous, so the head's counter-rotation is C² as well) or
+            ``trapezoid``. A ``moveto`` turn is always modelled as the robot's trapezoid, so the
+            head's acceleration then steps by up to MaxAccTheta at the four corners of the turn.
         base_command_lookahead_s: a velocity command asks for the planned speed this far ahead:
             the base ramps toward it during the next command period, so it should equal that
             period (0.1 s at a 10 Hz tick) for the heading to follow the plan without lag.
@@ -251,6 +264,7 @@ class MotionConfig:
     base_vel_fraction: float = 1.0
     base_acc_fraction: float = 1.0
     base_interface: str = "moveto"
+    base_velocity_profile: str = "smooth"
     base_command_lookahead_s: float = 0.1
     resync_tolerance_deg: float = 3.0
 
@@ -287,6 +301,8 @@ class MotionConfig:
         check("base_acc_fraction", 0.0, 1.0, low_open=True)
         if self.base_interface not in BASE_INTERFACES:
             problems.append(f"`base_interface` must be one of {', '.join(BASE_INTERFACES)}; got {self.base_interface!r}")
+        if self.base_velocity_profile not in BASE_PROFILES:
+            problems.append(f"`base_velocity_profile` must be one of {', '.join(BASE_PROFILES)}; got {self.base_velocity_profile!r}")
         check("base_command_lookahead_s", 0.0, 1.0)
         check("resync_tolerance_deg", 0.0, 90.0)
         if problems:
@@ -325,7 +341,9 @@ def shift_duration_s(
     T = ``base_duration_s`` + ``duration_per_deg_s`` · max |Δ| in degrees. From rest the quintic's
     peak speed is 1.875·Δ/T, so T ≥ 1.875·Δ / cap. From a moving start the peak is computed
     exactly and T grows by 5 % steps until it fits (a start already faster than the cap can only
-    be held to its own speed, which is the bound used then).
+    be held to its own speed, which is the bound used then); when no T up to ten times the law's
+    fits (a large start acceleration), the T with the lowest peak is used and the safety envelope
+    remains the bound on speed.
     """
     start = np.atleast_1d(np.asarray(start_pos, dtype=float))
     goal = np.atleast_1d(np.asarray(goal_pos, dtype=float))
@@ -341,12 +359,20 @@ def shift_duration_s(
     if np.all(vel == 0.0) and np.all(acc == 0.0):
         return duration
     bound = np.maximum(caps, np.abs(vel))
-    for _ in range(200):
-        trajectory = MinJerkTrajectory.plan(start, vel, acc, goal, duration)
-        if np.all(trajectory.peak_speed() <= bound * (1.0 + 1e-9)):
-            break
-        duration *= 1.05
-    return duration
+    # The peak is not monotonic in T: a longer move lets a start acceleration build more speed.
+    # Take the shortest T on a 5 % grid up to 10x that fits, else the T with the lowest peak.
+    best_duration, best_excess = duration, math.inf
+    for k in range(48):
+        candidate = duration * 1.05**k
+        peak = MinJerkTrajectory.plan(start, vel, acc, goal, candidate).peak_speed()
+        excess = float(np.max(peak / bound))
+        if excess <= 1.0 + 1e-9:
+            return candidate
+        if excess < best_excess:
+            best_duration, best_excess = candidate, excess
+    LOGGER.debug("no duration keeps the peak speed under the cap from this start; using %.2f s (%.0f %% of the cap)",
+                 best_duration, 100.0 * best_excess)
+    return best_duration
 
 
 class _Motion:
@@ -447,19 +473,22 @@ def plan_head_move(
 
 @dataclass(frozen=True)
 class BaseTurnPlan:
-    """A base rotation by ``angle_rad`` with a trapezoidal velocity profile, starting at ``start_s``.
+    """A base rotation by ``angle_rad`` starting at ``start_s``, within a speed and acceleration bound.
 
     One plan, two interfaces: :meth:`displacement_command` is the single ``moveto`` displacement
-    (the robot runs its own profile within the same MaxVelTheta/MaxAccTheta), and
+    (the robot runs its own trapezoidal profile within the same MaxVelTheta/MaxAccTheta), and
     :meth:`velocity_command` is the ``cmd_vel`` stream, sampled each tick, ending with a stop.
-    :meth:`heading_at` is the heading profile the head counter-rotation is computed from; it is the
-    same for both interfaces.
+    :meth:`heading_at` is the heading profile the head counter-rotation is computed from.
+
+    The profile ramps the speed up over ``ramp_s``, cruises, and ramps down symmetrically; a short
+    turn never reaches ``max_vel_rad_s`` (triangular profile).
     """
 
     start_s: float
     angle_rad: float
     max_vel_rad_s: float = PEPPER_BASE_LIMITS.max_vel_rad_s
     max_acc_rad_s2: float = PEPPER_BASE_LIMITS.max_acc_rad_s2
+    profile: str = "trapezoid"
     _ramp_s: float = field(init=False, repr=False)
     _cruise_s: float = field(init=False, repr=False)
     _peak_vel_rad_s: float = field(init=False, repr=False)
@@ -472,24 +501,25 @@ class BaseTurnPlan:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"`{name}` must be a finite number > 0; got {value!r}")
+        if self.profile not in BASE_PROFILES:
+            raise ValueError(f"`profile` must be one of {', '.join(BASE_PROFILES)}; got {self.profile!r}")
+        k = 1.0 if self.profile == "trapezoid" else MIN_JERK_PEAK_SPEED_FACTOR  # ramp time = k·v/a
         distance = abs(self.angle_rad)
-        if distance >= self.max_vel_rad_s**2 / self.max_acc_rad_s2:
-            ramp = self.max_vel_rad_s / self.max_acc_rad_s2
-            cruise = (distance - self.max_vel_rad_s**2 / self.max_acc_rad_s2) / self.max_vel_rad_s
-            peak = self.max_vel_rad_s
-        else:  # triangular: never reaches the cruise speed
-            peak = math.sqrt(distance * self.max_acc_rad_s2)
-            ramp = peak / self.max_acc_rad_s2
-            cruise = 0.0
+        peak = self.max_vel_rad_s
+        if distance < k * peak**2 / self.max_acc_rad_s2:  # the two ramps alone would overshoot
+            peak = math.sqrt(distance * self.max_acc_rad_s2 / k)
+        ramp = k * peak / self.max_acc_rad_s2
+        cruise = (distance - peak * ramp) / peak if peak > 0.0 else 0.0
         object.__setattr__(self, "_ramp_s", ramp)
-        object.__setattr__(self, "_cruise_s", cruise)
+        object.__setattr__(self, "_cruise_s", max(cruise, 0.0))
         object.__setattr__(self, "_peak_vel_rad_s", peak)
 
     @classmethod
     def within(cls, start_s: float, angle_rad: float, limits: BaseLimits, config: MotionConfig) -> "BaseTurnPlan":
-        """A turn inside ``limits`` scaled by the config's base fractions."""
+        """A turn inside ``limits`` scaled by the config's base fractions, with the interface's profile."""
+        profile = "trapezoid" if config.base_interface == "moveto" else config.base_velocity_profile
         return cls(start_s, angle_rad, limits.max_vel_rad_s * config.base_vel_fraction,
-                   limits.max_acc_rad_s2 * config.base_acc_fraction)
+                   limits.max_acc_rad_s2 * config.base_acc_fraction, profile)
 
     @property
     def duration_s(self) -> float:
@@ -503,26 +533,39 @@ class BaseTurnPlan:
     def peak_vel_rad_s(self) -> float:
         return self._peak_vel_rad_s
 
+    def _shape(self, tau: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ramp shape: (distance / (v·ramp), speed / v, acceleration / (v / ramp)) at ramp fraction τ."""
+        if self.profile == "trapezoid":
+            return 0.5 * tau**2, tau, np.ones_like(tau)
+        return (2.5 * tau**4 - 3.0 * tau**5 + tau**6, 10.0 * tau**3 - 15.0 * tau**4 + 6.0 * tau**5,
+                30.0 * tau**2 - 60.0 * tau**3 + 30.0 * tau**4)
+
     def heading_at(self, t_s: ArrayLike):
         """(heading, rate, acceleration) relative to the heading at ``start_s``, for scalar or array t.
 
         Before the start the turn has not begun (0, 0, 0); after the end it rests at ``angle_rad``.
         """
         t = np.asarray(t_s, dtype=float)
-        tt = np.clip(np.atleast_1d(t) - self.start_s, 0.0, self.duration_s)
-        sign = 1.0 if self.angle_rad >= 0.0 else -1.0
-        a, ramp, cruise, peak = self.max_acc_rad_s2, self._ramp_s, self._cruise_s, self._peak_vel_rad_s
-        t_dec = ramp + cruise
-        rem = np.maximum(self.duration_s - tt, 0.0)
-        pos = np.where(
-            tt <= ramp, 0.5 * a * tt**2,
-            np.where(tt <= t_dec, 0.5 * a * ramp**2 + peak * (tt - ramp), abs(self.angle_rad) - 0.5 * a * rem**2),
-        )
-        vel = np.where(tt <= ramp, a * tt, np.where(tt <= t_dec, peak, a * rem))
-        acc = np.where(tt < ramp, a, np.where(tt < t_dec, 0.0, -a))
         raw = np.atleast_1d(t) - self.start_s
-        acc = np.where((raw < 0.0) | (raw >= self.duration_s), 0.0, acc)
-        result = (sign * pos, sign * vel, sign * acc)
+        tt = np.clip(raw, 0.0, self.duration_s)
+        sign = 1.0 if self.angle_rad >= 0.0 else -1.0
+        ramp, cruise, peak = self._ramp_s, self._cruise_s, self._peak_vel_rad_s
+        if ramp <= 0.0:  # a zero turn
+            zeros = np.zeros_like(tt)
+            result = (zeros, zeros, zeros)
+        else:
+            up = np.clip(tt / ramp, 0.0, 1.0)
+            down = np.clip((self.duration_s - tt) / ramp, 0.0, 1.0)
+            s_up, v_up, a_up = self._shape(up)
+            s_dn, v_dn, a_dn = self._shape(down)
+            in_up = tt <= ramp
+            in_down = tt >= ramp + cruise
+            pos = np.where(in_up, peak * ramp * s_up,
+                           np.where(in_down, abs(self.angle_rad) - peak * ramp * s_dn, peak * ramp * 0.5 + peak * (tt - ramp)))
+            vel = np.where(in_up, peak * v_up, np.where(in_down, peak * v_dn, peak))
+            acc = np.where(in_up, peak / ramp * a_up, np.where(in_down, -peak / ramp * a_dn, 0.0))
+            acc = np.where((raw < 0.0) | (raw >= self.duration_s), 0.0, acc)
+            result = (sign * pos, sign * vel, sign * acc)
         if t.ndim == 0:
             return tuple(float(x[0]) for x in result)
         return result
@@ -792,13 +835,14 @@ class GazeMotionPlanner:
         if float(np.max(np.abs(step))) < cfg.dead_zone_rad:
             self.last_reason = f"in the dead zone ({math.degrees(float(np.max(np.abs(step)))):.2f} deg < {cfg.dead_zone_deg:g} deg)"
             return None
+        requested = step
         step, damped = self._guard(step, now_s)
+        self._record_request(requested, now_s)  # held requests count too: an oscillating target stays held
         if float(np.max(np.abs(step))) < cfg.dead_zone_rad:
             self.last_reason = "oscillation guard: holding (repeated reversals)"
             LOGGER.debug(self.last_reason)
             return None
         target = going + step
-        self._record_move(step, now_s)
         rate, acc = self._plan.base_rate(now_s) if self._plan is not None else (0.0, 0.0)
         base = self._plan.base if self._plan is not None and self.base_active(now_s) else None
         gaze_vel = start.velocity + np.array([0.0, rate])
@@ -876,7 +920,7 @@ class GazeMotionPlanner:
                 damped = True
         return step, damped
 
-    def _record_move(self, step: np.ndarray, now_s: float) -> None:
+    def _record_request(self, step: np.ndarray, now_s: float) -> None:
         dz = self.config.dead_zone_rad
         self._moves.append((float(now_s), _sign(step[PITCH], dz), _sign(step[YAW], dz)))
 
