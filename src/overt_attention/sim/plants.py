@@ -229,6 +229,7 @@ class BasePlant:
         self._target_rad = 0.0
         self._cmd_vel = 0.0
         self._last_vel_cmd_s = -math.inf
+        self._segments: List[List[float]] = []  # [duration_s, acceleration] of a displacement
         self.commands: List[Tuple[float, BaseRotation]] = []
         """Every command received, with its time (for tests counting base turns)."""
 
@@ -257,6 +258,7 @@ class BasePlant:
         elif cmd.angle_rad is not None and cmd.angular_vel_rad_s is None and math.isfinite(cmd.angle_rad):
             self._mode = "displacement"
             self._target_rad = self._heading_rad + cmd.angle_rad
+            self._segments = _displacement_segments(cmd.angle_rad, self._vel, self.limits)
         elif cmd.angular_vel_rad_s is not None and cmd.angle_rad is None and math.isfinite(cmd.angular_vel_rad_s):
             self._mode = "velocity"
             self._cmd_vel = float(np.clip(cmd.angular_vel_rad_s, -self.limits.max_vel_rad_s, self.limits.max_vel_rad_s))
@@ -284,25 +286,58 @@ class BasePlant:
         if self._mode == "velocity" and self._now_s + dt - self._last_vel_cmd_s > self.watchdog_s:
             LOGGER.debug("base plant: no velocity command for %.2f s; braking", self.watchdog_s)
             self._mode = "stop"
+        self._now_s += dt
         if self._mode == "displacement":
-            remaining = self._target_rad - self._heading_rad
-            # Fastest speed from which the base can still stop at the target (discrete-time exact).
-            reach = math.sqrt(max(a_max * a_max * dt * dt / 4.0 + 2.0 * a_max * abs(remaining), 0.0)) - a_max * dt / 2.0
-            desired = math.copysign(min(v_max, reach), remaining)
-        elif self._mode == "velocity":
-            desired = self._cmd_vel
-        else:
-            desired = 0.0
+            # Exact integration of the planned constant-acceleration segments.
+            while dt > 1e-15 and self._segments:
+                segment = self._segments[0]
+                h = min(dt, segment[0])
+                self._heading_rad += self._vel * h + 0.5 * segment[1] * h * h
+                self._vel += segment[1] * h
+                segment[0] -= h
+                dt -= h
+                if segment[0] <= 1e-15:
+                    self._segments.pop(0)
+            if not self._segments:
+                self._heading_rad, self._vel, self._mode = self._target_rad, 0.0, "idle"
+            return
+        desired = self._cmd_vel if self._mode == "velocity" else 0.0
         new_vel = self._vel + float(np.clip(desired - self._vel, -a_max * dt, a_max * dt))
         new_vel = float(np.clip(new_vel, -v_max, v_max))
-        step = 0.5 * (self._vel + new_vel) * dt
-        if self._mode == "displacement":
-            remaining = self._target_rad - self._heading_rad
-            if (step * remaining > 0.0 and abs(step) >= abs(remaining)) or (abs(remaining) < 1e-6 and abs(new_vel) <= a_max * dt):
-                step, new_vel = remaining, 0.0
-                self._mode = "idle"
-        self._heading_rad += step
+        self._heading_rad += 0.5 * (self._vel + new_vel) * dt
         self._vel = new_vel
         if self._mode == "stop" and self._vel == 0.0:
             self._mode = "idle"
-        self._now_s += dt
+
+
+def _displacement_segments(angle_rad: float, vel_rad_s: float, limits: BaseLimits) -> List[List[float]]:
+    """Time-optimal constant-acceleration segments that turn by ``angle_rad`` from speed ``vel_rad_s``.
+
+    From rest this is the trapezoid (or triangle) inside MaxVelTheta / MaxAccTheta; a base already
+    turning first brakes (or keeps part of its speed) as needed, and comes back if it cannot stop
+    before the target.
+    """
+    a, v_max = limits.max_acc_rad_s2, limits.max_vel_rad_s
+    sign = 1.0 if angle_rad > 0.0 or (angle_rad == 0.0 and vel_rad_s < 0.0) else -1.0
+    distance, u0 = abs(angle_rad), vel_rad_s * sign  # speed toward the target
+    segments: List[List[float]] = []
+    if u0 < 0.0:  # turning away: brake first, the distance grows by the braking distance
+        segments.append([-u0 / a, sign * a])
+        distance += u0 * u0 / (2.0 * a)
+        u0 = 0.0
+    elif u0 * u0 / (2.0 * a) > distance:  # cannot stop in time: brake, then come back
+        segments.append([u0 / a, -sign * a])
+        return segments + _displacement_segments(-sign * (u0 * u0 / (2.0 * a) - distance), 0.0, limits)
+    if u0 > v_max:
+        peak = v_max
+        segments.append([(u0 - v_max) / a, -sign * a])
+        d1 = (u0 * u0 - v_max * v_max) / (2.0 * a)
+    else:
+        peak = min(v_max, math.sqrt(a * distance + 0.5 * u0 * u0))
+        segments.append([(peak - u0) / a, sign * a])
+        d1 = (peak * peak - u0 * u0) / (2.0 * a)
+    d3 = peak * peak / (2.0 * a)
+    if peak > 0.0:
+        segments.append([max(distance - d1 - d3, 0.0) / peak, 0.0])
+    segments.append([peak / a, -sign * a])
+    return [s for s in segments if s[0] > 0.0]
