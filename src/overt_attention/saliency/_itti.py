@@ -138,7 +138,7 @@ class IttiKoch(SaliencyModel):
         n_orientations: int = 4,
         gabor_wavelength_px: float = 4.0,
         channel_weights: Sequence[float] = (1.0, 1.0, 1.0),
-        local_max_threshold: float = 0.5,
+        local_max_threshold: float = 0.3,
         min_contrast: float = 0.1,
         conspicuity_min_range: float = 0.3,
         blur_sigma_px: float = 2.0,
