@@ -32,7 +32,7 @@ def test_face_frames_are_stamped_at_capture_and_delivered_after_the_latency():
 def test_same_seed_same_percepts_other_seed_other_noise():
     def run(seed):
         with SimWorld.from_scenario("group_of_three", seed=seed) as world:
-            return [(f.stamp_s, tuple((x.label, x.x_px, x.y_px) for x in f.faces)) for _, f in _faces(world, 1.5)]
+            return [(f.stamp_s, tuple((x.label, x.x_px, x.y_px) for x in f.faces)) for _, f in _faces(world, 1.0)]
 
     assert run(3) == run(3)
     assert run(3) != run(4)

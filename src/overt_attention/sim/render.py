@@ -23,7 +23,7 @@ import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Dict, Iterator, List, Sequence, Tuple
 
 import cv2
 import numpy as np
@@ -129,6 +129,7 @@ def _as_rgb(image: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(image[:, :, :3])
 
 
+@functools.lru_cache(maxsize=32)
 def poster_image(name: str) -> np.ndarray:
     """The picture of a poster, (H, W, 3) uint8 RGB."""
     if name == "checkerboard":
@@ -148,6 +149,7 @@ def _lfw_faces() -> np.ndarray:
     return np.asarray(data.lfw_subset())
 
 
+@functools.lru_cache(maxsize=64)
 def face_image(face: str) -> np.ndarray:
     """The face photo for ``face`` (see ``scenario.FACE_PHOTOS``), cropped to the face, RGB uint8."""
     if face == "astronaut":
@@ -164,6 +166,7 @@ def face_image(face: str) -> np.ndarray:
     raise ValueError(f"unknown face {face!r}")
 
 
+@functools.lru_cache(maxsize=64)
 def surface_texture(surface: Surface, width_m: float, height_m: float, *, seed: int) -> np.ndarray:
     """A texture (H, W, 3) uint8 for a wall or floor of the given size, tinted by its colour."""
     w = int(min(1024, max(16, round(width_m * TEXTURE_PX_PER_M))))

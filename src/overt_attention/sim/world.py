@@ -339,7 +339,7 @@ class SimWorld:
         return np.array(state[4], dtype=float), rotation
 
     def link_index(self, name: str) -> int:
-        """Index of a URDF link by name (``KeyError`` listing none of the 99 otherwise is unhelpful, so it names it)."""
+        """Index of a URDF link by name; ``KeyError`` naming it otherwise."""
         if name not in self._links:
             raise KeyError(f"the model has no link {name!r}")
         return self._links[name]
@@ -361,6 +361,10 @@ class SimWorld:
     def _cast_rays(self, starts: np.ndarray, ends: np.ndarray) -> List[int]:
         results = pb.rayTestBatch(starts.tolist(), ends.tolist(), physicsClientId=self._client)
         return [int(r[0]) for r in results]
+
+    def face_views(self) -> List[FaceView]:
+        """How every person's face appears to the camera now (exact, before misses and noise)."""
+        return self._views(self.camera_pose())
 
     def _views(self, camera: CameraPose) -> List[FaceView]:
         return view_faces(self._people, camera, self.camera_model, self.scenario.face_detector, self._cast_rays,
