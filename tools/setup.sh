@@ -48,7 +48,4 @@ fi
 
 .venv/bin/python -m overt_attention.ros.msggen --repo . --out build | sed 's/^/[setup] /'
 
-if [ -f tools/build_sim_model.py ]; then
-  .venv/bin/python tools/build_sim_model.py --out build/sim/pepper_nomesh.urdf | sed 's/^/[setup] /'
-fi
 step "done: '.venv/bin/overt-attention node' runs the node; 'source build/setup.bash' sets up the ROS tools"

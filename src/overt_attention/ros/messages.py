@@ -14,7 +14,8 @@ from pathlib import Path
 
 import overt_attention
 
-BUILD_DIR = Path(os.environ.get("OVERT_ATTENTION_BUILD", Path(overt_attention.__file__).resolve().parents[2] / "build"))
+REPO_DIR = Path(__file__).resolve().parents[3]
+BUILD_DIR = Path(os.environ.get("OVERT_ATTENTION_BUILD", REPO_DIR / "build"))
 GENERATED_PYTHON_DIR = BUILD_DIR / "python"
 
 

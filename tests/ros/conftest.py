@@ -1,0 +1,173 @@
+"""Integration-test harness: a real ROS master on a free loopback port, nodes as real processes.
+
+The test process itself is one rospy client node (``rospy.init_node`` works once per process), the
+nodes under test run as subprocesses of the installed ``overt-attention`` command, and the real
+``rosservice``/``rostopic`` tools are run as a user would run them.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import xmlrpc.client
+from pathlib import Path
+from typing import Callable, List, Optional
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+BUILD = REPO / "build"
+VENV_BIN = REPO / ".venv" / "bin"
+_TMP = Path(tempfile.mkdtemp(prefix="overt-attention-ros-"))
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+PORT = _free_port()
+os.environ.update(
+    ROS_MASTER_URI=f"http://127.0.0.1:{PORT}",
+    ROS_HOSTNAME="127.0.0.1",
+    ROS_HOME=str(_TMP / "ros_home"),
+    ROS_LOG_DIR=str(_TMP / "ros_log"),
+)
+os.environ.pop("ROS_IP", None)
+sys.path.insert(0, str(BUILD / "python"))
+
+
+def child_env(**extra: str) -> dict:
+    """The environment of a process under test: loopback master, generated types, the venv first."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(BUILD / "python") + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    env["ROS_PACKAGE_PATH"] = f"{REPO}:{BUILD / 'share'}"
+    env["PATH"] = f"{VENV_BIN}:{env.get('PATH', '')}"
+    env.update(extra)
+    return env
+
+
+class Process:
+    """A node under test, its output in a log file that is printed when a test fails."""
+
+    def __init__(self, name: str, args: List[str], **env: str) -> None:
+        self.name = name
+        self.log_path = _TMP / f"{name}-{time.monotonic_ns()}.log"
+        self._log = open(self.log_path, "w")
+        self.popen = subprocess.Popen(
+            args, stdout=self._log, stderr=subprocess.STDOUT, env=child_env(**env), cwd=str(REPO),
+            start_new_session=True,
+        )
+
+    def log(self) -> str:
+        self._log.flush()
+        return self.log_path.read_text()
+
+    def stop(self, sig: int = signal.SIGTERM, timeout_s: float = 15.0) -> Optional[int]:
+        if self.popen.poll() is None:
+            self.popen.send_signal(sig)
+            try:
+                self.popen.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.popen.pid, signal.SIGKILL)
+                self.popen.wait(5)
+        self._log.close()
+        return self.popen.returncode
+
+    @property
+    def pid(self) -> int:
+        return self.popen.pid
+
+
+def wait_until(predicate: Callable[[], bool], timeout_s: float, message: str, period_s: float = 0.02) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(period_s)
+    raise AssertionError(f"timed out after {timeout_s:.1f} s: {message}")
+
+
+@pytest.fixture(scope="session")
+def ros_master():
+    """A bare rosmaster on a free port (with /run_id set, so roslaunch works without --wait)."""
+    master = Process("rosmaster", ["rosmaster", "--core", "-p", str(PORT)])
+    proxy = xmlrpc.client.ServerProxy(os.environ["ROS_MASTER_URI"])
+
+    def up() -> bool:
+        try:
+            proxy.getSystemState("/test")
+            return True
+        except OSError:
+            return False
+
+    wait_until(up, 20.0, "the ROS master did not come up")
+    proxy.setParam("/test", "/run_id", "overt-attention-tests")
+    yield os.environ["ROS_MASTER_URI"]
+    master.stop()
+
+
+@pytest.fixture(scope="session")
+def ros_client(ros_master):
+    """This test process as a rospy node (one per process, signals left to pytest)."""
+    import rospy
+
+    rospy.init_node("overt_attention_tests", anonymous=True, disable_signals=True)
+    return rospy
+
+
+def overt_attention(*args: str) -> List[str]:
+    return [str(VENV_BIN / "overt-attention"), *args]
+
+
+class TopicWatcher:
+    """Keeps every message of a topic with its arrival time."""
+
+    def __init__(self, rospy, topic: str, msg_type) -> None:
+        self._lock = threading.Lock()
+        self.messages: List[tuple] = []
+        self._time = time.monotonic
+        self.subscriber = rospy.Subscriber(topic, msg_type, self._on_message, queue_size=50)
+
+    def _on_message(self, msg) -> None:
+        with self._lock:
+            self.messages.append((self._time(), msg))
+            if len(self.messages) > 5000:
+                del self.messages[:1000]
+
+    def latest(self):
+        with self._lock:
+            return self.messages[-1][1] if self.messages else None
+
+    def since(self, start: float) -> list:
+        with self._lock:
+            return [m for t, m in self.messages if t >= start]
+
+    def close(self) -> None:
+        self.subscriber.unregister()
+
+
+def head_of(joint_msg) -> tuple:
+    names = list(joint_msg.name)
+    return joint_msg.position[names.index("HeadPitch")], joint_msg.position[names.index("HeadYaw")]
+
+
+def settled(watcher: TopicWatcher, window_s: float = 0.4, tolerance_rad: float = 1e-4) -> bool:
+    """True when the head has not moved by more than ``tolerance_rad`` for ``window_s``."""
+    recent = watcher.since(time.monotonic() - window_s)
+    if len(recent) < window_s * 30:
+        return False
+    values = [head_of(m) for m in recent]
+    return all(max(abs(a[i] - values[-1][i]) for a in values) < tolerance_rad for i in (0, 1))
+
+
+def degrees(value: float) -> float:
+    return math.degrees(value)
