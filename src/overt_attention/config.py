@@ -8,12 +8,12 @@ line, the key and what would have been accepted.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field as dataclass_field, fields
 from pathlib import Path
-from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
-from .geometry import CAMERAS, PROJECTIONS
+from .config_keys import ALL_KEYS, GROUPS
+from .config_keys.spec import KeySpec
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 DATA_DIR = PACKAGE_ROOT / "data"
@@ -66,92 +66,10 @@ def parse_key_values(text: str, source: str) -> Tuple[Dict[str, Entry], List[str
     return entries, problems
 
 
-# -- value parsers: each returns the value or raises ValueError with the accepted values ----------
-
-
-def _choice(options: Sequence[str], *, lower: bool = False) -> Callable[[str], str]:
-    def parse(value: str) -> str:
-        candidate = value.lower() if lower else value
-        if candidate not in options:
-            raise ValueError(f"'{value}' is not one of: {', '.join(options)}")
-        return candidate
-
-    return parse
-
-
-def _boolean(value: str) -> bool:
-    lowered = value.lower()
-    if lowered not in ("true", "false"):
-        raise ValueError(f"'{value}' is not one of: true, false")
-    return lowered == "true"
-
-
-def _number(low: float, high: float, *, low_open: bool = False, unit: str = "") -> Callable[[str], float]:
-    def parse(value: str) -> float:
-        try:
-            number = float(value)
-        except ValueError:
-            raise ValueError(f"'{value}' is not a number (expected {_range_text(low, high, low_open, unit)})") from None
-        if not math.isfinite(number) or number < low or number > high or (low_open and number == low):
-            raise ValueError(f"{value} is outside {_range_text(low, high, low_open, unit)}")
-        return number
-
-    return parse
-
-
-def _range_text(low: float, high: float, low_open: bool, unit: str) -> str:
-    bracket = "(" if low_open else "["
-    return f"{bracket}{low:g}, {high:g}]{' ' + unit if unit else ''}"
-
-
-def _file_name(value: str) -> str:
-    if not value:
-        raise ValueError("a file name is required")
-    return value
-
-
-@dataclass(frozen=True)
-class KeySpec:
-    """One configuration key: its field, parser, default (``None``: required) and description."""
-
-    key: str
-    field: str
-    parse: Callable[[str], object]
-    default: Optional[str]
-    accepted: str
-    description: str
-
-
-KEYS: Tuple[KeySpec, ...] = (
-    KeySpec("platform", "platform", _choice(("robot", "simulator"), lower=True), "robot",
-            "robot, simulator", "which topic file to use: robotTopics or simulatorTopics"),
-    KeySpec("camera", "camera", _choice(tuple(sorted(CAMERAS))), None,
-            ", ".join(sorted(CAMERAS)), "the RGB camera to use; also its key in the topic file"),
-    KeySpec("realignmentThreshold", "realignment_threshold_deg", _number(0.0, 119.5, low_open=True, unit="degrees"),
-            "50", "(0, 119.5] degrees", "head yaw beyond which the base turns so the head comes back to centre"),
-    KeySpec("xOffsetToHeadYaw", "x_offset_to_head_yaw_deg", _number(-30.0, 30.0, unit="degrees"), "0",
-            "[-30, 30] degrees", "calibration offset subtracted from every yaw target"),
-    KeySpec("yOffsetToHeadPitch", "y_offset_to_head_pitch_deg", _number(-30.0, 30.0, unit="degrees"), "0",
-            "[-30, 30] degrees", "calibration offset subtracted from every pitch target"),
-    KeySpec("robotTopics", "robot_topics", _file_name, None, "a file name",
-            "topic file for the physical robot"),
-    KeySpec("simulatorTopics", "simulator_topics", _file_name, None, "a file name",
-            "topic file for the simulator"),
-    KeySpec("socialAttentionMode", "social_attention_mode", _choice(("saliency", "random")), "saliency",
-            "saliency, random", "how social mode picks a face"),
-    KeySpec("verboseMode", "verbose", _boolean, "false", "true, false",
-            "log every decision and the per-shift motion metrics"),
-    KeySpec("cameraProjection", "camera_projection", _choice(PROJECTIONS), "pinhole",
-            ", ".join(PROJECTIONS), "pixel-to-angle model: pinhole (exact) or linear (the design's equations 1, 2)"),
-    KeySpec("baseInterface", "base_interface", _choice(("moveto", "velocity")), "moveto",
-            "moveto, velocity",
-            "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)"),
-    KeySpec("statusRate", "status_rate_hz", _number(1.0, 100.0, unit="Hz"), "10", "[1, 100] Hz",
-            "rate of /overtAttention/mode"),
-    KeySpec("controlRate", "control_rate_hz", _number(5.0, 200.0, unit="Hz"), "50", "[5, 200] Hz",
-            "rate of the control loop"),
-)
+KEYS: Tuple[KeySpec, ...] = ALL_KEYS
 _KEYS_BY_NAME = {spec.key: spec for spec in KEYS}
+if len(_KEYS_BY_NAME) != len(KEYS):
+    raise RuntimeError("a configuration key is defined in two groups")
 
 
 @dataclass(frozen=True)
@@ -187,12 +105,21 @@ class Config:
     control_rate_hz: float
     topics_path: Path
     topics: Topics
+    values: Mapping[str, object] = dataclass_field(default_factory=dict, repr=False)
+    """Every key's parsed value, by key name (core keys too)."""
+
+    def value(self, key: str):
+        """The parsed value of ``key``; raises KeyError naming the known keys for a typo."""
+        try:
+            return self.values[key]
+        except KeyError:
+            raise KeyError(f"unknown configuration key {key!r}; known: {', '.join(s.key for s in KEYS)}") from None
 
     def describe(self) -> List[str]:
         """Lines for the start-up log: every key and its value."""
         lines = [f"configuration file: {self.path}"]
         for spec in KEYS:
-            lines.append(f"  {spec.key:22s} {getattr(self, spec.field)}")
+            lines.append(f"  {spec.key:22s} {self.values[spec.key]}")
         lines.append(f"  topics file            {self.topics_path}")
         for field in fields(Topics):
             lines.append(f"    {field.name:20s} {getattr(self.topics, field.name)}")
@@ -226,7 +153,7 @@ def load_config(path: Path | str = DEFAULT_CONFIG_PATH, overrides: Optional[Mapp
     for key, value in (overrides or {}).items():
         entries[key] = Entry(key, str(value), f"parameter ~{key}", 0)
 
-    values: Dict[str, object] = {}
+    by_key: Dict[str, object] = {}
     for key, entry in entries.items():
         spec = _KEYS_BY_NAME.get(key)
         if spec is None:
@@ -235,7 +162,7 @@ def load_config(path: Path | str = DEFAULT_CONFIG_PATH, overrides: Optional[Mapp
             )
             continue
         try:
-            values[spec.field] = spec.parse(entry.value)
+            by_key[key] = spec.parse(entry.value)
         except ValueError as error:
             problems.append(f"{entry.where}: key '{key}': {error}")
     for spec in KEYS:
@@ -244,9 +171,10 @@ def load_config(path: Path | str = DEFAULT_CONFIG_PATH, overrides: Optional[Mapp
         if spec.default is None:
             problems.append(f"{path}: required key '{spec.key}' is missing (accepted: {spec.accepted})")
         else:
-            values[spec.field] = spec.parse(spec.default)
+            by_key[spec.key] = spec.parse(spec.default)
     if problems:
         raise ConfigError(problems)
+    values = {spec.field: by_key[spec.key] for spec in KEYS if spec.field}
 
     platform = str(values["platform"])
     topics_name = str(values["robot_topics"] if platform == "robot" else values["simulator_topics"])
@@ -258,7 +186,7 @@ def load_config(path: Path | str = DEFAULT_CONFIG_PATH, overrides: Optional[Mapp
             [f"{where}: key '{topics_key}': topic file '{topics_name}' not found next to {path.name} or in {DATA_DIR}"]
         )
     topics = load_topics(topics_path, camera_key=str(values["camera"]))
-    return Config(path=path, topics_path=topics_path, topics=topics, **values)  # type: ignore[arg-type]
+    return Config(path=path, topics_path=topics_path, topics=topics, values=by_key, **values)  # type: ignore[arg-type]
 
 
 def load_topics(path: Path, *, camera_key: str) -> Topics:
@@ -290,9 +218,31 @@ def load_topics(path: Path, *, camera_key: str) -> Topics:
 
 
 def key_reference_markdown() -> str:
-    """The configuration reference table (kept in the README)."""
+    """The configuration reference table (kept in the README by ``tools/sync_config_docs.py``)."""
     rows = ["| key | accepted | default | effect |", "|---|---|---|---|"]
     for spec in KEYS:
         default = spec.default if spec.default is not None else "required"
         rows.append(f"| `{spec.key}` | {spec.accepted} | {default} | {spec.description} |")
     return "\n".join(rows)
+
+
+#: Values the shipped configuration file uses instead of a key's default (required keys).
+SHIPPED_VALUES = {"camera": "FrontCamera", "robotTopics": "pepperTopics.dat", "simulatorTopics": "simulatorTopics.dat"}
+
+
+def shipped_configuration_text() -> str:
+    """The shipped ``overtAttentionConfiguration.ini``: every key with its default, grouped."""
+    lines = [
+        "# overtAttention configuration: one \"key value\" pair per line; '#' starts a comment.",
+        "# Every key is listed with its default; the README explains each. Generated from the key",
+        "# definitions in src/overt_attention/config_keys by tools/sync_config_docs.py.",
+    ]
+    for group, specs in GROUPS:
+        if not specs:
+            continue
+        lines.append("")
+        lines.append(f"# -- {group}")
+        for spec in specs:
+            value = SHIPPED_VALUES.get(spec.key, spec.default)
+            lines.append(f"{spec.key:26s}{value}")
+    return "\n".join(lines) + "\n"

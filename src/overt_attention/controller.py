@@ -18,8 +18,8 @@ import numpy as np
 from .config import Config
 from .geometry import CAMERAS
 from .modes.base import Mode, ModeContext, ModeRequest
-from .modes.disabled import DisabledMode
-from .modes.location import LocationMode
+from .modes.registry import MODE_TABLE
+from .pose_history import PoseHistory
 from .safety import SafetyEnvelope
 from .types import (
     Decision,
@@ -33,12 +33,6 @@ from .types import (
 )
 
 LOGGER = logging.getLogger(__name__)
-
-#: The modes this version provides. Social, scanning and seeking join when they are built.
-MODE_TABLE: Dict[ModeName, Type[Mode]] = {
-    ModeName.DISABLED: DisabledMode,
-    ModeName.LOCATION: LocationMode,
-}
 
 #: Names the service accepts for each mode (the design document says "seek").
 ALIASES: Dict[str, ModeName] = {"seek": ModeName.SEEKING}
@@ -121,6 +115,7 @@ class AttentionController:
             camera=CAMERAS[config.camera],
             envelope=self.envelope,
             plan_move=plan_move or min_jerk_move,
+            history=PoseHistory(),
         )
         self._modes: Dict[ModeName, Mode] = {name: cls(self.context) for name, cls in self.mode_table.items()}
         self._pending: Optional[ModeRequest] = ModeRequest(ModeName.DISABLED)
@@ -179,6 +174,10 @@ class AttentionController:
             if self._pending is None:
                 self._pending = ModeRequest(self._active.name)
         self._last_now_s = now_s
+        if percepts.joints is not None:
+            self.context.history.add_joints(percepts.joints)
+        if percepts.pose is not None:
+            self.context.history.add_pose(percepts.pose)
         switched = False
         if self._pending is not None:
             request, self._pending = self._pending, None

@@ -189,14 +189,32 @@ class ModeStatus(enum.Enum):
 
 
 @dataclass(frozen=True)
+class GazeRequest:
+    """Where a mode wants the head to point; the motion layer decides how to get there.
+
+    ``pose`` is the head's joint angles relative to the base at the time of the decision.
+    ``allow_base``: the motion layer may turn the base when the yaw is beyond the realignment
+    threshold (the head counter-rotating so the gaze stays on the target). ``duration_s``
+    overrides the amplitude law for this shift (e.g. a slow, calm centring).
+    """
+
+    pose: HeadPose
+    allow_base: bool = True
+    duration_s: Optional[float] = None
+
+
+@dataclass(frozen=True)
 class Decision:
     """What the core wants done this tick, and why.
 
-    ``head`` is a new head goal (``None``: keep the current one), ``cancel_head`` pre-empts the running
-    goal without a new one, ``base`` a base command, ``reason`` a human-readable explanation.
+    ``gaze`` is a new gaze target for the motion layer (``None``: keep going where it goes);
+    ``head`` an explicit head goal, for the rare mode that plans its own trajectory;
+    ``cancel_head`` pre-empts the running goal without a new one; ``base`` an explicit base
+    command; ``reason`` a human-readable explanation.
     """
 
     status: ModeStatus
+    gaze: Optional[GazeRequest] = None
     head: Optional[HeadTrajectory] = None
     cancel_head: bool = False
     base: Optional[BaseRotation] = None

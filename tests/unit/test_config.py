@@ -168,3 +168,22 @@ def test_reference_table_lists_every_key():
     table = key_reference_markdown()
     for spec in KEYS:
         assert f"`{spec.key}`" in table
+
+
+def test_shipped_file_and_readme_table_are_generated_from_the_keys():
+    import subprocess
+    import sys
+
+    from overt_attention.config import PACKAGE_ROOT
+
+    result = subprocess.run([sys.executable, str(PACKAGE_ROOT / "tools" / "sync_config_docs.py"), "--check"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_every_key_is_in_the_shipped_file():
+    from overt_attention.config import parse_key_values
+
+    entries, problems = parse_key_values(DEFAULT_CONFIG_PATH.read_text(), str(DEFAULT_CONFIG_PATH))
+    assert problems == []
+    assert sorted(entries) == sorted(spec.key for spec in KEYS)

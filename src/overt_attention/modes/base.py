@@ -18,7 +18,8 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Tuple
 
 from ..config import Config
-from ..geometry import CameraSpec
+from ..geometry import CameraModel, CameraSpec
+from ..pose_history import PoseHistory
 from ..safety import SafetyEnvelope
 from ..types import Decision, HeadPose, HeadTrajectory, JointStateSample, ModeName, ModeStatus, Percepts
 
@@ -39,12 +40,28 @@ class ModeRequest:
 
 @dataclass(frozen=True)
 class ModeContext:
-    """What every mode may use: the configuration, the camera, the envelope and the motion planner."""
+    """What every mode may use: configuration, camera, envelope, motion planner and pose history.
+
+    ``history`` holds the last seconds of head joint states and base headings (the controller feeds
+    it every tick), so a percept is converted with the head pose at its capture time.
+    """
 
     config: Config
     camera: CameraSpec
     envelope: SafetyEnvelope
     plan_move: HeadMovePlanner
+    history: PoseHistory
+
+    def camera_model(self, width_px: int, height_px: int) -> CameraModel:
+        """The configured camera at the resolution actually received, with the configured projection."""
+        return CameraModel.for_camera(self.camera, width_px, height_px, projection=self.config.camera_projection)
+
+    def head_pose_at(self, stamp_s: float, percepts: Percepts) -> Optional[HeadPose]:
+        """The head pose at ``stamp_s`` from the history, else the latest measurement, else None."""
+        lookup = self.history.head_at(stamp_s)
+        if lookup is not None:
+            return lookup.pose
+        return percepts.joints.pose if percepts.joints is not None else None
 
 
 class Mode(abc.ABC):

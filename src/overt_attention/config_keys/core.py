@@ -1,0 +1,38 @@
+"""Core keys: the original node's keys plus the shell's rates and interfaces."""
+
+from __future__ import annotations
+
+from typing import Tuple
+
+from ..geometry import CAMERAS, PROJECTIONS
+from .spec import KeySpec, boolean, choice, file_name, number
+
+KEYS: Tuple[KeySpec, ...] = (
+    KeySpec("platform", "platform", choice(("robot", "simulator"), lower=True), "robot",
+            "robot, simulator", "which topic file to use: robotTopics or simulatorTopics"),
+    KeySpec("camera", "camera", choice(tuple(sorted(CAMERAS))), None,
+            ", ".join(sorted(CAMERAS)), "the RGB camera to use; also its key in the topic file"),
+    KeySpec("realignmentThreshold", "realignment_threshold_deg", number(0.0, 119.5, low_open=True, unit="degrees"),
+            "50", "(0, 119.5] degrees", "head yaw beyond which the base turns so the head comes back to centre"),
+    KeySpec("xOffsetToHeadYaw", "x_offset_to_head_yaw_deg", number(-30.0, 30.0, unit="degrees"), "0",
+            "[-30, 30] degrees", "calibration offset subtracted from every yaw target"),
+    KeySpec("yOffsetToHeadPitch", "y_offset_to_head_pitch_deg", number(-30.0, 30.0, unit="degrees"), "0",
+            "[-30, 30] degrees", "calibration offset subtracted from every pitch target"),
+    KeySpec("robotTopics", "robot_topics", file_name, None, "a file name",
+            "topic file for the physical robot"),
+    KeySpec("simulatorTopics", "simulator_topics", file_name, None, "a file name",
+            "topic file for the simulator"),
+    KeySpec("socialAttentionMode", "social_attention_mode", choice(("saliency", "random")), "saliency",
+            "saliency, random", "how social mode picks a face"),
+    KeySpec("verboseMode", "verbose", boolean, "false", "true, false",
+            "log every decision and the per-shift motion metrics"),
+    KeySpec("cameraProjection", "camera_projection", choice(PROJECTIONS), "pinhole",
+            ", ".join(PROJECTIONS), "pixel-to-angle model: pinhole (exact) or linear (the design's equations 1, 2)"),
+    KeySpec("baseInterface", "base_interface", choice(("moveto", "velocity")), "moveto",
+            "moveto, velocity",
+            "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)"),
+    KeySpec("statusRate", "status_rate_hz", number(1.0, 100.0, unit="Hz"), "10", "[1, 100] Hz",
+            "rate of /overtAttention/mode"),
+    KeySpec("controlRate", "control_rate_hz", number(5.0, 200.0, unit="Hz"), "50", "[5, 200] Hz",
+            "rate of the control loop"),
+)

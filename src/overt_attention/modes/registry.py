@@ -1,0 +1,16 @@
+"""The mode table: which class serves each mode. The controller validates it at start-up."""
+
+from __future__ import annotations
+
+from typing import Dict, Type
+
+from ..types import ModeName
+from .base import Mode
+from .disabled import DisabledMode
+from .location import LocationMode
+
+#: The modes this version provides (one line per mode).
+MODE_TABLE: Dict[ModeName, Type[Mode]] = {
+    ModeName.DISABLED: DisabledMode,
+    ModeName.LOCATION: LocationMode,
+}
