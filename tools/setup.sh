@@ -41,6 +41,7 @@ deps_digest=$(cat pyproject.toml | sha256sum | cut -d' ' -f1)
 if [ ! -f build/.pip-stamp ] || [ "$(cat build/.pip-stamp)" != "$deps_digest" ]; then
   step "installing the project and its pinned dependencies into .venv"
   .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,sim]'
+  .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps 'qibullet>=1.4.6,<1.5'
   echo "$deps_digest" > build/.pip-stamp
 else
   step "project installed in .venv"
@@ -48,4 +49,10 @@ fi
 
 .venv/bin/python -m overt_attention.ros.msggen --repo . --out build | sed 's/^/[setup] /'
 
+if [ ! -f build/sim/pepper_nomesh.urdf ] || [ tools/build_sim_model.py -nt build/sim/pepper_nomesh.urdf ]; then
+  step "building the simulator's mesh-free Pepper model"
+  .venv/bin/python tools/build_sim_model.py build/sim/pepper_nomesh.urdf | sed 's/^/[setup] /'
+else
+  step "simulator model present"
+fi
 step "done: '.venv/bin/overt-attention node' runs the node; 'source build/setup.bash' sets up the ROS tools"
