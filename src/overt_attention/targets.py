@@ -1,0 +1,125 @@
+"""From percepts to gaze targets: where to point the head to look at a face, a sound or a pixel.
+
+Every percept is converted with the head pose at its capture time (from the pose history), so a
+head in motion does not add its own movement to the target. Faces with a known depth become 3-D
+points (exact, the camera's offset from the head axes included); faces without one get a depth
+estimated from their box size; pixels (saliency winners) are treated as far targets.
+
+The calibration offsets ``xOffsetToHeadYaw``/``yOffsetToHeadPitch`` (degrees) are subtracted from
+every visual target here and nowhere else.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+from .geometry import (
+    CameraModel,
+    camera_pose_in_base,
+    direction_to_head_angles,
+    point_to_head_angles,
+    ray_in_camera,
+)
+from .modes.base import ModeContext
+from .types import Face, HeadPose, Percepts
+
+#: Typical width of a human face (the box a face detector draws), for depth from box size.
+FACE_WIDTH_M = 0.16
+#: Depth assumed for a far target when nothing better is known.
+FAR_TARGET_DEPTH_M = 3.0
+
+
+@dataclass(frozen=True)
+class VisualTarget:
+    """A gaze target: the head pose that looks at it, and what is known about its distance."""
+
+    pose: HeadPose
+    depth_m: float
+    depth_estimated: bool
+
+
+def image_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
+    """The camera model of the images faces and saliency refer to: the received size, else nominal."""
+    if percepts.image is not None:
+        return context.camera_model(percepts.image.width_px, percepts.image.height_px)
+    return context.camera_model(context.camera.nominal_width_px, context.camera.nominal_height_px)
+
+
+def depth_from_box_m(face: Face, model: CameraModel) -> Optional[float]:
+    """Distance along the optical axis estimated from the box width (pinhole: Z = f * W / w)."""
+    size_px = face.width_px if face.width_px > 0 else face.height_px
+    if size_px <= 0:
+        return None
+    return model.fx_px * FACE_WIDTH_M / size_px
+
+
+def face_depth_m(face: Face, model: CameraModel) -> tuple:
+    """(depth, estimated): the measured depth, else the box-size estimate, else a far default."""
+    if face.depth_m > 0.0:
+        return face.depth_m, False
+    estimate = depth_from_box_m(face, model)
+    if estimate is not None:
+        return estimate, True
+    return FAR_TARGET_DEPTH_M, True
+
+
+def _apply_offsets(pose: HeadPose, context: ModeContext) -> HeadPose:
+    config = context.config
+    return HeadPose(
+        pitch_rad=pose.pitch_rad - math.radians(config.y_offset_to_head_pitch_deg),
+        yaw_rad=pose.yaw_rad - math.radians(config.x_offset_to_head_yaw_deg),
+    )
+
+
+def pixel_target(
+    x_px: float, y_px: float, stamp_s: float, context: ModeContext, percepts: Percepts,
+    *, depth_m: Optional[float] = None, model: Optional[CameraModel] = None,
+) -> Optional[VisualTarget]:
+    """The head pose (relative to the base) that centres pixel (x, y) of an image captured at ``stamp_s``.
+
+    ``depth_m`` (along the optical axis) makes it exact for a near target; ``None`` treats the pixel
+    as far away (only its direction counts). Returns None when the head pose is unknown.
+    """
+    head = context.head_pose_at(stamp_s, percepts)
+    if head is None:
+        return None
+    model = model or image_camera_model(context, percepts)
+    dyaw, dpitch = model.pixel_to_angles(x_px, y_px)
+    position, rotation = camera_pose_in_base(head, context.camera)
+    ray_base = rotation @ ray_in_camera(dyaw, dpitch)
+    if depth_m is None:
+        pose = direction_to_head_angles(ray_base)
+        return VisualTarget(_apply_offsets(pose, context), FAR_TARGET_DEPTH_M, True)
+    forward = float(ray_in_camera(dyaw, dpitch)[0])
+    point = position + ray_base * (depth_m / max(forward, 1e-6))
+    try:
+        pose = point_to_head_angles(point, context.camera)
+    except ValueError:
+        pose = direction_to_head_angles(ray_base)
+    return VisualTarget(_apply_offsets(pose, context), depth_m, False)
+
+
+def face_target(face: Face, stamp_s: float, context: ModeContext, percepts: Percepts) -> Optional[VisualTarget]:
+    """The head pose that looks at ``face`` (from a face message captured at ``stamp_s``)."""
+    model = image_camera_model(context, percepts)
+    depth, estimated = face_depth_m(face, model)
+    target = pixel_target(face.x_px, face.y_px, stamp_s, context, percepts, depth_m=depth, model=model)
+    if target is None:
+        return None
+    return VisualTarget(target.pose, depth, estimated)
+
+
+def sound_target(azimuth_rad: float, stamp_s: float, context: ModeContext, percepts: Percepts,
+                 *, pitch_rad: float) -> Optional[HeadPose]:
+    """The head pose that turns to a voice heard at ``azimuth_rad`` from the head (positive left).
+
+    The sound's direction is relative to the head at its capture time; the pitch is chosen by
+    the caller (a voice carries no elevation).
+    """
+    head = context.head_pose_at(stamp_s, percepts)
+    if head is None:
+        return None
+    return HeadPose(pitch_rad=pitch_rad, yaw_rad=head.yaw_rad + azimuth_rad)
+

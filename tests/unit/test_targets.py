@@ -1,0 +1,106 @@
+"""Percepts to gaze targets: faces with and without depth, capture-time pose, offsets, sound."""
+
+import math
+
+import numpy as np
+import pytest
+
+from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.controller import AttentionController
+from overt_attention.geometry import CAMERAS, CameraModel, axis_miss_angle_rad, camera_pose_in_base
+from overt_attention.targets import FACE_WIDTH_M, depth_from_box_m, face_target, pixel_target, sound_target
+from overt_attention.types import Face, HeadPose, JointStateSample, Percepts
+
+SPEC = CAMERAS["FrontCamera"]
+
+
+def context(**overrides):
+    config = load_config(DEFAULT_CONFIG_PATH, {k: str(v) for k, v in overrides.items()})
+    return AttentionController(config).context
+
+
+def project(point_base, head: HeadPose, model: CameraModel):
+    """Pixel and depth of a base-frame point seen with the head at ``head`` (independent projection)."""
+    position, rotation = camera_pose_in_base(head, SPEC)
+    local = rotation.T @ (np.asarray(point_base) - position)  # x forward, y left, z up
+    x = model.width_px / 2 - model.fx_px * local[1] / local[0]
+    y = model.height_px / 2 - model.fy_px * local[2] / local[0]
+    return x, y, local[0]
+
+
+def unproject(x, y, depth, head: HeadPose, model: CameraModel):
+    """Base-frame point at pixel (x, y) and depth (along the axis), by the pinhole equations."""
+    position, rotation = camera_pose_in_base(head, SPEC)
+    local = np.array([depth, -(x - model.width_px / 2) / model.fx_px * depth, -(y - model.height_px / 2) / model.fy_px * depth])
+    return position + rotation @ local
+
+
+@pytest.mark.parametrize("head", [HeadPose(-0.2, 0.0), HeadPose(0.1, 0.6), HeadPose(-0.3, -0.9)])
+@pytest.mark.parametrize("pixel_depth", [(320, 240, 2.0), (50, 400, 1.2), (600, 30, 3.5), (200, 300, 0.8)])
+def test_face_with_depth_is_put_on_the_optical_axis(head, pixel_depth):
+    ctx = context()
+    joints = JointStateSample(1.0, head.pitch_rad, head.yaw_rad)
+    ctx.history.add_joints(joints)
+    model = ctx.camera_model(640, 480)
+    x, y, depth = pixel_depth
+    point = unproject(x, y, depth, head, model)
+    assert project(point, head, model) == pytest.approx((x, y, depth))
+    target = face_target(Face("1", x, y, depth), 1.0, ctx, Percepts(joints=joints))
+    assert not target.depth_estimated
+    assert math.degrees(axis_miss_angle_rad(target.pose, SPEC, point)) < 0.01
+
+
+def test_capture_time_pose_is_used_not_the_latest():
+    ctx = context()
+    then, now = HeadPose(-0.2, 0.0), HeadPose(-0.2, 0.5)
+    ctx.history.add_joints(JointStateSample(1.0, then.pitch_rad, then.yaw_rad))
+    ctx.history.add_joints(JointStateSample(1.2, now.pitch_rad, now.yaw_rad))
+    model = ctx.camera_model(640, 480)
+    point = (2.5, 0.6, 1.2)
+    x, y, depth = project(point, then, model)  # the image was taken at t = 1.0
+    percepts = Percepts(joints=JointStateSample(1.2, now.pitch_rad, now.yaw_rad))
+    target = face_target(Face("1", x, y, depth), 1.0, ctx, percepts)
+    assert math.degrees(axis_miss_angle_rad(target.pose, SPEC, np.array(point))) < 0.01
+    wrong = face_target(Face("1", x, y, depth), 1.2, ctx, percepts)  # with the pose at arrival
+    assert math.degrees(axis_miss_angle_rad(wrong.pose, SPEC, np.array(point))) > 20
+
+
+def test_unknown_depth_is_estimated_from_the_box_size():
+    model = CameraModel.from_fov(640, 480, 56.3, 43.7)
+    width_px = model.fx_px * FACE_WIDTH_M / 1.5
+    assert depth_from_box_m(Face("1", 0, 0, 0.0, width_px, width_px), model) == pytest.approx(1.5)
+    assert depth_from_box_m(Face("1", 0, 0, 0.0), model) is None
+    ctx = context()
+    joints = JointStateSample(0.0, -0.2, 0.0)
+    target = face_target(Face("1", 320, 200, 0.0, width_px, width_px), 0.0, ctx, Percepts(joints=joints))
+    assert target.depth_estimated and target.depth_m == pytest.approx(1.5)
+
+
+def test_offsets_are_subtracted_in_degrees():
+    plain, shifted = context(), context(xOffsetToHeadYaw=5, yOffsetToHeadPitch=-3)
+    joints = JointStateSample(0.0, -0.2, 0.1)
+    for ctx in (plain, shifted):
+        ctx.history.add_joints(joints)
+    a = pixel_target(400, 100, 0.0, plain, Percepts(joints=joints))
+    b = pixel_target(400, 100, 0.0, shifted, Percepts(joints=joints))
+    assert math.degrees(a.pose.yaw_rad - b.pose.yaw_rad) == pytest.approx(5.0)
+    assert math.degrees(a.pose.pitch_rad - b.pose.pitch_rad) == pytest.approx(-3.0)
+
+
+def test_far_pixel_at_the_centre_keeps_the_head_where_it_is():
+    ctx = context()
+    joints = JointStateSample(0.0, 0.15, -0.4)
+    target = pixel_target(320, 240, 0.0, ctx, Percepts(joints=joints))
+    assert target.pose.yaw_rad == pytest.approx(-0.4) and target.pose.pitch_rad == pytest.approx(0.15)
+
+
+def test_unknown_head_pose_gives_no_target():
+    assert pixel_target(10, 10, 0.0, context(), Percepts()) is None
+
+
+def test_sound_is_relative_to_the_head_at_capture_time():
+    ctx = context()
+    ctx.history.add_joints(JointStateSample(0.0, -0.2, 0.3))
+    ctx.history.add_joints(JointStateSample(0.5, -0.2, 0.8))
+    pose = sound_target(math.radians(20), 0.0, ctx, Percepts(joints=JointStateSample(0.5, -0.2, 0.8)), pitch_rad=-0.1)
+    assert pose.yaw_rad == pytest.approx(0.3 + math.radians(20)) and pose.pitch_rad == -0.1
