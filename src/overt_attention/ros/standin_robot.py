@@ -1,17 +1,23 @@
-"""A stand-in Pepper for running the node without a robot: head action server, joints, base, pose.
+"""A stand-in Pepper for running the node without a robot, and the robot interfaces it shares with the simulator.
 
-It serves ``FollowJointTrajectory`` on the head topic (follows the trajectory within Pepper's
-velocity limits, publishes feedback, reports success, honours cancel and pre-emption), publishes
-``/joint_states`` at 50 Hz, turns the base for displacement (``cmd_moveto``) and velocity
-(``cmd_vel``) commands and publishes ``/robotLocalization/pose`` (theta in degrees). The dynamics
-are the simulator's plants, so the stand-in and the simulated world move alike.
+:class:`HeadActionServer` serves ``FollowJointTrajectory`` on the head topic (follows the
+trajectory within Pepper's velocity limits, publishes feedback, reports success, honours cancel
+and pre-emption) over any :class:`HeadDriver`; :func:`subscribe_base_commands` turns
+displacement (``cmd_moveto``) and velocity (``cmd_vel``) commands into :class:`BaseRotation`.
+Both are used by :class:`StandinRobot` (plants only, wall or ROS time) and by the simulator node
+(``sim_node.py``, the plants inside a :class:`~overt_attention.sim.world.SimWorld`).
+
+The stand-in publishes ``/joint_states`` at 50 Hz and ``/robotLocalization/pose`` (theta in
+degrees). The dynamics are the simulator's plants, so the stand-in and the simulated world move
+alike.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import threading
-from typing import List, Optional
+from typing import Callable, List, Optional, Protocol
 
 import actionlib
 import rospy
@@ -20,7 +26,7 @@ from sensor_msgs.msg import JointState
 
 from ..config import Config
 from ..sim.plants import BasePlant, HeadPlant
-from ..types import HeadPose, RobotPose
+from ..types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample, RobotPose
 from . import conversions as conv
 from .messages import FollowJointTrajectoryAction, FollowJointTrajectoryFeedback, FollowJointTrajectoryResult
 
@@ -31,6 +37,113 @@ POSE_RATE_HZ = 20.0
 GOAL_SETTLE_S = 0.05
 
 
+class HeadDriver(Protocol):
+    """What the head action server needs from a head: start, cancel, sample (thread-safe)."""
+
+    def start(self, trajectory: HeadTrajectory) -> None: ...
+
+    def cancel(self, now_s: float) -> None: ...
+
+    def sample(self, now_s: float) -> JointStateSample: ...
+
+
+class HeadActionServer:
+    """``FollowJointTrajectory`` over a :class:`HeadDriver`, in ROS time (wall or ``/clock``).
+
+    A goal starts on arrival (the node sends header stamp zero) and succeeds once its last point's
+    time plus :data:`GOAL_SETTLE_S` has passed; feedback goes out at ``feedback_rate_hz``. A new
+    goal pre-empts the running one (the head plant retargets from where it is); a cancel without a
+    new goal holds the head where it is.
+    """
+
+    def __init__(self, topic: str, head: HeadDriver, *, feedback_rate_hz: float = JOINT_STATE_RATE_HZ) -> None:
+        if not feedback_rate_hz > 0:
+            raise ValueError(f"`feedback_rate_hz` must be positive; got {feedback_rate_hz!r}")
+        self._head = head
+        self._feedback_rate_hz = float(feedback_rate_hz)
+        self.goal_count = 0
+        self._server = actionlib.SimpleActionServer(topic, FollowJointTrajectoryAction, execute_cb=self._execute,
+                                                    auto_start=False)
+        self._server.start()
+
+    def _execute(self, goal) -> None:
+        """Follow one goal; runs in the action server's thread, polling for pre-emption."""
+        start = rospy.get_time()
+        try:
+            trajectory = conv.trajectory_from_goal_msg(goal, start)
+        except ValueError as error:
+            result = FollowJointTrajectoryResult(error_code=FollowJointTrajectoryResult.INVALID_JOINTS,
+                                                 error_string=str(error))
+            self._server.set_aborted(result, str(error))
+            return
+        if not trajectory.points:
+            self._server.set_succeeded(FollowJointTrajectoryResult(error_string="empty trajectory"))
+            return
+        self.goal_count += 1
+        self._head.start(trajectory)
+        end_s = start + trajectory.duration_s + GOAL_SETTLE_S
+        rate = rospy.Rate(self._feedback_rate_hz)
+        while not rospy.is_shutdown():
+            now = rospy.get_time()
+            if self._server.is_preempt_requested():
+                if not self._server.is_new_goal_available():
+                    self._head.cancel(now)
+                self._server.set_preempted(FollowJointTrajectoryResult(error_string="preempted"))
+                return
+            sample = self._head.sample(now)
+            feedback = FollowJointTrajectoryFeedback()
+            feedback.header.stamp = rospy.Time.from_sec(sample.stamp_s)
+            feedback.joint_names = list(conv.HEAD_JOINT_NAMES)
+            feedback.actual.positions = [sample.pitch_rad, sample.yaw_rad]
+            feedback.actual.velocities = [sample.pitch_vel_rad_s, sample.yaw_vel_rad_s]
+            self._server.publish_feedback(feedback)
+            if now >= end_s:
+                break
+            try:
+                rate.sleep()
+            except (rospy.ROSInterruptException, rospy.ROSTimeMovedBackwardsException):
+                return
+        if not rospy.is_shutdown():
+            self._server.set_succeeded(FollowJointTrajectoryResult(error_code=0, error_string="ok"))
+
+
+def subscribe_base_commands(config: Config, apply: Callable[[BaseRotation], None], *,
+                            cmd_vel_topic: str = "/cmd_vel") -> List[rospy.Subscriber]:
+    """Subscribe to the Wheels topic (with the configured interface) and to ``cmd_vel_topic`` (velocity).
+
+    ``apply`` receives each command as a :class:`BaseRotation`; it must be thread-safe.
+    """
+    wheels = config.topics.wheels
+    interface = "moveto" if config.base_interface == "moveto" else "velocity"
+
+    def on_twist(twist: Twist, kind: str) -> None:
+        apply(conv.twist_to_base(twist, interface=kind))
+
+    subs = [rospy.Subscriber(wheels, Twist, on_twist, callback_args=interface, queue_size=10)]
+    if cmd_vel_topic and cmd_vel_topic != wheels:
+        subs.append(rospy.Subscriber(cmd_vel_topic, Twist, on_twist, callback_args="velocity", queue_size=10))
+    return subs
+
+
+class _PlantHead:
+    """A :class:`HeadPlant` behind a lock, as a :class:`HeadDriver`."""
+
+    def __init__(self, plant: HeadPlant, lock: threading.Lock) -> None:
+        self._plant, self._lock = plant, lock
+
+    def start(self, trajectory: HeadTrajectory) -> None:
+        with self._lock:
+            self._plant.set_trajectory(trajectory)
+
+    def cancel(self, now_s: float) -> None:
+        with self._lock:
+            self._plant.cancel(now_s)
+
+    def sample(self, now_s: float) -> JointStateSample:
+        with self._lock:
+            return self._plant.step(now_s)
+
+
 class StandinRobot:
     """Owns a head plant and a base plant and exposes them over the robot's ROS interfaces."""
 
@@ -39,29 +152,22 @@ class StandinRobot:
         now = rospy.get_time()
         self.head = HeadPlant(initial=HeadPose(0.0, 0.0))
         self.base = BasePlant(pose=RobotPose(now, start_pose.x_m, start_pose.y_m, start_pose.theta_rad))
-        self._goal_count = 0
         topics = config.topics
         self._joint_pub = rospy.Publisher(topics.joint_states, JointState, queue_size=1)
         self._pose_pub = rospy.Publisher(topics.robot_pose, Pose2D, queue_size=1)
-        self._wheel_subs: List[rospy.Subscriber] = [
-            rospy.Subscriber(topics.wheels, Twist, self._on_wheels, callback_args="moveto"
-                             if config.base_interface == "moveto" else "velocity", queue_size=10),
-        ]
-        if cmd_vel_topic and cmd_vel_topic != topics.wheels:
-            self._wheel_subs.append(rospy.Subscriber(cmd_vel_topic, Twist, self._on_wheels,
-                                                     callback_args="velocity", queue_size=10))
-        self._server = actionlib.SimpleActionServer(
-            topics.head, FollowJointTrajectoryAction, execute_cb=self._execute, auto_start=False
-        )
-        self._server.start()
+        self._wheel_subs = subscribe_base_commands(config, self._on_base_command, cmd_vel_topic=cmd_vel_topic)
+        self._server = HeadActionServer(topics.head, _PlantHead(self.head, self._lock))
         self._joint_timer = rospy.Timer(rospy.Duration(1.0 / JOINT_STATE_RATE_HZ), self._publish_joints)
         self._pose_timer = rospy.Timer(rospy.Duration(1.0 / POSE_RATE_HZ), self._publish_pose)
         rospy.loginfo("%s: serving %s; publishing %s and %s; base commands on %s",
                       rospy.get_name(), topics.head, topics.joint_states, topics.robot_pose,
                       ", ".join(s.name for s in self._wheel_subs))
 
-    def _on_wheels(self, twist: Twist, interface: str) -> None:
-        command = conv.twist_to_base(twist, interface=interface)
+    @property
+    def goal_count(self) -> int:
+        return self._server.goal_count
+
+    def _on_base_command(self, command: BaseRotation) -> None:
         with self._lock:
             self.base.command(command, rospy.get_time())
 
@@ -85,46 +191,6 @@ class StandinRobot:
         except rospy.ROSException:
             pass
 
-    def _execute(self, goal) -> None:
-        """Follow one goal; runs in the action server's thread, polling for pre-emption."""
-        start = rospy.get_time()
-        try:
-            trajectory = conv.trajectory_from_goal_msg(goal, start)
-        except ValueError as error:
-            result = FollowJointTrajectoryResult(error_code=FollowJointTrajectoryResult.INVALID_JOINTS,
-                                                 error_string=str(error))
-            self._server.set_aborted(result, str(error))
-            return
-        if not trajectory.points:
-            self._server.set_succeeded(FollowJointTrajectoryResult(error_string="empty trajectory"))
-            return
-        with self._lock:
-            self._goal_count += 1
-            self.head.set_trajectory(trajectory)
-        end_s = start + trajectory.duration_s + GOAL_SETTLE_S
-        rate = rospy.Rate(JOINT_STATE_RATE_HZ)
-        while not rospy.is_shutdown():
-            now = rospy.get_time()
-            if self._server.is_preempt_requested():
-                with self._lock:
-                    if not self._server.is_new_goal_available():
-                        self.head.cancel(now)
-                self._server.set_preempted(FollowJointTrajectoryResult(error_string="preempted"))
-                return
-            with self._lock:
-                sample = self.head.step(now)
-            feedback = FollowJointTrajectoryFeedback()
-            feedback.joint_names = list(conv.HEAD_JOINT_NAMES)
-            feedback.actual.positions = [sample.pitch_rad, sample.yaw_rad]
-            self._server.publish_feedback(feedback)
-            if now >= end_s:
-                break
-            try:
-                rate.sleep()
-            except rospy.ROSInterruptException:
-                return
-        self._server.set_succeeded(FollowJointTrajectoryResult(error_code=0, error_string="ok"))
-
 
 def run(config: Config, argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="overt-attention standin-robot", description=__doc__.splitlines()[0])
@@ -132,7 +198,6 @@ def run(config: Config, argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--y", type=float, default=0.0, help="start y in metres")
     parser.add_argument("--theta-deg", type=float, default=0.0, help="start heading in degrees")
     args = parser.parse_args(argv)
-    import math
 
     rospy.init_node(NODE_NAME)
     StandinRobot(config, start_pose=RobotPose(0.0, args.x, args.y, math.radians(args.theta_deg)))
