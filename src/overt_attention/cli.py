@@ -1,4 +1,4 @@
-"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``demo``."""
+"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``sim``, ``demo``."""
 
 from __future__ import annotations
 
@@ -46,6 +46,12 @@ def _standin_robot(args: argparse.Namespace, rest: List[str]) -> int:
     return standin_robot.run(config, [a for a in rest if ":=" not in a])
 
 
+def _sim(rest: List[str]) -> int:
+    from .ros import sim_node
+
+    return sim_node.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
 def _demo(args: argparse.Namespace) -> int:
     from . import demo
 
@@ -65,6 +71,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     p_robot = sub.add_parser("standin-robot", help="run a stand-in robot: head action server, joints, base, pose")
     p_robot.add_argument("--config", help="configuration file whose topics to serve")
 
+    sub.add_parser("sim", help="run the simulated Pepper in a scenario (see `overt-attention sim -h`)",
+                   add_help=False)
+
     p_demo = sub.add_parser("demo", help="start a master, the robot and the node, and drive the modes")
     p_demo.add_argument("--output", default="output", help="folder for the demo's outputs")
 
@@ -76,6 +85,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _node(args, rest)
     if args.command == "standin-robot":
         return _standin_robot(args, rest)
+    if args.command == "sim":
+        return _sim(rest)
     if rest:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     if args.command == "check-config":
