@@ -20,7 +20,9 @@ Public API:
 * :func:`sample_head_trajectory` — a planned motion as a :class:`~overt_attention.types.HeadTrajectory`.
 * :class:`BaseTurnPlan` — a trapezoidal base turn, as one displacement or as a velocity stream.
 * :class:`MotionConfig`, :class:`HeadState`, :class:`GazeMotionPlanner` — the online planner.
-* :func:`plan_head_move` — a one-shot rest-to-rest move with the ``HeadMovePlanner`` signature.
+* :func:`plan_head_move` — a one-shot rest-to-rest move (the node's shutdown centring).
+* :func:`motion_config_from` — the :class:`MotionConfig` of a loaded configuration.
+* :class:`MotionView` — the read-only view the modes get.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Deque, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -317,6 +319,20 @@ class MotionConfig:
         return math.radians(self.realignment_threshold_deg)
 
 
+def motion_config_from(config, *, command_period_s: Optional[float] = None) -> MotionConfig:
+    """The :class:`MotionConfig` of a loaded configuration (motion keys, ``realignmentThreshold``, ``baseInterface``).
+
+    ``command_period_s`` (default: one control tick, ``1 / controlRate``) is how far ahead a
+    velocity command asks for the planned rate.
+    """
+    from .config_keys.motion import MOTION_FIELDS
+
+    values = {fieldname: config.value(key) for key, fieldname in MOTION_FIELDS.items()}
+    values["oscillation_max_reversals"] = int(values["oscillation_max_reversals"])
+    period = 1.0 / float(config.control_rate_hz) if command_period_s is None else float(command_period_s)
+    return MotionConfig(base_command_lookahead_s=period, **values)
+
+
 # ----------------------------------------------------------------------------------------------
 # Duration law and sampling
 # ----------------------------------------------------------------------------------------------
@@ -446,9 +462,9 @@ def plan_head_move(
     config: MotionConfig = MotionConfig(),
     limits: HeadLimits = PEPPER_HEAD_LIMITS,
 ) -> HeadTrajectory:
-    """A one-shot minimum-jerk move from the measured joints to ``goal`` (the modes' ``plan_move``).
+    """A one-shot minimum-jerk move from the measured joints to ``goal`` (no dead zone, no memory).
 
-    Matches ``HeadMovePlanner`` (goal, now_s, joints) -> trajectory: no dead zone, no memory. The
+    For a caller outside the control loop, such as the node centring the head at shut-down. The
     goal is clamped into the envelope first. Without a measurement the head's position is unknown,
     so a single position-only point at the amplitude law's largest duration is sent and the joint
     controller ramps to it.
@@ -774,6 +790,48 @@ class GazeMotionPlanner:
         self._base_plan = None
         self.last_reason = "cancelled"
 
+    def release_head(self, now_s: float) -> None:
+        """Someone else moves the head now (an explicit head goal): forget the head plan.
+
+        The next :meth:`retarget` starts from the measured joint state. A base turn in progress
+        keeps running.
+        """
+        self._check_time(now_s)
+        self._plan = None
+        self._hold = None
+        self._cancelled_at_s = None
+        self.last_reason = "head released to an explicit goal; planning from the joints"
+
+    def release_base(self, now_s: float) -> bool:
+        """Someone else commands the base now (an explicit base command): forget the base plan.
+
+        No stop is sent for a planned turn (the explicit command replaces it) and the cooldown
+        counts from now. A head plan counter-rotating against that turn is dropped too (the head
+        holds); returns True then, so the caller pre-empts the running head goal.
+        """
+        self._check_time(now_s)
+        dropped_head = False
+        if self.base_active(now_s):
+            self._last_turn_end_s = float(now_s)
+            if self._plan is not None and self._plan.base is not None:
+                state = self._plan.state(now_s)
+                self._plan = None
+                self._hold = HeadState(float(now_s), state.pitch_rad, state.yaw_rad)
+                self._cancelled_at_s = float(now_s)
+                dropped_head = True
+        self._base_plan = None
+        self._base_sent = False
+        self._base_stop_pending = False
+        return dropped_head
+
+    def active(self, now_s: float) -> bool:
+        """True while something is planned or still to be sent: a head move, a base turn or a stop."""
+        if self._base_stop_pending or self.base_active(now_s):
+            return True
+        if self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity":
+            return True  # the stop at the end of the stream is still to come
+        return self._plan is not None and now_s < self._plan.end_s
+
     # -- base ----------------------------------------------------------------------------------
     def base_command(self, now_s: float) -> Optional[BaseRotation]:
         """What to send to the base this tick, or ``None``.
@@ -802,14 +860,34 @@ class GazeMotionPlanner:
         return None
 
     # -- retarget ------------------------------------------------------------------------------
-    def retarget(self, goal: HeadPose, now_s: float) -> Optional[HeadTrajectory]:
+    def retarget(
+        self,
+        goal: HeadPose,
+        now_s: float,
+        *,
+        allow_base: bool = True,
+        duration_s: Optional[float] = None,
+        dead_zone_deg: Optional[float] = None,
+    ) -> Optional[HeadTrajectory]:
         """Aim the gaze at ``goal`` (head angles relative to the base at ``now_s``).
 
         Returns the head goal to send (starting at ``now_s``, C²-continuous with the previous one),
         or ``None`` when nothing should be sent: the goal lies in the dead zone, the oscillation
         guard holds it, or the head's state is unknown. ``last_reason`` says which.
+
+        Args:
+            allow_base: the base may turn (a goal beyond the threshold or behind the robot);
+                otherwise the goal is clamped into the head's range.
+            duration_s: the shift's duration instead of the amplitude law (the speed cap still
+                lengthens it when needed).
+            dead_zone_deg: this request's dead zone instead of the configured one (a static,
+                precise target such as a world point can use a smaller one).
         """
         self._check_time(now_s)
+        if duration_s is not None and not (math.isfinite(duration_s) and 0.0 < duration_s <= 5.0):
+            raise ValueError(f"`duration_s` must be in (0, 5] s or None; got {duration_s!r}")
+        if dead_zone_deg is not None and not (math.isfinite(dead_zone_deg) and 0.0 <= dead_zone_deg <= 20.0):
+            raise ValueError(f"`dead_zone_deg` must be in [0, 20] degrees or None; got {dead_zone_deg!r}")
         if not (math.isfinite(goal.pitch_rad) and math.isfinite(goal.yaw_rad)):
             self.last_reason = f"rejected a non-finite goal {goal}"
             LOGGER.error(self.last_reason)
@@ -821,10 +899,13 @@ class GazeMotionPlanner:
             LOGGER.warning(self.last_reason)
             return None
         cfg = self.config
+        if duration_s is not None:
+            cfg = replace(cfg, base_duration_s=float(duration_s), duration_per_deg_s=0.0)
+        if dead_zone_deg is not None:
+            cfg = replace(cfg, dead_zone_deg=float(dead_zone_deg))
         goal_yaw = _wrap(goal.yaw_rad)
-        if (cfg.realignment_enabled and abs(goal_yaw) > cfg.realignment_threshold_rad and not self.base_active(now_s)
-                and now_s >= self._last_turn_end_s + cfg.realignment_cooldown_s):
-            return self._realign(HeadPose(goal.pitch_rad, goal_yaw), start, now_s)
+        if allow_base and self.wants_realignment(goal_yaw, now_s):
+            return self._realign(HeadPose(goal.pitch_rad, goal_yaw), start, now_s, cfg)
 
         going = self._plan.gaze_goal_now(now_s) if self._plan is not None else start.position
         remaining = self._plan.remaining_turn_rad(now_s) if self._plan is not None else 0.0
@@ -836,8 +917,8 @@ class GazeMotionPlanner:
             self.last_reason = f"in the dead zone ({math.degrees(float(np.max(np.abs(step)))):.2f} deg < {cfg.dead_zone_deg:g} deg)"
             return None
         requested = step
-        step, damped = self._guard(step, now_s)
-        self._record_request(requested, now_s)  # held requests count too: an oscillating target stays held
+        step, damped = self._guard(step, now_s, cfg)
+        self._record_request(requested, now_s, cfg)  # held requests count too: an oscillating target stays held
         if float(np.max(np.abs(step))) < cfg.dead_zone_rad:
             self.last_reason = "oscillation guard: holding (repeated reversals)"
             LOGGER.debug(self.last_reason)
@@ -858,9 +939,21 @@ class GazeMotionPlanner:
         )
         return sample_head_trajectory(self._plan, start_s=now_s, rate_hz=cfg.sample_rate_hz, limits=self.head_limits)
 
-    def _realign(self, goal: HeadPose, start: HeadState, now_s: float) -> HeadTrajectory:
-        """Turn the base by the goal yaw while the gaze goes straight to the goal and stays there."""
+    def wants_realignment(self, goal_yaw_rad: float, now_s: float) -> bool:
+        """True when a goal at this yaw (relative to the base now) would start a base turn now.
+
+        The base turns for a goal beyond the realignment threshold or behind the robot (beyond
+        90°), when realignment is enabled, no turn is running and the cooldown since the last
+        turn's end has passed.
+        """
         cfg = self.config
+        yaw = abs(_wrap(goal_yaw_rad))
+        far = yaw > cfg.realignment_threshold_rad or yaw > math.pi / 2
+        return (cfg.realignment_enabled and far and not self.base_active(now_s)
+                and now_s >= self._last_turn_end_s + cfg.realignment_cooldown_s)
+
+    def _realign(self, goal: HeadPose, start: HeadState, now_s: float, cfg: MotionConfig) -> HeadTrajectory:
+        """Turn the base by the goal yaw while the gaze goes straight to the goal and stays there."""
         angle = float(np.clip(goal.yaw_rad, -self.base_limits.max_angle_per_command_rad,
                               self.base_limits.max_angle_per_command_rad))
         turn = BaseTurnPlan.within(now_s, angle, self.base_limits, cfg)
@@ -904,9 +997,8 @@ class GazeMotionPlanner:
         last = next((move[1 + joint] for move in reversed(self._moves) if move[1 + joint] != 0), 0)
         return sum(1 for a, b in zip(signs, signs[1:]) if a != b), last
 
-    def _guard(self, step: np.ndarray, now_s: float) -> Tuple[np.ndarray, bool]:
+    def _guard(self, step: np.ndarray, now_s: float, cfg: MotionConfig) -> Tuple[np.ndarray, bool]:
         """Shorten a step that reverses a joint's direction once too often in the window."""
-        cfg = self.config
         step = step.copy()
         damped = False
         for joint in (PITCH, YAW):
@@ -920,8 +1012,8 @@ class GazeMotionPlanner:
                 damped = True
         return step, damped
 
-    def _record_request(self, step: np.ndarray, now_s: float) -> None:
-        dz = self.config.dead_zone_rad
+    def _record_request(self, step: np.ndarray, now_s: float, cfg: MotionConfig) -> None:
+        dz = cfg.dead_zone_rad
         self._moves.append((float(now_s), _sign(step[PITCH], dz), _sign(step[YAW], dz)))
 
 
@@ -931,3 +1023,25 @@ def _sign(value: float, dead_zone_rad: float) -> int:
         return 0
     return 1 if value > 0 else -1
 
+
+class MotionView:
+    """What a mode may know about the motion layer, read-only: the base turn and the planned gaze.
+
+    Why: a mode that aims at a world point (location) re-expresses it in the frame the base will
+    be in when the turn ends; it must not drive the planner itself (that is the controller's job).
+    """
+
+    def __init__(self, planner: GazeMotionPlanner) -> None:
+        self._planner = planner
+
+    def base_turn(self, now_s: float) -> Optional[BaseTurnPlan]:
+        """The base turn running at ``now_s`` (planned by the motion layer), else ``None``."""
+        return self._planner.base_plan if self._planner.base_active(now_s) else None
+
+    def active(self, now_s: float) -> bool:
+        """True while a head move or a base turn is under way (or a stop is still to be sent)."""
+        return self._planner.active(now_s)
+
+    def planned_end_s(self) -> Optional[float]:
+        """When the planned head motion ends (``None`` when nothing is planned)."""
+        return self._planner.planned_end_s()

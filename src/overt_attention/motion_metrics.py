@@ -150,3 +150,64 @@ def format_shift_summary(metrics: ShiftMetrics, *, label: str = "shift") -> str:
         f"overshoot {deg(metrics.overshoot_rad):.2f} deg, in band {metrics.time_to_band_s:.2f} s, "
         f"settled {metrics.settling_time_s:.2f} s, reversals {metrics.reversals}"
     )
+
+
+class ShiftRecorder:
+    """Collects the measured joint states of one gaze shift and summarises it when it is over.
+
+    Why: the verbose log reports, per gaze shift, what the joints really did, with the same
+    metrics as the tests and the benchmark. :meth:`start` opens a shift (and closes the previous
+    one, which was then interrupted); :meth:`add` records a joint state and closes the shift
+    ``settle_s`` after its planned end. Both return the summary line of a shift they closed, or
+    ``None``. The joint that moves more is reported. Samples are bounded by ``max_samples``.
+    """
+
+    def __init__(self, *, settle_s: float = 0.3, max_samples: int = 2000) -> None:
+        if not (math.isfinite(settle_s) and settle_s >= 0.0):
+            raise ValueError(f"`settle_s` must be a finite number >= 0; got {settle_s!r}")
+        if not (isinstance(max_samples, int) and max_samples >= 4):
+            raise ValueError(f"`max_samples` must be an integer >= 4; got {max_samples!r}")
+        self.settle_s = float(settle_s)
+        self.max_samples = max_samples
+        self._samples: list = []
+        self._target: Optional[tuple] = None
+        self._start_s = 0.0
+        self._end_s = 0.0
+        self._label = "shift"
+
+    @property
+    def recording(self) -> bool:
+        return self._target is not None
+
+    def start(self, now_s: float, target_pitch_rad: float, target_yaw_rad: float, end_s: float,
+              *, label: str = "gaze shift") -> Optional[str]:
+        """Open a shift toward (pitch, yaw) planned to end at ``end_s``; returns the previous one's line."""
+        line = self.finish(interrupted=True)
+        self._target = (float(target_pitch_rad), float(target_yaw_rad))
+        self._start_s, self._end_s, self._label = float(now_s), float(end_s), label
+        self._samples = []
+        return line
+
+    def add(self, sample: JointStateSample) -> Optional[str]:
+        """Record one measured joint state; returns the summary line when the shift is over."""
+        if self._target is None or sample.stamp_s < self._start_s:
+            return None
+        if self._samples and sample.stamp_s <= self._samples[-1].stamp_s:
+            return None  # the same measurement again (the loop ticks faster than the joints)
+        if len(self._samples) < self.max_samples:
+            self._samples.append(sample)
+        if sample.stamp_s >= self._end_s + self.settle_s:
+            return self.finish()
+        return None
+
+    def finish(self, *, interrupted: bool = False) -> Optional[str]:
+        """Close the shift now; its summary line, or None when too few samples were recorded."""
+        target, samples = self._target, self._samples
+        self._target, self._samples = None, []
+        if target is None or len(samples) < 4:
+            return None
+        pitch = shift_metrics_from_samples(samples, target_rad=target[0], joint="pitch", start_s=self._start_s)
+        yaw = shift_metrics_from_samples(samples, target_rad=target[1], joint="yaw", start_s=self._start_s)
+        joint, metrics = ("yaw", yaw) if abs(yaw.amplitude_rad) >= abs(pitch.amplitude_rad) else ("pitch", pitch)
+        suffix = " (interrupted by the next shift)" if interrupted else ""
+        return format_shift_summary(metrics, label=f"{self._label} ({joint})") + suffix

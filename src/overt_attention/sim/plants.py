@@ -21,7 +21,8 @@ from __future__ import annotations
 import bisect
 import logging
 import math
-from typing import List, Optional, Tuple
+from collections import deque
+from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
@@ -212,7 +213,10 @@ class BasePlant:
         watchdog_s: float = 0.5,
         *,
         max_substep_s: float = 0.002,
+        max_commands: int = 10000,
     ) -> None:
+        if not (isinstance(max_commands, int) and max_commands >= 1):
+            raise ValueError(f"`max_commands` must be an integer >= 1; got {max_commands!r}")
         if not (math.isfinite(watchdog_s) and watchdog_s > 0.0):
             raise ValueError(f"`watchdog_s` must be a finite number > 0; got {watchdog_s!r}")
         if not max_substep_s > 0.0:
@@ -230,8 +234,8 @@ class BasePlant:
         self._cmd_vel = 0.0
         self._last_vel_cmd_s = -math.inf
         self._segments: List[List[float]] = []  # [duration_s, acceleration] of a displacement
-        self.commands: List[Tuple[float, BaseRotation]] = []
-        """Every command received, with its time (for tests counting base turns)."""
+        self.commands: Deque[Tuple[float, BaseRotation]] = deque(maxlen=max_commands)
+        """The last ``max_commands`` commands received, with their times (for tests counting base turns)."""
 
     @property
     def heading_unwrapped_rad(self) -> float:
