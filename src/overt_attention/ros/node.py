@@ -22,8 +22,9 @@ from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32
 
 from ..config import Config
-from ..controller import AttentionController, min_jerk_move
+from ..controller import AttentionController
 from ..modes.base import CENTRE_POSE
+from ..motion import plan_head_move
 from ..types import BaseRotation, CameraFrame, Decision, Percepts
 from . import conversions as conv
 from .logging_bridge import route_core_logging
@@ -254,7 +255,7 @@ class OvertAttentionNode:
         with self._lock:
             joints = self._latest.get("JointStates")
         if self._head_server_connected():
-            goal = self.controller.envelope.enforce_head(min_jerk_move(CENTRE_POSE, rospy.get_time(), joints))
+            goal = self.controller.envelope.enforce_head(plan_head_move(CENTRE_POSE, rospy.get_time(), joints))
             self._head.send_goal(conv.trajectory_goal_to_msg(goal))
             deadline = time.monotonic() + SHUTDOWN_CENTRE_TIMEOUT_S
             while time.monotonic() < deadline:
