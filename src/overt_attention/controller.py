@@ -1,9 +1,10 @@
 """The attention controller: the mode table, mode switching, and the safety gate on every command.
 
 Mode switching lives here and nowhere else. ``set_mode`` answers at once; the new mode takes
-effect on the next ``step``, which also pre-empts the running head goal. Every head goal and base
-command a mode decides passes through :class:`~overt_attention.safety.SafetyEnvelope` here before
-it reaches the shell.
+effect on the next ``step``, which also pre-empts the running motion (the head goal is cancelled, a
+base turn stopped). Gaze requests go through the one motion planner here, and every head goal and
+base command passes through :class:`~overt_attention.safety.SafetyEnvelope` before it reaches the
+shell.
 """
 
 from __future__ import annotations
@@ -11,36 +12,22 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, replace
-from typing import Callable, Dict, Optional, Tuple, Type
-
-import numpy as np
+from typing import Dict, Optional, Tuple, Type
 
 from .config import Config
 from .geometry import CAMERAS
 from .modes.base import Mode, ModeContext, ModeRequest
 from .modes.registry import MODE_TABLE
+from .motion import GazeMotionPlanner, MotionConfig, MotionView, motion_config_from
+from .motion_metrics import ShiftRecorder
 from .pose_history import PoseHistory
 from .safety import SafetyEnvelope
-from .types import (
-    Decision,
-    HeadPose,
-    HeadTrajectory,
-    JointStateSample,
-    ModeName,
-    ModeStatus,
-    Percepts,
-    TrajectoryPoint,
-)
+from .types import Decision, ModeName, ModeStatus, Percepts
 
 LOGGER = logging.getLogger(__name__)
 
 #: Names the service accepts for each mode (the design document says "seek").
 ALIASES: Dict[str, ModeName] = {"seek": ModeName.SEEKING}
-
-#: Duration of a centring or location move when no motion planner is supplied.
-DEFAULT_MOVE_DURATION_S = 1.0
-#: Sample period of planned head trajectories (50 points a second).
-TRAJECTORY_SAMPLE_PERIOD_S = 0.02
 
 
 def validate_mode_table(table: Dict[ModeName, Type[Mode]]) -> None:
@@ -64,64 +51,47 @@ class SetModeResult:
     message: str
 
 
-def min_jerk_move(goal: HeadPose, now_s: float, joints: Optional[JointStateSample],
-                  duration_s: float = DEFAULT_MOVE_DURATION_S) -> HeadTrajectory:
-    """A rest-to-rest minimum-jerk head move from the measured joints to ``goal``.
-
-    Without a joint measurement the goal is a single point reached in ``duration_s`` (the joint
-    controller interpolates from wherever the head is).
-    """
-    if joints is None:
-        return HeadTrajectory(now_s, (TrajectoryPoint(duration_s, goal.pitch_rad, goal.yaw_rad),))
-    start = np.array([joints.pitch_rad, joints.yaw_rad])
-    delta = np.array([goal.pitch_rad, goal.yaw_rad]) - start
-    count = max(2, int(math.ceil(duration_s / TRAJECTORY_SAMPLE_PERIOD_S)) + 1)
-    points = []
-    for t in np.linspace(0.0, duration_s, count):
-        tau = t / duration_s
-        position = start + delta * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
-        velocity = delta / duration_s * (30 * tau**2 - 60 * tau**3 + 30 * tau**4)
-        acceleration = delta / duration_s**2 * (60 * tau - 180 * tau**2 + 120 * tau**3)
-        points.append(
-            TrajectoryPoint(
-                time_from_start_s=float(t),
-                pitch_rad=float(position[0]),
-                yaw_rad=float(position[1]),
-                pitch_vel_rad_s=float(velocity[0]),
-                yaw_vel_rad_s=float(velocity[1]),
-                pitch_acc_rad_s2=float(acceleration[0]),
-                yaw_acc_rad_s2=float(acceleration[1]),
-            )
-        )
-    return HeadTrajectory(now_s, tuple(points))
-
-
 class AttentionController:
-    """Owns the active mode; turns percepts into safe decisions, one tick at a time."""
+    """Owns the active mode and the gaze motion layer; turns percepts into safe decisions, tick by tick.
+
+    Modes say where to look (``Decision.gaze``); the one :class:`~overt_attention.motion.GazeMotionPlanner`
+    here turns that into a smooth head trajectory and, beyond the realignment threshold, a base
+    turn with the head counter-rotating. The returned decision carries what the shell sends:
+    ``head`` (the trajectory), ``base`` (the base command of this tick) and ``cancel_head``.
+    """
 
     def __init__(
         self,
         config: Config,
         *,
         envelope: Optional[SafetyEnvelope] = None,
-        plan_move: Optional[Callable[[HeadPose, float, Optional[JointStateSample]], HeadTrajectory]] = None,
         mode_table: Optional[Dict[ModeName, Type[Mode]]] = None,
+        motion_config: Optional[MotionConfig] = None,
     ) -> None:
         self.mode_table = dict(mode_table or MODE_TABLE)
         validate_mode_table(self.mode_table)
         self.envelope = envelope or SafetyEnvelope()
+        self.planner = GazeMotionPlanner(
+            motion_config or motion_config_from(config),
+            head_limits=self.envelope.head,
+            base_limits=self.envelope.base,
+        )
         self.context = ModeContext(
             config=config,
             camera=CAMERAS[config.camera],
             envelope=self.envelope,
-            plan_move=plan_move or min_jerk_move,
             history=PoseHistory(),
+            motion=MotionView(self.planner),
         )
+        self._verbose = bool(config.verbose)
+        self._shifts = ShiftRecorder()
         self._modes: Dict[ModeName, Mode] = {name: cls(self.context) for name, cls in self.mode_table.items()}
         self._pending: Optional[ModeRequest] = ModeRequest(ModeName.DISABLED)
         self._active: Mode = self._modes[ModeName.DISABLED]
+        self._active_request = ModeRequest(ModeName.DISABLED)
         self._last_now_s: Optional[float] = None
         self._status: ModeStatus = ModeStatus.IDLE
+        self._now_s = -math.inf
         self.last_reason = ""
 
     # -- requests ------------------------------------------------------------------------------
@@ -168,14 +138,19 @@ class AttentionController:
 
     # -- the tick ------------------------------------------------------------------------------
     def step(self, percepts: Percepts, now_s: float) -> Decision:
-        """Run one control tick: switch modes if requested, step the active mode, make it safe."""
+        """Run one control tick: switch modes if requested, step the active mode, move, make it safe."""
         if self._last_now_s is not None and now_s < self._last_now_s:
             LOGGER.warning("time went backwards (%.3f s -> %.3f s); restarting the active mode", self._last_now_s, now_s)
             if self._pending is None:
-                self._pending = ModeRequest(self._active.name)
+                self._pending = self._active_request
+            self.planner.cancel(now_s)  # forgets the motion planned on the old clock
         self._last_now_s = now_s
+        self._now_s = now_s
         if percepts.joints is not None:
             self.context.history.add_joints(percepts.joints)
+            self.planner.observe_joints(percepts.joints)
+            if self._verbose:
+                self._log_shift(self._shifts.add(percepts.joints))
         if percepts.pose is not None:
             self.context.history.add_pose(percepts.pose)
         switched = False
@@ -183,17 +158,56 @@ class AttentionController:
             request, self._pending = self._pending, None
             if request.mode is not self._active.name:
                 self._active.exit(now_s)
+            self.planner.cancel(now_s)  # pre-empt: the head holds, a base turn stops
+            if self._verbose:
+                self._log_shift(self._shifts.finish(interrupted=True))
             self._active = self._modes[request.mode]
+            self._active_request = request
             self._active.enter(now_s, request)
             switched = True
         decision = self._active.step(percepts, now_s)
-        if switched and decision.head is None:
-            decision = replace(decision, cancel_head=True)
+        decision = self._move(decision, now_s, cancel_head=switched)
         decision = self._make_safe(decision)
         self._status = decision.status
         if decision.reason:
             self.last_reason = decision.reason
         return decision
+
+    def _move(self, decision: Decision, now_s: float, *, cancel_head: bool) -> Decision:
+        """Turn the mode's gaze request into this tick's head trajectory and base command."""
+        head = decision.head
+        base = decision.base
+        reason = decision.reason
+        if base is not None:
+            if self.planner.release_base(now_s):
+                cancel_head = True
+        if decision.cancel_head and head is None and decision.gaze is None:
+            self.planner.cancel(now_s)  # the mode pre-empts the running goal itself
+        if head is not None:
+            self.planner.release_head(now_s)
+            if self._verbose:
+                self._log_shift(self._shifts.finish(interrupted=True))
+        elif decision.gaze is not None:
+            request = decision.gaze
+            head = self.planner.retarget(
+                request.pose, now_s, allow_base=request.allow_base, duration_s=request.duration_s,
+                dead_zone_deg=self._active.gaze_dead_zone_deg,
+            )
+            if head is not None:
+                motion = self.planner.last_reason
+                reason = f"{reason}; {motion}" if reason else motion
+                if self._verbose:
+                    final = head.final
+                    self._log_shift(self._shifts.start(now_s, final.pitch_rad, final.yaw_rad,
+                                                       head.start_s + head.duration_s))
+        if base is None:
+            base = self.planner.base_command(now_s)
+        return replace(decision, head=head, base=base, cancel_head=cancel_head and head is None or decision.cancel_head,
+                       reason=reason)
+
+    def _log_shift(self, line: Optional[str]) -> None:
+        if line:
+            LOGGER.info("%s mode: %s", self._active.name.value, line)
 
     def _make_safe(self, decision: Decision) -> Decision:
         head = decision.head
@@ -203,11 +217,12 @@ class AttentionController:
             if safe is None:
                 LOGGER.error("the %s mode produced an unsafe head goal; it was not sent", self._active.name.value)
                 cancel = True
+                self.planner.cancel(head.start_s)
             head = safe
         base = self.envelope.enforce_base(decision.base) if decision.base is not None else None
         return replace(decision, head=head, cancel_head=cancel, base=base)
 
     @property
     def idle(self) -> bool:
-        """True when nothing will happen until a request or an input changes."""
-        return self._pending is None and self._active.idle
+        """True when nothing will happen until a request or an input changes (no motion under way)."""
+        return self._pending is None and self._active.idle and not self.planner.active(self._now_s)

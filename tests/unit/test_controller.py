@@ -1,32 +1,100 @@
-"""The controller and the disabled and location modes, tick by tick with a fake clock."""
+"""The controller and the disabled and location modes, tick by tick with a fake clock.
 
+Closed-loop tests drive the simulated head and base plants with what the controller decides and
+feed their joint states and pose back, as the ROS node does with the robot.
+"""
+
+import logging
 import math
 
 import numpy as np
 import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import MODE_TABLE, AttentionController, min_jerk_move, validate_mode_table
-from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
-from overt_attention.modes.base import CENTRE_POSE
-from overt_attention.modes.location import base_turn_duration_s, base_turn_velocity_rad_s
+from overt_attention.controller import MODE_TABLE, AttentionController, validate_mode_table
+from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, point_to_head_angles, world_to_base
+from overt_attention.modes.base import CENTRE_POSE, Mode
+from overt_attention.sim.plants import BasePlant, HeadPlant
 from overt_attention.types import (
+    BaseRotation,
+    Decision,
+    GazeRequest,
     HeadPose,
+    HeadTrajectory,
     JointStateSample,
     ModeName,
     ModeStatus,
     Percepts,
     RobotPose,
+    TrajectoryPoint,
 )
 
 CONFIG = load_config(DEFAULT_CONFIG_PATH)
 JOINTS = JointStateSample(0.0, 0.1, 0.3)
 ORIGIN = RobotPose(0.0, 0.0, 0.0, 0.0)
+DT_S = 0.02
+FRONT = CAMERAS["FrontCamera"]
 
 
-def make(**overrides):
+def make(mode_table=None, **overrides):
     config = load_config(DEFAULT_CONFIG_PATH, {k: str(v) for k, v in overrides.items()}) if overrides else CONFIG
-    return AttentionController(config)
+    return AttentionController(config, mode_table=mode_table)
+
+
+class Loop:
+    """The controller closed over a head plant and a base plant, stepped at 50 Hz."""
+
+    def __init__(self, controller, pose=ORIGIN, head=HeadPose(0.1, 0.3), start_s=0.0):
+        self.controller = controller
+        self.head = HeadPlant(initial=head)
+        self.base = BasePlant(pose=RobotPose(start_s, pose.x_m, pose.y_m, pose.theta_rad))
+        self.now_s = start_s
+        self.head.step(start_s)
+        self.base.step(start_s)
+        self.decisions = []
+        self.samples = []  # (t, joints, pose)
+
+    def tick(self):
+        t = self.now_s
+        joints, pose = self.head.step(t), self.base.step(t)
+        decision = self.controller.step(Percepts(joints=joints, pose=pose), t)
+        if decision.cancel_head and decision.head is None:
+            self.head.cancel(t)
+        if decision.head is not None:
+            self.head.set_trajectory(decision.head)
+        if decision.base is not None:
+            self.base.command(decision.base, t)
+        self.decisions.append((t, decision))
+        self.samples.append((t, joints, pose))
+        self.now_s = t + DT_S
+        return decision
+
+    def run(self, duration_s):
+        end = self.now_s + duration_s
+        while self.now_s < end - 1e-9:
+            self.tick()
+
+    def camera_miss_deg(self, target):
+        point = world_to_base(np.asarray(target, dtype=float), self.base.step(self.now_s))
+        return math.degrees(axis_miss_angle_rad(self.head.pose, FRONT, point))
+
+    def heads(self):
+        return [d.head for _, d in self.decisions if d.head is not None]
+
+    def base_turns(self):
+        return [(t, c) for t, c in self.base.commands if not c.stop and c.angle_rad is not None] or \
+               self._velocity_turns()
+
+    def _velocity_turns(self):
+        starts, moving = [], False
+        for t, c in self.base.commands:
+            if not c.stop and c.angular_vel_rad_s and not moving:
+                starts.append((t, c))
+            moving = not c.stop and bool(c.angular_vel_rad_s)
+        return starts
+
+
+# -- disabled --------------------------------------------------------------------------------------
 
 
 def test_starts_disabled_and_centres_once():
@@ -37,10 +105,23 @@ def test_starts_disabled_and_centres_once():
     assert first.head.final.pitch_rad == pytest.approx(CENTRE_POSE.pitch_rad)
     assert first.head.final.yaw_rad == pytest.approx(CENTRE_POSE.yaw_rad)
     assert first.base.stop
+    # minimum jerk from the measured joints: starts there, at rest, 17.2 deg of yaw in 0.35 + 0.086 s
+    assert (first.head.points[0].pitch_rad, first.head.points[0].yaw_rad) == pytest.approx((0.1, 0.3))
+    assert first.head.duration_s == pytest.approx(0.35 + 0.005 * math.degrees(0.3), abs=1e-9)
+    assert first.head.points[-1].yaw_vel_rad_s == pytest.approx(0.0, abs=1e-12)
     for tick in range(1, 50):                         # expect: nothing more, ever
-        later = controller.step(percepts, tick * 0.02)
+        later = controller.step(percepts, tick * DT_S)
         assert later.head is None and later.base is None and not later.cancel_head
-    assert controller.idle
+    assert controller.idle                            # the move ended at 0.44 s
+
+
+def test_disabled_stays_still_in_closed_loop():
+    loop = Loop(make())
+    loop.run(3.0)
+    assert len(loop.heads()) == 1
+    assert loop.head.pose.yaw_rad == pytest.approx(0.0, abs=1e-6)
+    assert loop.head.pose.pitch_rad == pytest.approx(-0.2, abs=1e-6)
+    assert [c.stop for _, c in loop.base.commands] == [True]
 
 
 def test_disabled_again_recentres():
@@ -51,25 +132,12 @@ def test_disabled_again_recentres():
     assert controller.step(Percepts(joints=JOINTS), 1.0).head is not None
 
 
-def test_min_jerk_move_from_rest_to_rest():
-    trajectory = min_jerk_move(HeadPose(-0.2, 0.8), 5.0, JOINTS, duration_s=1.0)
-    first, last = trajectory.points[0], trajectory.points[-1]
-    assert trajectory.start_s == 5.0 and trajectory.duration_s == pytest.approx(1.0)
-    assert (first.pitch_rad, first.yaw_rad) == pytest.approx((0.1, 0.3))
-    assert (last.pitch_rad, last.yaw_rad) == pytest.approx((-0.2, 0.8), abs=1e-12)
-    for p in (first, last):
-        assert p.yaw_vel_rad_s == pytest.approx(0.0) and p.yaw_acc_rad_s2 == pytest.approx(0.0)
-    peak = max(abs(p.yaw_vel_rad_s) for p in trajectory.points)
-    assert peak == pytest.approx(1.875 * 0.5, rel=1e-3)  # 1.875 * delta / T
-    assert len(trajectory.points) >= 20  # at least 20 points per second
-
-
 def test_unknown_state_is_refused_and_mode_unchanged():
     controller = make()
     controller.step(Percepts(joints=JOINTS), 0.0)
     result = controller.set_mode("scan")
     assert not result.success
-    assert result.message == "unknown mode 'scan'; expected one of: disabled, location"
+    assert result.message.startswith("unknown mode 'scan'; expected one of: disabled, location")
     assert controller.mode is ModeName.DISABLED
 
 
@@ -88,16 +156,20 @@ def test_mode_table_is_validated():
         validate_mode_table({ModeName.LOCATION: MODE_TABLE[ModeName.LOCATION]})
 
 
+# -- location --------------------------------------------------------------------------------------
+
+
 def run_location(controller, target, pose=ORIGIN, joints=JOINTS):
     assert controller.set_mode("location", target).success
-    decision = controller.step(Percepts(joints=joints, pose=pose), 1.0)
-    return decision
+    return controller.step(Percepts(joints=joints, pose=pose), 1.0)
 
 
 @pytest.mark.parametrize(
     "target, pose",
     [((3, 0, 1.2), ORIGIN), ((3, 3, 1), ORIGIN), ((1, 1, 0.9), RobotPose(0, 0, 0, math.pi / 2)),
-     ((2.0, 7.8, 0.82), RobotPose(0, 2.0, 6.6, math.pi / 2)), ((4, -1, 1.8), RobotPose(0, 1.0, -2.0, math.radians(20)))],
+     ((2.0, 7.8, 0.82), RobotPose(0, 2.0, 6.6, math.pi / 2)), ((4, -1, 1.8), RobotPose(0, 1.0, -2.0, math.radians(20))),
+     ((2, 0.5, 2.6), ORIGIN), ((2.5, -1.0, 0.3), RobotPose(0, 0.5, 0.2, -0.3))],
+    ids=["front", "side", "rotated", "far-pose", "right", "high", "low"],
 )
 def test_location_in_reach_aims_the_camera_axis_at_the_point(target, pose):
     controller = make()
@@ -105,10 +177,10 @@ def test_location_in_reach_aims_the_camera_axis_at_the_point(target, pose):
     assert decision.base is None and decision.status is ModeStatus.DEFAULT
     final = decision.head.final
     point = world_to_base(np.array(target, dtype=float), pose)
-    assert math.degrees(axis_miss_angle_rad(final, CAMERAS["FrontCamera"], point)) < 0.5
+    assert math.degrees(axis_miss_angle_rad(final, FRONT, point)) < 0.5
     # executed once per request: the next ticks send nothing
-    for tick in range(10):
-        later = controller.step(Percepts(joints=JOINTS, pose=pose), 1.1 + tick * 0.02)
+    for tick in range(40):
+        later = controller.step(Percepts(joints=JOINTS, pose=pose), 1.02 + tick * DT_S)
         assert later.head is None and later.base is None
     assert controller.idle
 
@@ -132,45 +204,122 @@ def test_pitch_beyond_range_saturates_instead_of_zeroing():
 
 
 @pytest.mark.parametrize("interface", ["moveto", "velocity"])
-@pytest.mark.parametrize("target", [(-2, 1, 1), (-2, -1, 1), (0.5, 3, 1.0)])
-def test_location_behind_or_beyond_threshold_turns_the_base_then_aims(target, interface):
+@pytest.mark.parametrize(
+    "target, pose",
+    [((-2, 1, 1), ORIGIN), ((-2, -1, 1), ORIGIN), ((0.5, 3, 1.0), ORIGIN), ((-1.5, 0.2, 2.2), ORIGIN),
+     ((1.0, 4.0, 0.4), RobotPose(0, 2.0, 1.0, math.radians(-100)))],
+    ids=["behind-left", "behind-right", "beyond-threshold", "behind-high", "behind-other-pose"],
+)
+def test_location_behind_or_beyond_threshold_turns_the_base_once(target, pose, interface):
     controller = make(baseInterface=interface)
-    first = run_location(controller, target)
-    expected_turn = math.atan2(target[1], target[0] + 0.038)
-    assert first.head is None
+    loop = Loop(controller, pose=pose)
+    loop.tick()                                        # disabled: centre
+    loop.run(1.0)
+    assert controller.set_mode("location", target).success
+    start_yaw = point_to_head_angles(world_to_base(np.asarray(target, float), loop.base.pose), FRONT).yaw_rad
+    first = loop.tick()
+    assert first.head is not None                      # the gaze moves at once, the base with it
+    assert first.base is not None and not first.base.stop
     if interface == "moveto":
-        assert first.base.angle_rad == pytest.approx(expected_turn, abs=1e-3)
-    # simulate the base turning at the commanded velocities (or instantly for moveto)
-    heading, now, dt = 0.0, 1.0, 0.02
-    decision = first
-    while decision.head is None:
-        now += dt
-        if interface == "velocity":
-            if decision.base is not None and not decision.base.stop:
-                assert abs(decision.base.angular_vel_rad_s) <= 1.0 + 1e-9
-                heading += decision.base.angular_vel_rad_s * dt
-        else:
-            heading = expected_turn
-        decision = controller.step(Percepts(joints=JOINTS, pose=RobotPose(now, 0.0, 0.0, heading)), now)
-        assert now < 10.0, "the turn never finished"
+        assert first.base.angle_rad == pytest.approx(start_yaw, abs=1e-9)
+    loop.run(7.0)
+    turns = loop.base_turns()
+    assert len(turns) == 1
+    assert abs(math.degrees(loop.base.heading_unwrapped_rad - pose.theta_rad - start_yaw)) < 0.5
+    assert loop.camera_miss_deg(target) < 0.5         # the camera axis ends on the point
+    assert abs(math.degrees(loop.head.pose.yaw_rad)) < 2.0  # and the head near the centre
+    speeds = [abs(c.angular_vel_rad_s) for _, c in loop.base.commands if c.angular_vel_rad_s is not None]
+    assert max(speeds, default=0.0) <= 1.0 + 1e-9
     if interface == "velocity":
-        assert decision.base.stop
-    assert abs(math.degrees(heading - expected_turn)) < 3.0
-    pose = RobotPose(now, 0.0, 0.0, heading)
-    point = world_to_base(np.array(target, dtype=float), pose)
-    final = decision.head.final
-    assert abs(final.yaw_rad) < math.radians(50)
-    assert math.degrees(axis_miss_angle_rad(final, CAMERAS["FrontCamera"], point)) < 0.5
+        assert loop.base.commands[-1][1].stop          # the stream ends with a stop
+    assert not loop.base.is_moving() and controller.idle
 
 
-@pytest.mark.parametrize("angle", [0.3, 1.0, 1.57, 3.0, -2.0])
-def test_base_turn_profile_integrates_to_the_angle_within_limits(angle):
-    duration = base_turn_duration_s(angle, 1.0, 0.75)
-    times = np.arange(0.0, duration + 0.001, 0.001)
-    speeds = np.array([base_turn_velocity_rad_s(angle, t, 1.0, 0.75) for t in times])
-    assert np.trapezoid(speeds, times) == pytest.approx(angle, abs=2e-3)
-    assert np.abs(speeds).max() <= 1.0 + 1e-12
-    assert np.abs(np.diff(speeds) / 0.001).max() <= 0.75 + 1e-6
+def test_location_gaze_stays_on_the_point_while_the_base_turns():
+    loop = Loop(make())
+    loop.tick()
+    loop.run(1.0)
+    target = (-2.0, 1.0, 1.0)
+    controller = loop.controller
+    assert controller.set_mode("location", target).success
+    loop.run(6.0)
+    start = len(loop.samples) - int(6.0 / DT_S)
+    misses = []
+    for t, joints, pose in loop.samples[start:]:
+        point = world_to_base(np.asarray(target, float), pose)
+        misses.append(math.degrees(axis_miss_angle_rad(joints.pose, FRONT, point)))
+    first_on = next(i for i, m in enumerate(misses) if m < 2.0)
+    assert first_on * DT_S < 1.5                      # on the point (153 deg away) in 1.5 s ...
+    assert max(misses[first_on:]) < 5.0               # ... and on it, within 5 deg, while the base turns
+
+
+# -- pre-emption and pass-through ------------------------------------------------------------------
+
+
+def test_mode_entry_pre_empts_a_base_turn_and_the_head_goal():
+    controller = make(baseInterface="velocity")
+    loop = Loop(controller)
+    loop.tick()
+    loop.run(1.0)
+    assert controller.set_mode("location", (-2, 1, 1)).success
+    loop.run(1.0)                                      # half way through the turn
+    assert loop.base.is_moving()
+    assert controller.set_mode("disabled").success
+    decision = loop.tick()
+    assert decision.base.stop                          # the stream is stopped at once ...
+    assert decision.head is not None
+    assert (decision.head.final.pitch_rad, decision.head.final.yaw_rad) == pytest.approx((-0.2, 0.0), abs=1e-9)
+    loop.run(3.0)
+    later = [d for _, d in loop.decisions[-int(3.0 / DT_S):]]
+    assert all(d.base is None or d.base.stop for d in later)  # ... and no velocity command follows
+    assert not loop.base.is_moving()
+
+
+def test_mode_entry_with_nothing_to_move_cancels_the_running_goal():
+    controller = make()
+    loop = Loop(controller, head=HeadPose(-0.2, 0.0))
+    loop.tick()
+    assert controller.set_mode("location", (3, 0.6, 1.2)).success
+    loop.tick()
+    loop.run(0.1)                                      # the head is moving toward the point
+    assert controller.set_mode("location", (3, 0.6, 1.2)).success
+    decision = loop.tick()
+    # the same point again: the new plan starts from where the head is, a smooth continuation
+    assert decision.head is not None
+    assert abs(decision.head.points[0].yaw_rad - loop.samples[-1][1].yaw_rad) < math.radians(2.0)
+
+
+class ExplicitMode(Mode):
+    """A test-only mode that plans its own head goal once, then a gaze request."""
+
+    name = ModeName.SOCIAL
+
+    def enter(self, now_s, request):
+        self._tick = 0
+
+    def step(self, percepts, now_s):
+        self._tick += 1
+        if self._tick == 1:
+            traj = HeadTrajectory(now_s, (TrajectoryPoint(0.0, -0.2, 0.0), TrajectoryPoint(1.0, -0.2, 0.5)))
+            return Decision(ModeStatus.DEFAULT, head=traj, base=BaseRotation(angle_rad=0.3))
+        if self._tick == 60:
+            return Decision(ModeStatus.DEFAULT, gaze=GazeRequest(HeadPose(-0.2, 0.2)))
+        return Decision(ModeStatus.DEFAULT)
+
+
+def test_explicit_head_and_base_pass_through_and_the_planner_resyncs():
+    controller = make(mode_table={**MODE_TABLE, ModeName.SOCIAL: ExplicitMode})
+    loop = Loop(controller, head=HeadPose(-0.2, 0.0))
+    loop.tick()
+    loop.run(0.6)
+    assert controller.set_mode("social").success
+    first = loop.tick()
+    assert first.head.final == HeadPose(-0.2, 0.5) and first.base.angle_rad == pytest.approx(0.3)
+    loop.run(2.0)                                      # 60th mode tick: the gaze request
+    shift = next(d.head for t, d in loop.decisions if t > first.head.start_s and d.head is not None)
+    # the planner starts from the measured joints (0.5 rad), not from its own stale plan
+    assert shift.points[0].yaw_rad == pytest.approx(0.5, abs=1e-3)
+    assert shift.final.yaw_rad == pytest.approx(0.2, abs=1e-9)
 
 
 def test_time_going_backwards_restarts_the_mode():
@@ -179,3 +328,31 @@ def test_time_going_backwards_restarts_the_mode():
     assert controller.step(Percepts(joints=JOINTS, pose=ORIGIN), 2.0).head is None
     again = controller.step(Percepts(joints=JOINTS, pose=ORIGIN), 0.5)
     assert again.head is not None  # the location is executed again after the clock jumped back
+    point = world_to_base(np.array([3.0, 3.0, 1.0]), ORIGIN)  # the same point, not the default (0, 0, 0)
+    assert math.degrees(axis_miss_angle_rad(again.head.final, FRONT, point)) < 0.5
+
+
+def test_motion_keys_reach_the_planner():
+    controller = make(gazeShiftBaseDuration=0.5, gazeShiftDurationPerDegree=0.0, gazeDeadZone=4,
+                      realignmentCooldown=7, realignmentThreshold=60, baseInterface="velocity")
+    cfg = controller.planner.config
+    assert (cfg.base_duration_s, cfg.duration_per_deg_s, cfg.dead_zone_deg) == (0.5, 0.0, 4.0)
+    assert (cfg.realignment_cooldown_s, cfg.realignment_threshold_deg, cfg.base_interface) == (7.0, 60.0, "velocity")
+    assert cfg.base_command_lookahead_s == pytest.approx(1.0 / CONFIG.control_rate_hz)
+    first = controller.step(Percepts(joints=JOINTS), 0.0)
+    assert first.head.duration_s == pytest.approx(0.5)
+
+
+def test_verbose_logs_one_metrics_line_per_shift(caplog):
+    controller = make(verboseMode="true")
+    loop = Loop(controller)
+    with caplog.at_level(logging.INFO, logger="overt_attention.controller"):
+        loop.tick()
+        loop.run(1.5)
+        assert controller.set_mode("location", (3, 2, 1.2)).success
+        loop.run(1.5)
+    lines = [r.getMessage() for r in caplog.records if "overshoot" in r.getMessage()]
+    assert len(lines) == 2
+    assert lines[0].startswith("disabled mode: gaze shift (yaw): -17.2 deg")
+    assert lines[1].startswith("location mode: gaze shift (yaw): +33.")
+    assert "overshoot 0.00 deg" in lines[1] and "reversals 0" in lines[1]

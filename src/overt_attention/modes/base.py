@@ -15,19 +15,17 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
-from typing import Callable, Optional, Tuple
+from typing import Optional, Tuple
 
 from ..config import Config
 from ..geometry import CameraModel, CameraSpec
+from ..motion import MotionView
 from ..pose_history import PoseHistory
 from ..safety import SafetyEnvelope
-from ..types import Decision, HeadPose, HeadTrajectory, JointStateSample, ModeName, ModeStatus, Percepts
+from ..types import Decision, HeadPose, ModeName, ModeStatus, Percepts
 
 #: Where the head rests: centred, slightly up (the original node's home pose).
 CENTRE_POSE = HeadPose(pitch_rad=-0.2, yaw_rad=0.0)
-
-#: Plans a smooth head move: (goal, now_s, measured joints or None) -> trajectory starting at now_s.
-HeadMovePlanner = Callable[[HeadPose, float, Optional[JointStateSample]], HeadTrajectory]
 
 
 @dataclass(frozen=True)
@@ -40,17 +38,19 @@ class ModeRequest:
 
 @dataclass(frozen=True)
 class ModeContext:
-    """What every mode may use: configuration, camera, envelope, motion planner and pose history.
+    """What every mode may use: configuration, camera, envelope, pose history and the motion state.
 
     ``history`` holds the last seconds of head joint states and base headings (the controller feeds
-    it every tick), so a percept is converted with the head pose at its capture time.
+    it every tick), so a percept is converted with the head pose at its capture time. ``motion``
+    is a read-only view of the gaze motion layer (is a base turn running, how much of it is left);
+    modes move the head only through ``Decision(gaze=GazeRequest(...))``.
     """
 
     config: Config
     camera: CameraSpec
     envelope: SafetyEnvelope
-    plan_move: HeadMovePlanner
     history: PoseHistory
+    motion: Optional[MotionView] = None
 
     def camera_model(self, width_px: int, height_px: int) -> CameraModel:
         """The configured camera at the resolution actually received, with the configured projection."""
@@ -70,6 +70,9 @@ class Mode(abc.ABC):
     name: ModeName
     #: What the mode reports from the moment it is requested until its first decision.
     initial_status: ModeStatus = ModeStatus.DEFAULT
+    #: The dead zone of this mode's gaze requests (degrees); ``None`` uses ``gazeDeadZone``. A mode
+    #: aiming at a static point can afford a small one; one following noisy percepts cannot.
+    gaze_dead_zone_deg: Optional[float] = None
 
     def __init__(self, context: ModeContext) -> None:
         self.context = context

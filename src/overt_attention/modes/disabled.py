@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-from ..types import BaseRotation, Decision, ModeName, ModeStatus, Percepts
+from ..types import BaseRotation, Decision, GazeRequest, ModeName, ModeStatus, Percepts
 from .base import CENTRE_POSE, Mode, ModeRequest
 
 
 class DisabledMode(Mode):
     """Centres the head (yaw 0, pitch −0.2 rad) and stops the base on entry, then does nothing.
 
-    States: ``centring`` (the first tick after entry sends the goal and the stop) → ``still``.
-    In ``still`` the mode is idle: the controller sends nothing and the loop may run slowly.
+    States: ``centring`` (the first tick after entry asks for the centre, head only, and stops the
+    base) → ``still``. In ``still`` the mode is idle: nothing more is sent and, once the centring
+    move has ended, the loop may run slowly.
     """
 
     name = ModeName.DISABLED
@@ -27,10 +28,9 @@ class DisabledMode(Mode):
         if self._centred:
             return Decision(ModeStatus.IDLE)
         self._centred = True
-        trajectory = self.context.plan_move(CENTRE_POSE, now_s, percepts.joints)
         return Decision(
             ModeStatus.IDLE,
-            head=trajectory,
+            gaze=GazeRequest(CENTRE_POSE, allow_base=False),
             base=BaseRotation(stop=True),
             reason="disabled: centring the head and stopping the base",
         )
