@@ -158,7 +158,7 @@ class AttentionController:
             request, self._pending = self._pending, None
             if request.mode is not self._active.name:
                 self._active.exit(now_s)
-            self.planner.cancel(now_s)  # pre-empt: the head holds, a base turn stops
+            self.planner.cancel(now_s, keep_cooldown=False)  # pre-empt: the head holds, a base turn stops
             if self._verbose:
                 self._log_shift(self._shifts.finish(interrupted=True))
             self._active = self._modes[request.mode]

@@ -775,8 +775,12 @@ class GazeMotionPlanner:
             return HeadState(float(now_s), self._hold.pitch_rad, self._hold.yaw_rad)
         return None
 
-    def cancel(self, now_s: float) -> None:
-        """Stop: the head holds where it is, a base turn in progress is stopped (see :meth:`base_command`)."""
+    def cancel(self, now_s: float, *, keep_cooldown: bool = True) -> None:
+        """Stop: the head holds where it is, a base turn in progress is stopped (see :meth:`base_command`).
+
+        ``keep_cooldown=False`` (a new mode request, a deliberate command) lets the next goal turn
+        the base at once; the cooldown only keeps one mode's own tracking from twitching the base.
+        """
         self._check_time(now_s)
         state = self.state_at(now_s)
         self._hold = HeadState(float(now_s), state.pitch_rad, state.yaw_rad) if state is not None else None
@@ -788,6 +792,8 @@ class GazeMotionPlanner:
         elif self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity":
             self._base_stop_pending = True  # the stream ended but its stop was not sent yet
         self._base_plan = None
+        if not keep_cooldown:
+            self._last_turn_end_s = -math.inf
         self.last_reason = "cancelled"
 
     def release_head(self, now_s: float) -> None:

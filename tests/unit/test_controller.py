@@ -356,3 +356,19 @@ def test_verbose_logs_one_metrics_line_per_shift(caplog):
     assert lines[0].startswith("disabled mode: gaze shift (yaw): -17.2 deg")
     assert lines[1].startswith("location mode: gaze shift (yaw): +33.")
     assert "overshoot 0.00 deg" in lines[1] and "reversals 0" in lines[1]
+
+
+def test_a_new_request_turns_the_base_at_once_despite_the_cooldown():
+    controller = make()
+    loop = Loop(controller)
+    loop.tick()
+    loop.run(1.0)
+    turns_at = []
+    for target in [(0.6, 1.5, 1.0), (-2.0, 1.0, 1.0), (-1.0, -2.0, 1.3)]:   # each needs a base turn
+        assert controller.set_mode("location", target).success
+        loop.run(4.0)                                  # the next request comes ~1 s after the turn ends
+        assert loop.camera_miss_deg(target) < 0.5
+        assert abs(math.degrees(loop.head.pose.yaw_rad)) < 2.0
+        turns_at.append(loop.base_turns()[-1][0])
+    assert len(loop.base_turns()) == 3
+    assert np.diff(turns_at) == pytest.approx([4.0, 4.0], abs=0.05)  # each turn starts with its request
