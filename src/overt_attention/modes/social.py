@@ -1,0 +1,476 @@
+"""Social mode: look at the people around, choose whom to attend, and stay with them naturally.
+
+The four cases of D5.3 §4.5, decided on the latest fresh face message and voice direction:
+
+1. faces and a voice: the strategy chooses (``saliency``: the voice inside the view is the most
+   salient stimulus and its speaker's face wins; a voice outside the view is ignored; ``random``:
+   a random face, every ``randomVoicePeriod``-th decision the voice);
+2. faces only: the strategy chooses among the faces;
+3. a voice only: turn toward it (the motion layer turns the base beyond ``realignmentThreshold``),
+   then engage the face found there; with ``voiceBackSearch`` a voice with no face where it seemed
+   to come from is looked for behind too (a two-microphone pair cannot tell front from back);
+4. neither: stay still; after ``neutralPoseTimeout`` return to the neutral pose.
+
+Engagement: the chosen person is followed by ``face_label_id`` (else the nearest face in angle) at
+every face message; another face may win only after ``minFixationTime`` (a voice onset ends that
+wait: people turn to whoever starts to speak); a person who disappears is held for
+``lostTargetTimeout``. Optional gaze aversion looks briefly away after long mutual gaze.
+
+States: ``idle`` (no target; neutral pose after the timeout) → ``engaged`` (a face or a voice
+direction, with ``fixation_until_s``; a lost face keeps its state until the grace period ends).
+Status is ``SUCCESS`` while the engaged person has mutual gaze within ``engagementRadius``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections import deque
+from dataclasses import dataclass
+from typing import Deque, List, Optional, Tuple
+
+import numpy as np
+
+from ..social_saliency import (
+    VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all,
+)
+from ..targets import face_target, image_camera_model
+from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
+from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
+
+LOGGER = logging.getLogger(__name__)
+
+#: A face without a usable label is the engaged person when it is this close in yaw to them.
+TRACK_GATE_RAD = math.radians(12.0)
+#: Duration of the calm return to the neutral pose.
+NEUTRAL_MOVE_S = 1.5
+STRATEGIES = ("saliency", "random")
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A face of the latest fresh message, converted to a gaze target (relative to the base now)."""
+
+    label: str
+    pose: HeadPose
+    depth_m: float
+    depth_estimated: bool
+    mutual_gaze: bool
+    x_px: float
+    y_px: float
+    width_px: float
+    height_px: float
+
+
+@dataclass(frozen=True)
+class Voice:
+    """A voice direction as a gaze yaw relative to the base now; ``azimuth_rad`` as heard."""
+
+    stamp_s: float
+    yaw_rad: float
+    azimuth_rad: float
+
+
+@dataclass
+class Target:
+    """Whom or where the head attends, and since when."""
+
+    kind: str  # "face" or "voice"
+    label: str
+    pose: HeadPose
+    since_s: float
+    last_seen_s: float
+    heading_rad: Optional[float] = None
+    """Base heading when ``pose`` was computed (to re-express it after the base turned)."""
+    depth_m: float = math.inf
+    mutual_gaze: bool = False
+    seen_fresh: bool = True
+    searching: bool = False
+    """A voice attended because no face was in view (case 3): a face found ends it at once."""
+    hypothesis: str = "front"
+    back_yaw_rad: Optional[float] = None
+
+
+@dataclass(frozen=True)
+class Win:
+    """One past decision's winner, for habituation."""
+
+    label: str
+    yaw_rad: float
+    voice: bool
+
+
+class SocialMode(Mode):
+    """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
+
+    name = ModeName.SOCIAL
+
+    def __init__(self, context: ModeContext, *, rng: Optional[np.random.Generator] = None) -> None:
+        super().__init__(context)
+        if rng is not None and not isinstance(rng, np.random.Generator):
+            raise TypeError(f"`rng` must be a numpy.random.Generator or None; got {type(rng).__name__}")
+        self._rng = rng if rng is not None else np.random.default_rng()
+        self._read_config()
+        self.enter(0.0, ModeRequest(ModeName.SOCIAL))
+
+    def _read_config(self) -> None:
+        value = self.context.config.value
+        self.strategy = str(value("socialAttentionMode"))
+        if self.strategy not in STRATEGIES:
+            raise ValueError(f"`socialAttentionMode` must be one of {', '.join(STRATEGIES)}; got {self.strategy!r}")
+        self.max_age_s = float(value("perceptMaxAge"))
+        self.neutral_timeout_s = float(value("neutralPoseTimeout"))
+        self.habituation_decisions = int(value("habituationDecisions"))
+        self.habituation_factor = float(value("habituationFactor"))
+        self.voice_tolerance_rad = math.radians(float(value("voiceFaceTolerance")))
+        self.min_fixation_s = float(value("minFixationTime"))
+        self.lost_timeout_s = float(value("lostTargetTimeout"))
+        self.random_voice_period = int(value("randomVoicePeriod"))
+        self.back_search = bool(value("voiceBackSearch"))
+        low_deg, high_deg = value("comfortPitchRange")
+        self.pitch_range_rad = (math.radians(low_deg), math.radians(high_deg))
+        self.engagement_radius_m = float(value("engagementRadius"))
+        self.aversion = bool(value("gazeAversion"))
+        self.aversion_after_s = float(value("gazeAversionAfter"))
+        self.aversion_duration_s = float(value("gazeAversionDuration"))
+        self.aversion_angle_rad = math.radians(float(value("gazeAversionAngle")))
+
+    # -- lifecycle -----------------------------------------------------------------------------
+    def enter(self, now_s: float, request: ModeRequest) -> None:
+        self.target: Optional[Target] = None
+        self.fixation_until_s = -math.inf
+        self.decisions = 0
+        self.winners: Deque[Win] = deque(maxlen=max(self.habituation_decisions, 1))
+        self._last_random_label: Optional[str] = None
+        self._last_face_stamp: Optional[float] = None
+        self._last_sound_stamp: Optional[float] = None
+        self._view: List[Candidate] = []
+        self._view_model = image_camera_model(self.context, Percepts())
+        self._head_yaw_at_view: Optional[float] = None
+        self._last_stimulus_s = now_s
+        self._neutral_sent = False
+        self._mutual_since_s: Optional[float] = None
+        self._avert_until_s = -math.inf
+        self._avert_side = 1.0
+        self.waiting_for = ()
+
+    def exit(self, now_s: float) -> None:
+        self.target = None
+
+    # -- the tick ------------------------------------------------------------------------------
+    def step(self, percepts: Percepts, now_s: float) -> Decision:
+        if self.context.head_pose_at(now_s, percepts) is None:
+            self.waiting_for = ("JointState",)
+            return Decision(ModeStatus.DEFAULT, reason="social: waiting for the head joint states")
+        self.waiting_for = ()
+        faces = self._fresh_faces(percepts, now_s)
+        new_faces = faces is not None and faces.stamp_s != self._last_face_stamp
+        if faces is None:
+            self._view = []
+        elif new_faces:
+            self._last_face_stamp = faces.stamp_s
+            self._view = self._candidates(faces, percepts, now_s)
+        voice, onset = self._fresh_voice(percepts, now_s)
+        if self._view or voice is not None:
+            self._last_stimulus_s = now_s
+            self._neutral_sent = False
+
+        gaze: Optional[GazeRequest] = None
+        reason = ""
+        if self.target is not None:
+            gaze, reason = self._follow(new_faces, voice, now_s)
+        if self._decision_due(new_faces, voice, onset, now_s):
+            chosen = self._decide(voice, now_s)
+            if chosen is not None:
+                gaze, reason = chosen
+        if self.target is None and gaze is None:
+            gaze, reason = self._idle(now_s)
+        gaze, aversion_reason = self._aversion(gaze, now_s)
+        status = self._status(now_s)
+        reason = "; ".join(part for part in (reason, aversion_reason) if part)
+        if status is ModeStatus.SUCCESS and reason:
+            reason += "; engaged visitor (mutual gaze)"
+        return Decision(status, gaze=gaze, reason=f"social: {reason}" if reason else "")
+
+    # -- inputs --------------------------------------------------------------------------------
+    def _fresh_faces(self, percepts: Percepts, now_s: float) -> Optional[FaceFrame]:
+        frame = percepts.faces
+        if frame is None or not frame.faces or now_s - frame.stamp_s > self.max_age_s:
+            return None
+        return frame
+
+    def _fresh_voice(self, percepts: Percepts, now_s: float) -> Tuple[Optional[Voice], bool]:
+        """The latest voice if fresh, and whether it starts speech (after a silence longer than the age)."""
+        sound = percepts.sound
+        if sound is None or not math.isfinite(sound.azimuth_rad) or now_s - sound.stamp_s > self.max_age_s:
+            return None, False
+        onset = False
+        if sound.stamp_s != self._last_sound_stamp:
+            onset = self._last_sound_stamp is None or sound.stamp_s - self._last_sound_stamp > self.max_age_s
+            self._last_sound_stamp = sound.stamp_s
+        voice = self._voice(sound, percepts, now_s)
+        return voice, onset
+
+    def _heading_change_rad(self, stamp_s: float, now_s: float) -> float:
+        """How far the base turned from ``stamp_s`` to ``now_s`` (0 without localisation)."""
+        then, current = self.context.history.heading_at(stamp_s), self.context.history.heading_at(now_s)
+        if then is None or current is None:
+            return 0.0
+        return _wrap(current.theta_rad - then.theta_rad)
+
+    def _voice(self, sound: SoundDirection, percepts: Percepts, now_s: float) -> Optional[Voice]:
+        head = self.context.head_pose_at(sound.stamp_s, percepts)
+        if head is None:
+            return None
+        yaw = head.yaw_rad + sound.azimuth_rad - self._heading_change_rad(sound.stamp_s, now_s)
+        return Voice(sound.stamp_s, yaw, sound.azimuth_rad)
+
+    def _candidates(self, frame: FaceFrame, percepts: Percepts, now_s: float) -> List[Candidate]:
+        turned = self._heading_change_rad(frame.stamp_s, now_s)
+        self._view_model = image_camera_model(self.context, percepts)
+        head = self.context.head_pose_at(frame.stamp_s, percepts)
+        self._head_yaw_at_view = None if head is None else head.yaw_rad - turned
+        out: List[Candidate] = []
+        for face in frame.faces:
+            if not (math.isfinite(face.x_px) and math.isfinite(face.y_px)):
+                continue
+            target = face_target(face, frame.stamp_s, self.context, percepts)
+            if target is None:
+                continue
+            pose = HeadPose(target.pose.pitch_rad, target.pose.yaw_rad - turned)
+            out.append(Candidate(face.label, pose, target.depth_m, target.depth_estimated, face.mutual_gaze,
+                                 face.x_px, face.y_px, face.width_px, face.height_px))
+        return out
+
+    # -- engagement ----------------------------------------------------------------------------
+    def _match(self, target: Target) -> Optional[Candidate]:
+        if target.label:
+            for candidate in self._view:
+                if candidate.label == target.label:
+                    return candidate
+        yaw = target.pose.yaw_rad
+        near = [c for c in self._view if abs(c.pose.yaw_rad - yaw) <= TRACK_GATE_RAD]
+        return min(near, key=lambda c: abs(c.pose.yaw_rad - yaw)) if near else None
+
+    def _follow(self, new_faces: bool, voice: Optional[Voice], now_s: float) -> Tuple[Optional[GazeRequest], str]:
+        """Keep the gaze on the engaged target; drop a face lost for longer than the grace period."""
+        target = self.target
+        assert target is not None
+        if target.kind == "face":
+            if new_faces:
+                found = self._match(target)
+                if found is not None:
+                    target.label = found.label or target.label
+                    target.pose = found.pose
+                    target.depth_m = found.depth_m
+                    target.mutual_gaze = found.mutual_gaze
+                    target.last_seen_s = now_s
+                    target.seen_fresh = True
+                    return self._gaze(target.pose), f"following face {target.label or '?'} ({self._describe(found)})"
+                target.seen_fresh = False
+            elif not self._view:
+                target.seen_fresh = False
+            if now_s - target.last_seen_s > self.lost_timeout_s:
+                LOGGER.debug("social: lost face %s after %.2f s", target.label, now_s - target.last_seen_s)
+                self.target = None
+                self.fixation_until_s = -math.inf
+                return None, f"lost face {target.label or '?'} for more than {self.lost_timeout_s:g} s"
+            return None, ""
+        # A voice direction: follow new messages of it while it is the front hypothesis.
+        if voice is not None and target.hypothesis == "front" and abs(_wrap(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
+                and voice.stamp_s != target.last_seen_s:
+            target.last_seen_s = voice.stamp_s
+            target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
+            target.back_yaw_rad = _mirror_yaw(voice)
+            return self._gaze(target.pose), f"voice at yaw {math.degrees(voice.yaw_rad):.1f} deg"
+        motion = self.context.motion
+        if motion is not None and motion.active(now_s):
+            self.fixation_until_s = max(self.fixation_until_s, now_s + self.min_fixation_s)
+        if target.searching and now_s >= self.fixation_until_s and not self._view:
+            if self.back_search and target.hypothesis == "front" and target.back_yaw_rad is not None:
+                target.hypothesis = "back"
+                target.pose = HeadPose(target.pose.pitch_rad, target.back_yaw_rad)
+                self.fixation_until_s = now_s + self.min_fixation_s
+                return (self._gaze(target.pose),
+                        f"no face toward the voice; looking behind (yaw {math.degrees(target.back_yaw_rad):.1f} deg)")
+            self.target = None
+            return None, "no face found toward the voice"
+        return None, ""
+
+    def _decision_due(self, new_faces: bool, voice: Optional[Voice], onset: bool, now_s: float) -> bool:
+        target = self.target
+        if target is None:
+            return bool(self._view) or voice is not None
+        if target.kind == "voice" and target.searching and self._view:
+            return True  # turned toward a voice and found faces: engage
+        if onset and self.strategy == "saliency":
+            return True  # a voice onset ends the minimum fixation (and the hold of a lost person)
+        if target.kind == "face" and not target.seen_fresh:
+            return False  # a lost person is held for the grace period before the next choice
+        return now_s >= self.fixation_until_s and (new_faces or (voice is not None and not self._view))
+
+    def _decide(self, voice: Optional[Voice], now_s: float) -> Optional[Tuple[GazeRequest, str]]:
+        if not self._view:
+            if voice is None:
+                return None
+            return self._engage_voice(voice, now_s, searching=True, why="voice only (no face in view)")
+        self.decisions += 1
+        if self.strategy == "random":
+            return self._decide_random(voice, now_s)
+        return self._decide_saliency(voice, now_s)
+
+    def _decide_random(self, voice: Optional[Voice], now_s: float) -> Tuple[GazeRequest, str]:
+        if voice is not None and self.random_voice_period > 0 and self.decisions % self.random_voice_period == 0:
+            return self._engage_voice(voice, now_s, searching=False,
+                                      why=f"random: decision {self.decisions}, a glance at the voice")
+        choices = list(range(len(self._view)))
+        if len(choices) >= 2 and self._last_random_label is not None:
+            others = [i for i in choices if self._view[i].label != self._last_random_label]
+            choices = others or choices
+        index = choices[int(self._rng.integers(len(choices)))] if len(choices) > 1 else choices[0]
+        chosen = self._view[index]
+        self._last_random_label = chosen.label if len(self._view) >= 2 else None
+        return self._engage_face(chosen, now_s, why=f"random: face {chosen.label or '?'} of {len(self._view)}")
+
+    def _habituation(self, label: str, yaw_rad: float, voice: bool) -> Tuple[float, int]:
+        if self.habituation_decisions == 0:
+            return 1.0, 0
+        count = 0
+        for win in self.winners:
+            if voice:
+                count += win.voice and abs(_wrap(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
+            elif label and win.label:
+                count += win.label == label
+            else:
+                count += (not win.voice) and abs(_wrap(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
+        return self.habituation_factor ** count, count
+
+    def _decide_saliency(self, voice: Optional[Voice], now_s: float) -> Tuple[GazeRequest, str]:
+        model = self._view_model
+        head_now = self._head_yaw_at_view
+        map_faces = []
+        factors = []
+        for candidate in self._view:
+            factor, _ = self._habituation(candidate.label, candidate.pose.yaw_rad, False)
+            factors.append(factor)
+            map_faces.append(MapFace(candidate.x_px, candidate.y_px, candidate.width_px, candidate.height_px,
+                                     proximity_weight(candidate.depth_m) * factor))
+        columns = None
+        voice_factor = 1.0
+        if voice is not None and head_now is not None:
+            dyaw = voice.yaw_rad - head_now
+            if abs(dyaw) < model.hfov_rad / 2.0:
+                left, _ = model.angles_to_pixel(dyaw + self.voice_tolerance_rad, 0.0)
+                right, _ = model.angles_to_pixel(dyaw - self.voice_tolerance_rad, 0.0)
+                columns = (float(left), float(right))
+                voice_factor, _ = self._habituation("", voice.yaw_rad, True)
+        salience, owner, band = social_saliency_map((model.height_px, model.width_px), map_faces,
+                                                    voice_columns_px=columns, voice_salience=VOICE_WEIGHT * voice_factor)
+        win = winner_take_all(salience, owner, band)
+        if win is None:  # cannot happen with faces in view; keep the engagement
+            return self._engage_face(self._view[0], now_s, why="saliency: empty map")
+        outside = "" if voice is None or columns is not None else ", voice outside the view ignored"
+        if win.owner == VOICE_OWNER:
+            return self._engage_voice(voice, now_s, searching=False,
+                                      why=f"saliency: voice in view wins (salience {win.salience:.2f})")
+        chosen = self._view[win.owner]
+        speaker = ", speaking" if win.voice_under else ""
+        self.winners.append(Win(chosen.label, chosen.pose.yaw_rad, win.voice_under))
+        habituated = f", habituation x{factors[win.owner]:.2f}" if factors[win.owner] < 1.0 else ""
+        return self._engage_face(chosen, now_s, why=(
+            f"saliency: face {chosen.label or '?'} wins with {win.salience:.2f} of {len(self._view)} face(s){speaker}"
+            f"{habituated}{outside}"))
+
+    def _engage_face(self, chosen: Candidate, now_s: float, *, why: str) -> Tuple[GazeRequest, str]:
+        same = self.target is not None and self.target.kind == "face" and self._match(self.target) is chosen
+        if same:
+            self.target.pose = chosen.pose
+            self.target.last_seen_s = now_s
+        else:
+            self.target = Target("face", chosen.label, chosen.pose, since_s=now_s, last_seen_s=now_s,
+                                 depth_m=chosen.depth_m, mutual_gaze=chosen.mutual_gaze)
+            self._mutual_since_s = None
+        self.target.depth_m = chosen.depth_m
+        self.target.mutual_gaze = chosen.mutual_gaze
+        self.target.seen_fresh = True
+        self.fixation_until_s = now_s + self.min_fixation_s
+        return self._gaze(chosen.pose), f"{why} ({self._describe(chosen)}){'; stays' if same else ''}"
+
+    def _engage_voice(self, voice: Voice, now_s: float, *, searching: bool, why: str) -> Tuple[GazeRequest, str]:
+        pitch = self._comfort_pitch(CENTRE_POSE.pitch_rad)
+        self.target = Target("voice", "", HeadPose(pitch, voice.yaw_rad), since_s=now_s, last_seen_s=voice.stamp_s,
+                             searching=searching, back_yaw_rad=_mirror_yaw(voice))
+        self._mutual_since_s = None
+        if self.strategy == "saliency" and not searching:
+            self.winners.append(Win("", voice.yaw_rad, True))
+        self.fixation_until_s = now_s + self.min_fixation_s
+        return self._gaze(self.target.pose), f"{why}: yaw {math.degrees(voice.yaw_rad):.1f} deg"
+
+    # -- idle, aversion, status ----------------------------------------------------------------
+    def _idle(self, now_s: float) -> Tuple[Optional[GazeRequest], str]:
+        if self._neutral_sent or self.neutral_timeout_s <= 0.0:
+            return None, ""
+        if now_s - self._last_stimulus_s < self.neutral_timeout_s:
+            return None, ""
+        self._neutral_sent = True
+        return (GazeRequest(CENTRE_POSE, allow_base=False, duration_s=NEUTRAL_MOVE_S),
+                f"no face or voice for {self.neutral_timeout_s:g} s: neutral pose")
+
+    def _aversion(self, gaze: Optional[GazeRequest], now_s: float) -> Tuple[Optional[GazeRequest], str]:
+        """Optional culturally-motivated gaze aversion: after long mutual gaze, look briefly away."""
+        target = self.target
+        if not self.aversion or target is None or target.kind != "face":
+            self._mutual_since_s = None
+            return gaze, ""
+        if now_s < self._avert_until_s:
+            return None, ""  # looking away: no retargeting until the aversion ends
+        if self._avert_until_s != -math.inf and now_s >= self._avert_until_s:
+            self._avert_until_s = -math.inf
+            self._mutual_since_s = None
+            return self._gaze(target.pose), "aversion over: back to the person"
+        if not (target.mutual_gaze and target.seen_fresh):
+            self._mutual_since_s = None
+            return gaze, ""
+        if self._mutual_since_s is None:
+            self._mutual_since_s = now_s
+            return gaze, ""
+        if now_s - self._mutual_since_s < self.aversion_after_s:
+            return gaze, ""
+        self._avert_until_s = now_s + self.aversion_duration_s
+        self._avert_side = -self._avert_side
+        # Never let the fixation end during the aversion (it belongs to the same engagement).
+        self.fixation_until_s = max(self.fixation_until_s, self._avert_until_s + 0.1)
+        away = HeadPose(self._comfort_pitch(target.pose.pitch_rad + self.aversion_angle_rad / 2.0),
+                        target.pose.yaw_rad + self._avert_side * self.aversion_angle_rad)
+        return (GazeRequest(away, allow_base=False),
+                f"gaze aversion after {self.aversion_after_s:g} s of mutual gaze, for {self.aversion_duration_s:g} s")
+
+    def _status(self, now_s: float) -> ModeStatus:
+        target = self.target
+        engaged = (target is not None and target.kind == "face" and target.seen_fresh and target.mutual_gaze
+                   and now_s - target.last_seen_s <= self.max_age_s and target.depth_m <= self.engagement_radius_m)
+        return ModeStatus.SUCCESS if engaged else ModeStatus.DEFAULT
+
+    # -- helpers -------------------------------------------------------------------------------
+    def _comfort_pitch(self, pitch_rad: float) -> float:
+        low, high = self.pitch_range_rad
+        return min(max(pitch_rad, low), high)
+
+    def _gaze(self, pose: HeadPose) -> GazeRequest:
+        return GazeRequest(HeadPose(self._comfort_pitch(pose.pitch_rad), pose.yaw_rad), allow_base=True)
+
+    @staticmethod
+    def _describe(candidate: Candidate) -> str:
+        depth = f"depth {candidate.depth_m:.2f} m{' (from box size)' if candidate.depth_estimated else ''}"
+        gaze = ", mutual gaze" if candidate.mutual_gaze else ""
+        return f"yaw {math.degrees(candidate.pose.yaw_rad):.1f} deg, {depth}{gaze}"
+
+
+def _wrap(angle_rad: float) -> float:
+    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
+
+
+def _mirror_yaw(voice: Voice) -> float:
+    """The same interaural delay from behind: azimuth a is also heard for pi - a (sign kept)."""
+    back = math.copysign(math.pi, voice.azimuth_rad or 1.0) - voice.azimuth_rad
+    return _wrap(voice.yaw_rad - voice.azimuth_rad + back)

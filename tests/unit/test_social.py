@@ -1,0 +1,451 @@
+"""Social mode, tick by tick with a fake clock: cases, strategies, engagement, status (no ROS).
+
+The head rests at (pitch -0.2, yaw 0) throughout, so each face's gaze target is fixed and the
+expected winner of every decision can be written down. Face messages come every 0.1 s (10 Hz),
+control ticks every 0.02 s.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.controller import AttentionController
+from overt_attention.geometry import CAMERAS
+from overt_attention.modes.base import CENTRE_POSE, ModeRequest
+from overt_attention.modes.disabled import DisabledMode
+from overt_attention.modes.social import SocialMode
+from overt_attention.social_saliency import proximity_weight
+from overt_attention.targets import face_target
+from overt_attention.types import Face, FaceFrame, JointStateSample, ModeName, ModeStatus, Percepts, SoundDirection
+
+SPEC = CAMERAS["FrontCamera"]
+WIDTH, HEIGHT = SPEC.nominal_width_px, SPEC.nominal_height_px
+FX = (WIDTH / 2) / math.tan(math.radians(SPEC.hfov_deg) / 2)
+TICK_S = 0.02
+FACE_PERIOD_TICKS = 5  # 10 Hz
+
+
+def x_for_yaw(yaw_deg: float) -> float:
+    """Pixel column of a far point at ``yaw_deg`` (positive left) seen with the head at yaw 0."""
+    return WIDTH / 2 - FX * math.tan(math.radians(yaw_deg))
+
+
+class Driver:
+    """A social mode with a scripted world: set ``faces``/``sound`` and tick."""
+
+    def __init__(self, seed: int = 0, **overrides):
+        self.config = load_config(DEFAULT_CONFIG_PATH, {k: str(v) for k, v in overrides.items()})
+        self.context = AttentionController(self.config, mode_table={ModeName.DISABLED: DisabledMode}).context
+        self.mode = SocialMode(self.context, rng=np.random.default_rng(seed))
+        self.mode.enter(0.0, ModeRequest(ModeName.SOCIAL))
+        self.faces = ()
+        self.sound_az_deg = None
+        self.sound_stamp_s = None
+        self.frame = None
+        self.k = 0
+
+    @property
+    def now_s(self) -> float:
+        return self.k * TICK_S
+
+    def tick(self, *, face_message: bool = None):
+        """One control tick; a face message (stamped now) every FACE_PERIOD_TICKS unless told."""
+        self.k += 1
+        now = self.now_s
+        if face_message is None:
+            face_message = self.k % FACE_PERIOD_TICKS == 0
+        if face_message and self.faces:
+            self.frame = FaceFrame(now, tuple(self.faces))
+        sound = None
+        if self.sound_az_deg is not None:
+            sound = SoundDirection(self.sound_stamp_s if self.sound_stamp_s is not None else now,
+                                   math.radians(self.sound_az_deg))
+        joints = JointStateSample(now, CENTRE_POSE.pitch_rad, CENTRE_POSE.yaw_rad)
+        self.context.history.add_joints(joints)
+        self.percepts = Percepts(joints=joints, faces=self.frame, sound=sound)
+        return self.mode.step(self.percepts, now)
+
+    def run(self, seconds: float):
+        return [self.tick() for _ in range(int(round(seconds / TICK_S)))]
+
+    def target_of(self, face: Face):
+        """The gaze target the mode should use for ``face`` (independently from targets.py)."""
+        return face_target(face, self.now_s, self.context, self.percepts)
+
+    @property
+    def engaged(self):
+        target = self.mode.target
+        return None if target is None else (target.kind, target.label)
+
+
+def face(label, yaw_deg, depth_m, *, mutual=False, width_px=0.0, y_px=HEIGHT / 2):
+    return Face(label, x_for_yaw(yaw_deg), y_px, depth_m, width_px, width_px, mutual)
+
+
+# -- saliency: faces -------------------------------------------------------------------------------
+
+def test_nearer_face_beats_farther():
+    d = Driver()
+    d.faces = (face("far", 10.0, 2.5), face("near", -12.0, 1.2))
+    decisions = d.run(0.1)
+    # Expect: nothing until the first face message (tick 5), then the nearer face.
+    assert all(dec.gaze is None for dec in decisions[:4])
+    assert d.engaged == ("face", "near")
+    gaze = decisions[4].gaze
+    assert gaze.pose.yaw_rad == pytest.approx(d.target_of(d.faces[1]).pose.yaw_rad, abs=1e-9)
+    assert gaze.pose.yaw_rad == pytest.approx(math.radians(-12.0), abs=math.radians(0.5))
+    assert "face near wins with 0.83" in decisions[4].reason  # 1 / 1.2
+
+
+def test_faces_within_one_metre_tie_to_the_higher_one():
+    d = Driver()
+    d.faces = (face("low", 5.0, 0.8, y_px=300), face("high", -5.0, 0.6, y_px=200))
+    d.run(0.1)
+    assert d.engaged == ("face", "high")  # both weigh 1.0; first maximum in row-major order
+
+
+def test_unknown_depth_is_estimated_from_the_box_not_taken_as_closest():
+    # Box 30 px wide at fx = 598 px -> 3.19 m; the measured face at 2.0 m wins.
+    d = Driver()
+    d.faces = (face("unknown_small", 0.0, 0.0, width_px=30.0), face("measured", 15.0, 2.0, width_px=48.0))
+    decisions = d.run(0.1)
+    assert d.engaged == ("face", "measured")
+    # Box 120 px -> 0.80 m: now the unknown-depth face is the nearest and wins.
+    d = Driver()
+    d.faces = (face("unknown_big", 0.0, 0.0, width_px=120.0), face("measured", 15.0, 2.0, width_px=48.0))
+    decisions = d.run(0.1)
+    assert d.engaged == ("face", "unknown_big")
+    assert "from box size" in decisions[4].reason
+    assert d.mode.target.depth_m == pytest.approx(FX * 0.16 / 120.0)
+
+
+def test_stale_faces_are_ignored():
+    d = Driver(perceptMaxAge=0.5)
+    d.frame = FaceFrame(-0.6, (face("old", 0.0, 1.0),))  # already 0.62 s old at the first tick
+    decisions = d.run(1.0)
+    assert all(dec.gaze is None for dec in decisions)
+    assert d.engaged is None
+
+
+def test_stale_voice_is_ignored():
+    d = Driver(perceptMaxAge=0.5)
+    d.sound_az_deg, d.sound_stamp_s = 30.0, -0.6
+    decisions = d.run(1.0)
+    assert all(dec.gaze is None for dec in decisions) and d.engaged is None
+
+
+# -- saliency: voices ------------------------------------------------------------------------------
+
+def test_voice_inside_the_view_beats_faces():
+    d = Driver()
+    d.faces = (face("a", 20.0, 1.0), face("b", -20.0, 1.0))
+    d.sound_az_deg = 0.0  # straight ahead, between the faces, inside the 56.3 deg view
+    decisions = d.run(0.1)
+    assert d.engaged == ("voice", "")
+    gaze = decisions[4].gaze
+    assert gaze.pose.yaw_rad == pytest.approx(0.0, abs=1e-12)
+    assert gaze.pose.pitch_rad == pytest.approx(CENTRE_POSE.pitch_rad)
+    assert "voice in view wins (salience 2.00)" in decisions[4].reason
+
+
+def test_speaker_face_wins_even_when_farther():
+    d = Driver()
+    d.faces = (face("speaker", 12.0, 3.0), face("near", -12.0, 1.0))
+    d.sound_az_deg = 10.0  # 2 deg from the speaker's face: the voice band covers it
+    decisions = d.run(0.1)
+    assert d.engaged == ("face", "speaker")
+    assert "wins with 2.33" in decisions[4].reason and "speaking" in decisions[4].reason  # 1/3 + 2
+
+
+def test_voice_outside_the_view_is_ignored_while_a_face_is_in_view():
+    d = Driver()
+    d.faces = (face("a", 5.0, 2.0),)
+    d.sound_az_deg = 45.0  # outside +-28.15 deg
+    decisions = d.run(0.1)
+    assert d.engaged == ("face", "a")
+    assert "voice outside the view ignored" in decisions[4].reason
+
+
+def test_voice_outside_the_view_is_followed_when_no_face_is_in_view():
+    d = Driver()
+    d.sound_az_deg = 45.0
+    decision = d.tick()
+    # Expect: at once a gaze toward the voice, base turns allowed (the motion layer decides).
+    assert d.engaged == ("voice", "")
+    assert decision.gaze.pose.yaw_rad == pytest.approx(math.radians(45.0))
+    assert decision.gaze.allow_base
+    assert "voice only" in decision.reason
+
+
+def test_voice_with_no_face_found_is_looked_for_behind():
+    d = Driver(minFixationTime=1.0)
+    d.sound_az_deg = 45.0
+    d.tick()
+    d.sound_az_deg = None  # heard once (a voice behind is heard mirrored in front)
+    decisions = [d.tick() for _ in range(60)]  # 1.2 s
+    turns = [(i, dec) for i, dec in enumerate(decisions) if dec.gaze is not None]
+    assert len(turns) == 1
+    index, dec = turns[0]
+    # Expect: after minFixationTime (1.0 s = 50 ticks after the first) the back hypothesis, 135 deg.
+    assert index + 2 == 51
+    assert dec.gaze.pose.yaw_rad == pytest.approx(math.radians(135.0))
+    assert "looking behind" in dec.reason
+
+
+def test_voice_search_ends_on_the_face_found():
+    d = Driver()
+    d.sound_az_deg = 45.0
+    d.tick()
+    d.faces = (face("found", 3.0, 1.5),)
+    d.run(0.1)
+    assert d.engaged == ("face", "found")
+
+
+# -- habituation --------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("factor, decisions_window", [(0.7, 3), (0.8, 3), (0.9, 5)])
+def test_habituation_moves_attention_to_the_second_face(factor, decisions_window):
+    d = Driver(habituationFactor=factor, habituationDecisions=decisions_window, minFixationTime=1.0)
+    d.faces = (face("first", 10.0, 1.0), face("second", -10.0, 1.5))
+    w1, w2 = proximity_weight(1.0), proximity_weight(1.5)
+    wins_needed = next(k for k in range(1, 50) if w1 * factor**k < w2)  # 0.7: 2, 0.8: 2, 0.9: 4
+    assert wins_needed < decisions_window  # the configured window is long enough to see it
+    history = []
+    for _ in range(int(round((wins_needed + 1) * 1.0 / TICK_S)) + 10):
+        d.tick()
+        if d.engaged is not None:
+            history.append((d.mode.decisions, d.engaged[1]))
+    first_second = next(n for n, label in history if label == "second")
+    assert first_second == wins_needed + 1
+    assert all(label == "first" for n, label in history if n <= wins_needed)
+
+
+def test_no_habituation_keeps_the_nearest_face():
+    d = Driver(habituationDecisions=0, minFixationTime=0.5)
+    d.faces = (face("first", 10.0, 1.0), face("second", -10.0, 1.5))
+    d.run(5.0)
+    assert d.mode.decisions >= 9 and d.engaged == ("face", "first")
+
+
+# -- random strategy ----------------------------------------------------------------------------
+
+def test_random_never_repeats_and_glances_at_the_voice_every_20th_decision():
+    d = Driver(seed=3, socialAttentionMode="random", minFixationTime=0.0)
+    d.faces = (face("a", 15.0, 2.0), face("b", 0.0, 2.0), face("c", -15.0, 2.0))
+    d.sound_az_deg = 40.0  # outside the view: random glances anyway
+    chosen = []
+    while d.mode.decisions < 100:
+        before = d.mode.decisions
+        decision = d.tick()
+        if d.mode.decisions != before:
+            chosen.append((d.mode.decisions, d.engaged, decision))
+    voice = [n for n, engaged, _ in chosen if engaged == ("voice", "")]
+    assert voice == [20, 40, 60, 80, 100]
+    faces = [engaged[1] for n, engaged, _ in chosen if engaged[0] == "face"]
+    assert all(a != b for a, b in zip(faces, faces[1:]))
+    counts = {label: faces.count(label) for label in "abc"}
+    assert min(counts.values()) >= 20  # 95 face decisions over three faces
+    glance = next(dec for n, engaged, dec in chosen if n == 20)
+    assert glance.gaze.pose.yaw_rad == pytest.approx(math.radians(40.0))
+
+
+def test_random_is_reproducible_with_a_seed():
+    def labels(seed):
+        d = Driver(seed=seed, socialAttentionMode="random", minFixationTime=0.0)
+        d.faces = (face("a", 15.0, 2.0), face("b", 0.0, 2.0), face("c", -15.0, 2.0))
+        out = []
+        for _ in range(100):
+            d.tick()
+            out.append(d.engaged[1] if d.engaged else None)
+        return out
+
+    assert labels(7) == labels(7)
+    assert labels(7) != labels(8)
+
+
+def test_random_with_one_face_keeps_it():
+    d = Driver(seed=1, socialAttentionMode="random", minFixationTime=0.0)
+    d.faces = (face("only", 5.0, 2.0),)
+    d.run(2.0)
+    assert d.mode.decisions == 20 and d.engaged == ("face", "only")
+
+
+# -- engagement ---------------------------------------------------------------------------------
+
+def test_no_face_switch_faster_than_min_fixation():
+    d = Driver(minFixationTime=1.5)
+    a, b = face("a", 10.0, 1.0), face("b", -10.0, 1.4)
+    d.faces = (a, b)
+    d.run(0.1)
+    assert d.engaged == ("face", "a")
+    d.faces = (face("a", 10.0, 3.0), b)  # a steps back: b is now far more salient
+    switch_s = None
+    for _ in range(150):
+        d.tick()
+        if switch_s is None and d.engaged == ("face", "b"):
+            switch_s = d.now_s
+    # Expect: engaged at t = 0.1 s, the switch at the first face message at or after 1.6 s.
+    assert switch_s == pytest.approx(1.6, abs=1e-9)
+
+
+def test_engaged_person_is_followed_by_label_at_every_face_message():
+    d = Driver(minFixationTime=10.0)
+    d.faces = (face("p", 0.0, 1.5), face("q", -20.0, 3.0))
+    d.run(0.1)
+    yaws = []
+    for step in range(1, 11):
+        d.faces = (face("q", -20.0, 3.0), face("p", step * 1.0, 1.5))  # p walks left 1 deg per message
+        for _ in range(FACE_PERIOD_TICKS):
+            decision = d.tick()
+            if decision.gaze is not None:
+                yaws.append(math.degrees(decision.gaze.pose.yaw_rad))
+    assert len(yaws) == 10  # one retarget per face message
+    assert yaws == pytest.approx([float(s) for s in range(1, 11)], abs=0.3)
+    assert d.engaged == ("face", "p")
+
+
+def test_follows_by_nearest_angle_when_the_label_changes():
+    d = Driver(minFixationTime=10.0)
+    d.faces = (face("7", 0.0, 1.5), face("8", -25.0, 1.5))
+    d.run(0.1)
+    d.faces = (face("8", -25.0, 1.5), face("12", 2.0, 1.5))  # the tracker renamed the person
+    d.run(0.1)
+    assert d.engaged == ("face", "12")
+
+
+def test_lost_person_is_held_for_the_grace_period():
+    d = Driver(lostTargetTimeout=1.5, minFixationTime=0.5)
+    d.faces = (face("a", 10.0, 1.0), face("b", -10.0, 2.0))
+    d.run(0.1)
+    assert d.engaged == ("face", "a")
+    d.faces = (face("b", -10.0, 2.0),)  # a leaves the view at 0.1 s
+    held = []
+    for _ in range(100):
+        decision = d.tick()
+        held.append((round(d.now_s, 2), d.engaged[1], decision.gaze is not None))
+    # Expect: a is held (no new gaze) until 1.5 s after it was last seen (0.1 s), then b at the
+    # first tick past 1.6 s, from the latest (fresh) face message.
+    assert all(label == "a" and not gaze for t, label, gaze in held if t <= 1.6)
+    switch = next(t for t, label, _ in held if label == "b")
+    assert switch == pytest.approx(1.62, abs=1e-9)
+
+
+def test_lost_person_coming_back_within_the_grace_period_is_kept():
+    d = Driver(lostTargetTimeout=1.5, minFixationTime=0.5)
+    d.faces = (face("a", 10.0, 1.0), face("b", -10.0, 2.0))
+    d.run(0.1)
+    d.faces = (face("b", -10.0, 2.0),)
+    d.run(1.0)
+    d.faces = (face("a", 12.0, 1.0), face("b", -10.0, 2.0))
+    d.run(0.2)
+    assert d.engaged == ("face", "a")
+
+
+# -- cases 4, status, pitch, offsets, aversion -----------------------------------------------------
+
+def test_nothing_keeps_still_then_returns_to_neutral():
+    d = Driver(neutralPoseTimeout=2.0)
+    decisions = d.run(3.0)
+    moves = [(i, dec) for i, dec in enumerate(decisions) if dec.gaze is not None]
+    assert len(moves) == 1
+    index, dec = moves[0]
+    assert (index + 1) * TICK_S == pytest.approx(2.0)
+    assert dec.gaze.pose == CENTRE_POSE and not dec.gaze.allow_base
+
+
+@pytest.mark.parametrize("depth_m, mutual, expected", [
+    (1.5, True, ModeStatus.SUCCESS),
+    (2.5, True, ModeStatus.DEFAULT),   # beyond engagementRadius 2 m
+    (1.5, False, ModeStatus.DEFAULT),
+])
+def test_status_reports_an_engaged_visitor(depth_m, mutual, expected):
+    d = Driver()
+    assert d.tick().status is ModeStatus.DEFAULT  # nothing yet
+    d.faces = (face("v", 0.0, depth_m, mutual=mutual),)
+    decisions = d.run(0.2)
+    assert decisions[-1].status is expected
+
+
+def test_status_needs_the_engaged_person_to_look():
+    d = Driver(minFixationTime=10.0)
+    d.faces = (face("engaged", 0.0, 1.0, mutual=False), face("other", 20.0, 1.5, mutual=True))
+    decisions = d.run(0.2)
+    assert d.engaged == ("face", "engaged") and decisions[-1].status is ModeStatus.DEFAULT
+    d.faces = (face("engaged", 0.0, 1.0, mutual=True), face("other", 20.0, 1.5, mutual=False))
+    assert d.run(0.1)[-1].status is ModeStatus.SUCCESS
+    d.faces = ()
+    d.frame = None  # the person is gone: no fresh face, no engaged visitor
+    assert d.run(0.1)[-1].status is ModeStatus.DEFAULT
+
+
+def test_pitch_is_not_capped_at_the_originals_minus_0_2():
+    d = Driver()
+    d.faces = (face("low", 0.0, 1.5, y_px=300.0),)  # a bit below the image centre
+    decisions = d.run(0.1)
+    pitch = decisions[4].gaze.pose.pitch_rad
+    assert pitch == pytest.approx(d.target_of(d.faces[0]).pose.pitch_rad, abs=1e-9)
+    assert pitch > -0.2  # the original clamped every pitch to <= -0.2 (D30)
+
+
+def test_pitch_stays_in_the_comfort_range():
+    d = Driver(comfortPitchRange="-10 5")
+    d.faces = (face("floor", 0.0, 1.0, y_px=470.0),)
+    decisions = d.run(0.1)
+    assert decisions[4].gaze.pose.pitch_rad == pytest.approx(math.radians(5.0))
+
+
+def test_calibration_offsets_shift_the_target():
+    plain, offset = Driver(), Driver(xOffsetToHeadYaw=5, yOffsetToHeadPitch=-3)
+    for d in (plain, offset):
+        d.faces = (face("a", 8.0, 1.5),)
+    yaw0, yaw1 = (d.run(0.1)[4].gaze.pose for d in (plain, offset))
+    assert yaw1.yaw_rad - yaw0.yaw_rad == pytest.approx(math.radians(-5.0), abs=1e-9)
+    assert yaw1.pitch_rad - yaw0.pitch_rad == pytest.approx(math.radians(3.0), abs=1e-9)
+
+
+def test_gaze_aversion_looks_away_and_back():
+    d = Driver(gazeAversion="true", gazeAversionAfter=2.0, gazeAversionDuration=0.5, gazeAversionAngle=8,
+               minFixationTime=1.0)
+    d.faces = (face("v", 0.0, 1.5, mutual=True),)
+    events = []
+    for _ in range(int(3.0 / TICK_S)):
+        decision = d.tick()
+        if decision.gaze is not None:
+            events.append((round(d.now_s, 2), math.degrees(decision.gaze.pose.yaw_rad), decision.reason))
+    away = [e for e in events if "aversion after" in e[2]]
+    back = [e for e in events if "aversion over" in e[2]]
+    assert len(away) == 1 and len(back) == 1
+    assert away[0][0] == pytest.approx(0.1 + 2.0)  # mutual gaze from the first message at 0.1 s
+    assert abs(away[0][1]) == pytest.approx(8.0, abs=0.3)
+    assert back[0][0] == pytest.approx(away[0][0] + 0.5)
+    assert back[0][1] == pytest.approx(0.0, abs=0.3)
+    assert not any(away[0][0] < t < back[0][0] for t, _, _ in events)  # no retargeting while away
+
+
+def test_gaze_aversion_is_off_by_default():
+    d = Driver()
+    d.faces = (face("v", 0.0, 1.5, mutual=True),)
+    reasons = [dec.reason for dec in d.run(8.0)]
+    assert not any("aversion" in r for r in reasons)
+
+
+def test_every_decision_explains_itself():
+    d = Driver()
+    d.faces = (face("f003", 0.0, 1.5, mutual=True),)
+    decision = d.run(0.1)[4]
+    assert decision.reason.startswith("social: saliency: face f003 wins with 0.67")
+    assert "mutual gaze" in decision.reason
+
+
+def test_waits_for_the_head_joint_states():
+    d = Driver()
+    decision = d.mode.step(Percepts(faces=FaceFrame(0.0, (face("a", 0, 1.0),))), 0.0)
+    assert decision.gaze is None and d.mode.waiting_for == ("JointState",)
+
+
+def test_bad_rng_is_refused():
+    d = Driver()
+    with pytest.raises(TypeError, match="`rng` must be a numpy.random.Generator"):
+        SocialMode(d.context, rng=42)
