@@ -58,6 +58,7 @@ class OvertAttentionNode:
         self._last_idle_tick_s = -1e9
         self._stopping = False
         self._image_error_logged = False
+        self._server_was_connected = False
         topics = config.topics
         self._topic_of_role = {
             "JointStates": topics.joint_states,
@@ -187,10 +188,15 @@ class OvertAttentionNode:
         self._send_pending_goal()
 
     def _send_pending_goal(self) -> None:
-        if self._pending_goal is None:
-            return
-        if not self._head_server_connected():
-            return  # kept; sent once the server is there (the heartbeat reports it)
+        connected = self._head_server_connected()
+        if connected != self._server_was_connected:
+            self._server_was_connected = connected
+            if connected:
+                rospy.loginfo("%s: head action server %s connected", rospy.get_name(), self.config.topics.head)
+            else:
+                rospy.logwarn("%s: head action server %s lost", rospy.get_name(), self.config.topics.head)
+        if self._pending_goal is None or not connected:
+            return  # a goal is kept until the server is there (the heartbeat reports it)
         self._head.send_goal(self._pending_goal)
         self._pending_goal = None
 
@@ -309,7 +315,9 @@ def run(config: Config) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    rospy.core.add_preshutdown_hook(lambda reason: node.shutdown())
+    # Client shutdown hooks run before rospy unregisters from the master, so the centring goal still
+    # reaches the head controller when the node is stopped by `rosnode kill`.
+    rospy.on_shutdown(node.shutdown)
     while not stop.is_set() and not rospy.is_shutdown():
         stop.wait(0.1)
     if not rospy.is_shutdown():
