@@ -8,9 +8,11 @@ from ..types import ModeName
 from .base import Mode
 from .disabled import DisabledMode
 from .location import LocationMode
+from .social import SocialMode
 
 #: The modes this version provides (one line per mode).
 MODE_TABLE: Dict[ModeName, Type[Mode]] = {
     ModeName.DISABLED: DisabledMode,
     ModeName.LOCATION: LocationMode,
+    ModeName.SOCIAL: SocialMode,
 }
