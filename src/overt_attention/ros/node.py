@@ -118,7 +118,7 @@ class OvertAttentionNode:
         self._store("FaceDetection", conv.faces_from_msg(msg, rospy.get_time()))
 
     def _on_sound(self, msg: Float32) -> None:
-        self._store("SoundLocalization", conv.sound_from_msg(msg, rospy.get_time()))
+        self._store("SoundLocalization", conv.sound_from_msg(msg, rospy.get_time(), sign=self.config.value("soundAngleSign")))
 
     def _on_pose(self, msg: Pose2D) -> None:
         self._store("RobotPose", conv.pose_from_msg(msg, rospy.get_time()))
