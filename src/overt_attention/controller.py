@@ -22,7 +22,7 @@ from .motion import GazeMotionPlanner, MotionConfig, MotionView, motion_config_f
 from .motion_metrics import ShiftRecorder
 from .pose_history import PoseHistory
 from .safety import SafetyEnvelope
-from .types import Decision, ModeName, ModeStatus, Percepts
+from .types import BaseRotation, Decision, ModeName, ModeStatus, Percepts
 
 LOGGER = logging.getLogger(__name__)
 
@@ -154,10 +154,11 @@ class AttentionController:
         if percepts.pose is not None:
             self.context.history.add_pose(percepts.pose)
         switched = False
+        left_moving: Optional[BaseRotation] = None
         if self._pending is not None:
             request, self._pending = self._pending, None
             if request.mode is not self._active.name:
-                self._active.exit(now_s)
+                left_moving = self._active.exit(now_s)  # a stop when the old mode drove the base itself
             self.planner.cancel(now_s, keep_cooldown=False)  # pre-empt: the head holds, a base turn stops
             if self._verbose:
                 self._log_shift(self._shifts.finish(interrupted=True))
@@ -166,6 +167,8 @@ class AttentionController:
             self._active.enter(now_s, request)
             switched = True
         decision = self._active.step(percepts, now_s)
+        if left_moving is not None and decision.base is None:
+            decision = replace(decision, base=left_moving)
         decision = self._move(decision, now_s, cancel_head=switched)
         decision = self._make_safe(decision)
         self._status = decision.status

@@ -6,7 +6,8 @@ A mode is a small state machine driven by the controller, one tick at a time:
   requested again): reset all of the mode's state here; nothing is sent yet.
 * ``step(percepts, now_s) -> Decision`` runs every control tick while the mode is active. It must be
   almost instantaneous and never block: waiting is a state (``until_s`` fields), not a sleep.
-* ``exit(now_s)`` runs once when another mode takes over; release anything the mode holds.
+* ``exit(now_s)`` runs once when another mode takes over; release anything the mode holds (a mode
+  that drove the base itself returns a stop, which the controller sends on the switch tick).
 
 Modes never import ROS and never read a clock: time and inputs come in as arguments.
 """
@@ -22,7 +23,7 @@ from ..geometry import CameraModel, CameraSpec
 from ..motion import MotionView
 from ..pose_history import PoseHistory
 from ..safety import SafetyEnvelope
-from ..types import Decision, HeadPose, ModeName, ModeStatus, Percepts
+from ..types import BaseRotation, Decision, HeadPose, ModeName, ModeStatus, Percepts
 
 #: Where the head rests: centred, slightly up (the original node's home pose).
 CENTRE_POSE = HeadPose(pitch_rad=-0.2, yaw_rad=0.0)
@@ -87,8 +88,12 @@ class Mode(abc.ABC):
     def step(self, percepts: Percepts, now_s: float) -> Decision:
         """Decide what to do this tick; never blocks."""
 
-    def exit(self, now_s: float) -> None:
-        """Release what the mode holds; the default has nothing to release."""
+    def exit(self, now_s: float) -> Optional[BaseRotation]:
+        """Release what the mode holds; the default has nothing to release.
+
+        A mode that drove the base itself (explicit ``Decision.base``) returns the command that
+        leaves nothing moving (a stop); the controller sends it on the switch tick.
+        """
 
     @property
     def idle(self) -> bool:
