@@ -1,0 +1,355 @@
+"""Scanning mode: look around at what is salient, people first, never twice at the same place in a row.
+
+Per new camera image (D5.3 §3.8, §4.3): a bottom-up saliency map (``saliencyModel``, plus a motion
+channel that is silent while the camera moves); every face of the current frame raises the
+salience over its box (``faceSaliencyBoost``) so people win over objects; the attention memory
+(:mod:`overt_attention.memory`, world-fixed directions) subtracts habituation and blocks
+inhibited places; pixels whose gaze target lies outside the scan range are dropped; then the
+maximum wins (winner-take-all). At most one gaze shift per ``scanDwell`` seconds, and none while
+the head still moves. The gaze request goes to the motion layer (no base turns: the scan range
+is the head's).
+
+Status: ``WORKING`` (wire 1) while scanning; ``SUCCESS`` (wire 2) from the first tick a face with
+mutual gaze within ``engagementRadius`` is seen, until the mode is entered again (the original
+latched it across modes, D7).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+from ..geometry import CameraModel, head_rotation, wrap_angle_rad
+from ..memory import (
+    AttentionMemory,
+    MemoryConfig,
+    angles_from_direction,
+    base_to_world_rotation,
+    map_rays_camera,
+)
+from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
+from ..targets import FACE_WIDTH_M, depth_from_box_m, face_target, pixel_target
+from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
+from .base import Mode, ModeRequest
+
+LOGGER = logging.getLogger(__name__)
+
+#: An image older than this (by its stamp) counts as no image: the camera has stopped.
+IMAGE_MAX_AGE_S = 1.0
+#: Head (or base) rotation between two frames above which the camera counts as moving.
+STILL_TOLERANCE_RAD = math.radians(0.2)
+#: Measured joint speed above which the head counts as moving.
+STILL_JOINT_SPEED_RAD_S = 0.05
+#: Distance assumed for a face with neither depth nor box size (only its box size depends on it).
+UNKNOWN_FACE_DEPTH_M = 2.0
+
+
+@dataclass(frozen=True)
+class ScanConfig:
+    """The scanning keys, typed; angles in radians."""
+
+    saliency_model: str = "spectralResidual"
+    motion_weight: float = 1.0
+    face_boost: float = 1.0
+    dwell_s: float = 0.8
+    yaw_range_rad: Tuple[float, float] = (-0.58353, 0.58353)
+    pitch_range_rad: Tuple[float, float] = (-0.3, 0.0)
+    engagement_radius_m: float = 2.0
+    percept_max_age_s: float = 0.5
+
+    @classmethod
+    def from_config(cls, config) -> "ScanConfig":
+        yaw = config.value("scanYawRange")
+        pitch = config.value("scanPitchRange")
+        return cls(
+            saliency_model=str(config.value("saliencyModel")),
+            motion_weight=float(config.value("motionSaliencyWeight")),
+            face_boost=float(config.value("faceSaliencyBoost")),
+            dwell_s=float(config.value("scanDwell")),
+            yaw_range_rad=(math.radians(yaw[0]), math.radians(yaw[1])),
+            pitch_range_rad=(math.radians(pitch[0]), math.radians(pitch[1])),
+            engagement_radius_m=float(config.value("engagementRadius")),
+            percept_max_age_s=float(config.value("perceptMaxAge")),
+        )
+
+    def clamp(self, pose: HeadPose) -> HeadPose:
+        """The pose brought into the scan range."""
+        return HeadPose(
+            pitch_rad=min(max(pose.pitch_rad, self.pitch_range_rad[0]), self.pitch_range_rad[1]),
+            yaw_rad=min(max(pose.yaw_rad, self.yaw_range_rad[0]), self.yaw_range_rad[1]),
+        )
+
+    def contains(self, pose: HeadPose, tolerance_rad: float = 1e-9) -> bool:
+        return (self.yaw_range_rad[0] - tolerance_rad <= pose.yaw_rad <= self.yaw_range_rad[1] + tolerance_rad
+                and self.pitch_range_rad[0] - tolerance_rad <= pose.pitch_rad <= self.pitch_range_rad[1] + tolerance_rad)
+
+
+@dataclass(frozen=True)
+class FaceBox:
+    """A face of the current frame as it falls on the saliency map: rows r0:r1, cols c0:c1."""
+
+    face: Face
+    stamp_s: float
+    rows: Tuple[int, int]
+    cols: Tuple[int, int]
+    direction_world: np.ndarray
+
+
+@dataclass(frozen=True)
+class ScanFocus:
+    """One gaze shift: what won, where (world yaw, pitch), the head goal and the winner's salience."""
+
+    stamp_s: float
+    decided_s: float
+    label: str
+    yaw_world_rad: float
+    pitch_rad: float
+    goal: HeadPose
+    salience: float
+    map_px: Tuple[int, int]
+
+
+def make_scan_saliency(settings: ScanConfig) -> SaliencyModel:
+    """The configured static model, combined with the motion channel unless its weight is 0."""
+    static = make_saliency_model(settings.saliency_model)
+    if settings.motion_weight <= 0.0:
+        return static
+    return CombinedSaliency(static, MotionSaliency(map_width_px=static.map_width_px), motion_weight=settings.motion_weight)
+
+
+class ScanningMode(Mode):
+    """Scans by saliency with face priority, habituation and inhibition of return.
+
+    States: ``waiting`` (no recent image, or the head pose at its capture time is unknown:
+    ``waiting_for`` names the input) → ``ready`` (the next new image may shift the gaze) ⇄
+    ``dwelling`` (a shift was made less than ``scanDwell`` ago, or the head still moves by the
+    joints or the motion layer; images are
+    still processed, so habituation keeps counting). ``visitor_found_s`` latches the first qualifying
+    mutual gaze until the next :meth:`enter`.
+    """
+
+    name = ModeName.SCANNING
+    initial_status = ModeStatus.WORKING
+
+    def __init__(self, context, *, saliency_model: Optional[SaliencyModel] = None) -> None:
+        super().__init__(context)
+        self.settings = ScanConfig.from_config(context.config)
+        self.memory = AttentionMemory(MemoryConfig.from_config(context.config))
+        self.saliency = saliency_model if saliency_model is not None else make_scan_saliency(self.settings)
+        self._rays_cache: dict = {}
+        self._reset()
+
+    # -- lifecycle -----------------------------------------------------------------------------
+    def _reset(self) -> None:
+        self.memory.reset()
+        self.saliency.reset()
+        self.state = "waiting"
+        self.visitor_found_s: Optional[float] = None
+        self.visitor_label = ""
+        self.shifts: List[ScanFocus] = []
+        """Every gaze shift since entry, in order."""
+        self.last_map: Optional[np.ndarray] = None
+        """The final map of the last processed image (after boost, memory and range), for debugging."""
+        self.last_head_moving = False
+        self._last_image_s: Optional[float] = None
+        self._next_shift_s = -math.inf
+        self._last_now_s: Optional[float] = None
+
+    def enter(self, now_s: float, request: ModeRequest) -> None:
+        self._reset()
+        self.waiting_for = ()
+
+    # -- the tick ------------------------------------------------------------------------------
+    def step(self, percepts: Percepts, now_s: float) -> Decision:
+        if self._last_now_s is not None and now_s < self._last_now_s:
+            LOGGER.warning("scanning: time went backwards (%.3f s -> %.3f s); scan restarted", self._last_now_s, now_s)
+            self._reset()
+        self._last_now_s = now_s
+        self._check_visitor(percepts, now_s)
+        status = ModeStatus.SUCCESS if self.visitor_found_s is not None else ModeStatus.WORKING
+        image = percepts.image
+        if image is None or now_s - image.stamp_s > IMAGE_MAX_AGE_S:
+            self.waiting_for = ("Camera",)
+            self.state = "waiting"
+            return Decision(status, reason="scanning: waiting for a camera image")
+        head = self.context.head_pose_at(image.stamp_s, percepts)
+        if head is None:
+            self.waiting_for = ("JointStates",)
+            self.state = "waiting"
+            return Decision(status, reason="scanning: waiting for the head's joint states")
+        self.waiting_for = ()
+        if self._last_image_s is not None and image.stamp_s <= self._last_image_s:
+            return Decision(status)  # no new image: nothing to decide
+        return self._process(percepts, head, now_s, status)
+
+    # -- visitor -------------------------------------------------------------------------------
+    def _check_visitor(self, percepts: Percepts, now_s: float) -> None:
+        if self.visitor_found_s is not None or percepts.faces is None:
+            return
+        frame = percepts.faces
+        if now_s - frame.stamp_s > self.settings.percept_max_age_s:
+            return
+        model = self._face_camera_model(percepts)
+        for face in frame.faces:
+            if not face.mutual_gaze:
+                continue
+            depth = face.depth_m if face.depth_m > 0.0 else depth_from_box_m(face, model)
+            if depth is None or depth <= self.settings.engagement_radius_m:
+                self.visitor_found_s = now_s
+                self.visitor_label = face.label
+                where = "unknown distance" if depth is None else f"{depth:.2f} m"
+                LOGGER.info("scanning: visitor found: face %s with mutual gaze at %s", face.label, where)
+                return
+
+    def _face_camera_model(self, percepts: Percepts) -> CameraModel:
+        if percepts.image is not None:
+            return self.context.camera_model(percepts.image.width_px, percepts.image.height_px)
+        camera = self.context.camera
+        return self.context.camera_model(camera.nominal_width_px, camera.nominal_height_px)
+
+    # -- one image -----------------------------------------------------------------------------
+    def _process(self, percepts: Percepts, head: HeadPose, now_s: float, status: ModeStatus) -> Decision:
+        image = percepts.image
+        previous_s, self._last_image_s = self._last_image_s, image.stamp_s
+        heading = self._heading_at(image.stamp_s, percepts)
+        moving = self._camera_moving(previous_s, image.stamp_s, head, heading, percepts)
+        self.last_head_moving = moving
+        saliency = self.saliency.compute(image.pixels, stamp_s=image.stamp_s, head_moving=moving)
+        model = self.context.camera_model(image.width_px, image.height_px)
+        rays_base = self._rays_camera(model, saliency.shape) @ head_rotation(head).T
+        rays_world = rays_base @ base_to_world_rotation(heading).T
+        self.memory.observe_frame(image.stamp_s)
+
+        boxes = self._face_boxes(percepts, head, heading, model, saliency.shape)
+        boosted = saliency.copy()
+        for box in boxes:
+            boosted[box.rows[0]:box.rows[1], box.cols[0]:box.cols[1]] += np.float32(self.settings.face_boost)
+        final = self.memory.suppress(boosted, rays_world)
+        final[~self._reachable(rays_base)] = 0.0
+        self.last_map = final
+
+        motion = self.context.motion
+        if now_s < self._next_shift_s or moving or (motion is not None and motion.active(now_s)):
+            self.state = "dwelling"
+            return Decision(status)
+        self.state = "ready"
+        index = int(np.argmax(final))
+        salience = float(final.flat[index])
+        if salience <= 0.0:
+            return Decision(status, reason="scanning: nothing salient within the scan range")
+        row, col = divmod(index, final.shape[1])
+        return self._shift(percepts, model, final.shape, (row, col), salience, boxes, rays_world, now_s, status)
+
+    def _shift(self, percepts: Percepts, model: CameraModel, map_shape: Tuple[int, int], winner: Tuple[int, int],
+               salience: float, boxes: List[FaceBox], rays_world: np.ndarray, now_s: float,
+               status: ModeStatus) -> Decision:
+        image = percepts.image
+        row, col = winner
+        box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
+        target = None
+        if box is not None:
+            target = face_target(box.face, box.stamp_s, self.context, percepts)
+            direction = box.direction_world
+            label = f"face {box.face.label}"
+        if target is None:
+            box = None
+            x_px = (col + 0.5) * image.width_px / map_shape[1]
+            y_px = (row + 0.5) * image.height_px / map_shape[0]
+            target = pixel_target(x_px, y_px, image.stamp_s, self.context, percepts, model=model)
+            direction = rays_world[row, col]
+            label = f"pixel ({x_px:.0f}, {y_px:.0f})"
+        if target is None:
+            return Decision(status, reason="scanning: the head pose at the image's capture time is unknown")
+        goal = self.settings.clamp(target.pose)
+        yaw_world, pitch = angles_from_direction(direction)
+        if not self.memory.contains(yaw_world, pitch):
+            self.memory.attend(yaw_world, pitch, label=label)
+        focus = ScanFocus(image.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
+        self.shifts.append(focus)
+        self._next_shift_s = now_s + self.settings.dwell_s
+        self.state = "dwelling"
+        reason = (f"scanning: {label}, salience {salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
+                  f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
+        return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
+
+    # -- helpers -------------------------------------------------------------------------------
+    def _rays_camera(self, model: CameraModel, map_shape: Tuple[int, int]) -> np.ndarray:
+        key = (model, tuple(map_shape))
+        rays = self._rays_cache.get(key)
+        if rays is None:
+            rays = map_rays_camera(model, map_shape)
+            self._rays_cache = {key: rays}  # one camera at a time: keep only the latest
+        return rays
+
+    def _heading_at(self, stamp_s: float, percepts: Percepts) -> float:
+        lookup = self.context.history.heading_at(stamp_s)
+        if lookup is not None:
+            return lookup.theta_rad
+        return percepts.pose.theta_rad if percepts.pose is not None else 0.0
+
+    def _camera_moving(self, previous_s: Optional[float], stamp_s: float, head: HeadPose, heading: float,
+                       percepts: Percepts) -> bool:
+        joints = percepts.joints
+        if joints is not None and abs(joints.stamp_s - stamp_s) <= IMAGE_MAX_AGE_S:
+            if max(abs(joints.pitch_vel_rad_s), abs(joints.yaw_vel_rad_s)) > STILL_JOINT_SPEED_RAD_S:
+                return True
+        if previous_s is None:
+            return False
+        before = self.context.history.head_at(previous_s)
+        if before is not None and max(abs(before.pose.pitch_rad - head.pitch_rad),
+                                      abs(before.pose.yaw_rad - head.yaw_rad)) > STILL_TOLERANCE_RAD:
+            return True
+        heading_before = self.context.history.heading_at(previous_s)
+        return heading_before is not None and abs(wrap_angle_rad(heading - heading_before.theta_rad)) > STILL_TOLERANCE_RAD
+
+    def _reachable(self, rays_base: np.ndarray) -> np.ndarray:
+        """Map pixels whose far-target head pose (offsets applied) lies in the scan range."""
+        config = self.context.config
+        yaw = np.arctan2(rays_base[..., 1], rays_base[..., 0]) - math.radians(config.x_offset_to_head_yaw_deg)
+        pitch = np.arctan2(-rays_base[..., 2], np.hypot(rays_base[..., 0], rays_base[..., 1]))
+        pitch = pitch - math.radians(config.y_offset_to_head_pitch_deg)
+        (y0, y1), (p0, p1) = self.settings.yaw_range_rad, self.settings.pitch_range_rad
+        return (yaw >= y0) & (yaw <= y1) & (pitch >= p0) & (pitch <= p1)
+
+    def _face_boxes(self, percepts: Percepts, head: HeadPose, heading: float, model: CameraModel,
+                    map_shape: Tuple[int, int]) -> List[FaceBox]:
+        """The faces of the current frame, moved to where they fall in this image, as map boxes."""
+        frame: Optional[FaceFrame] = percepts.faces
+        image = percepts.image
+        if frame is None or not frame.faces or abs(image.stamp_s - frame.stamp_s) > self.settings.percept_max_age_s:
+            return []
+        face_head = self.context.head_pose_at(frame.stamp_s, percepts) or head
+        face_heading = self._heading_at(frame.stamp_s, percepts)
+        to_world = base_to_world_rotation(face_heading) @ head_rotation(face_head)
+        to_camera_now = (base_to_world_rotation(heading) @ head_rotation(head)).T
+        h, w = map_shape
+        sx, sy = w / float(image.width_px), h / float(image.height_px)
+        boxes = []
+        for face in frame.faces:
+            dyaw, dpitch = model.pixel_to_angles(face.x_px, face.y_px)
+            cp = math.cos(dpitch)
+            world = to_world @ np.array([cp * math.cos(dyaw), cp * math.sin(dyaw), -math.sin(dpitch)])
+            ray = to_camera_now @ world
+            if ray[0] <= 1e-6:
+                continue  # behind the camera now
+            x_px, y_px = model.angles_to_pixel(math.atan2(ray[1], ray[0]), math.atan2(-ray[2], math.hypot(ray[0], ray[1])))
+            width_px, height_px = face.width_px, face.height_px
+            if width_px <= 0.0:
+                depth = face.depth_m if face.depth_m > 0.0 else UNKNOWN_FACE_DEPTH_M
+                width_px = model.fx_px * FACE_WIDTH_M / depth
+            if height_px <= 0.0:
+                height_px = width_px
+            c0 = int(math.floor((x_px - width_px / 2.0) * sx))
+            c1 = int(math.ceil((x_px + width_px / 2.0) * sx))
+            r0 = int(math.floor((y_px - height_px / 2.0) * sy))
+            r1 = int(math.ceil((y_px + height_px / 2.0) * sy))
+            c0, c1 = max(c0, 0), min(max(c1, c0 + 1), w)
+            r0, r1 = max(r0, 0), min(max(r1, r0 + 1), h)
+            if c0 >= c1 or r0 >= r1:
+                continue  # outside this image
+            boxes.append(FaceBox(face, frame.stamp_s, (r0, r1), (c0, c1), world))
+        return boxes
