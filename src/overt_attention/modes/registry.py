@@ -8,6 +8,7 @@ from ..types import ModeName
 from .base import Mode
 from .disabled import DisabledMode
 from .location import LocationMode
+from .scanning import ScanningMode
 from .social import SocialMode
 
 #: The modes this version provides (one line per mode).
@@ -15,4 +16,5 @@ MODE_TABLE: Dict[ModeName, Type[Mode]] = {
     ModeName.DISABLED: DisabledMode,
     ModeName.LOCATION: LocationMode,
     ModeName.SOCIAL: SocialMode,
+    ModeName.SCANNING: ScanningMode,
 }
