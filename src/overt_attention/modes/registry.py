@@ -9,6 +9,7 @@ from .base import Mode
 from .disabled import DisabledMode
 from .location import LocationMode
 from .scanning import ScanningMode
+from .seeking import SeekingMode
 from .social import SocialMode
 
 #: The modes this version provides (one line per mode).
@@ -16,5 +17,6 @@ MODE_TABLE: Dict[ModeName, Type[Mode]] = {
     ModeName.DISABLED: DisabledMode,
     ModeName.LOCATION: LocationMode,
     ModeName.SOCIAL: SocialMode,
+    ModeName.SEEKING: SeekingMode,
     ModeName.SCANNING: ScanningMode,
 }
