@@ -244,5 +244,5 @@ def shipped_configuration_text() -> str:
         lines.append(f"# -- {group}")
         for spec in specs:
             value = SHIPPED_VALUES.get(spec.key, spec.default)
-            lines.append(f"{spec.key:26s}{value}")
+            lines.append(f"{spec.key + ' ':26s}{value}")
     return "\n".join(lines) + "\n"
