@@ -333,7 +333,7 @@ def test_time_going_backwards_restarts_the_mode():
 
 
 def test_motion_keys_reach_the_planner():
-    controller = make(gazeShiftBaseDuration=0.5, gazeShiftDurationPerDegree=0.0, gazeDeadZone=4,
+    controller = make(gazeBaseDuration=0.5, gazeDurationPerDegree=0.0, gazeDeadZone=4,
                       realignmentCooldown=7, realignmentThreshold=60, baseInterface="velocity")
     cfg = controller.planner.config
     assert (cfg.base_duration_s, cfg.duration_per_deg_s, cfg.dead_zone_deg) == (0.5, 0.0, 4.0)

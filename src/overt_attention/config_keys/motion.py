@@ -28,9 +28,9 @@ def integer(low: int, high: int) -> Callable[[str], int]:
 
 
 KEYS: Tuple[KeySpec, ...] = (
-    KeySpec("gazeShiftBaseDuration", None, number(0.05, 5.0, unit="s"), "0.35", "[0.05, 5] s",
-            "duration of a vanishingly small gaze shift; a shift lasts this plus gazeShiftDurationPerDegree per degree"),
-    KeySpec("gazeShiftDurationPerDegree", None, number(0.0, 0.1, unit="s"), "0.005", "[0, 0.1] s",
+    KeySpec("gazeBaseDuration", None, number(0.05, 5.0, unit="s"), "0.35", "[0.05, 5] s",
+            "duration of a vanishingly small gaze shift; a shift lasts this plus gazeDurationPerDegree per degree"),
+    KeySpec("gazeDurationPerDegree", None, number(0.0, 0.1, unit="s"), "0.005", "[0, 0.1] s",
             "extra duration per degree of the larger joint change (0.005: 10 deg in 0.40 s, 40 deg in 0.55 s)"),
     KeySpec("gazePeakSpeedFraction", None, number(0.0, 1.0, low_open=True), "0.5", "(0, 1]",
             "peak head joint speed as a fraction of the joint limits; long shifts are slowed to respect it"),
@@ -60,8 +60,8 @@ KEYS: Tuple[KeySpec, ...] = (
 
 #: Key name -> :class:`~overt_attention.motion.MotionConfig` field.
 MOTION_FIELDS: Dict[str, str] = {
-    "gazeShiftBaseDuration": "base_duration_s",
-    "gazeShiftDurationPerDegree": "duration_per_deg_s",
+    "gazeBaseDuration": "base_duration_s",
+    "gazeDurationPerDegree": "duration_per_deg_s",
     "gazePeakSpeedFraction": "speed_fraction",
     "gazeTrajectoryRate": "sample_rate_hz",
     "gazeDeadZone": "dead_zone_deg",
