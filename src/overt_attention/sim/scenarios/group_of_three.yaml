@@ -11,7 +11,7 @@ room:
     left: {texture: plaster, colour: [0.86, 0.84, 0.78]}
     right: {texture: plaster, colour: [0.86, 0.84, 0.78]}
 posters:
-  - {name: rocket, image: rocket, wall: front, centre_m: [-2.0, 1.6], size_m: [0.6, 0.8]}
+  - {name: rocket, image: rocket, wall: front, centre_m: [-2.6, 1.7], size_m: [0.6, 0.8]}
 people:
   - name: amara
     face: astronaut
