@@ -140,6 +140,9 @@ class SeekingMode(Mode):
 
     name = ModeName.SEEKING
     initial_status = ModeStatus.WORKING
+    #: Following the person found: a confirmed face at conversational distance is a steady target,
+    #: so the head centres on it more precisely than the motion layer's default 2 degrees.
+    gaze_dead_zone_deg = 1.0
 
     def __init__(self, context: ModeContext) -> None:
         super().__init__(context)
@@ -163,6 +166,8 @@ class SeekingMode(Mode):
         self._found_label: Optional[str] = None
         self.visits: List[Tuple[float, int, int, float]] = []
         """(time, sweep, yaw index, head yaw goal) of every shift planned (for tests and the log)."""
+        self.arrivals: List[float] = []
+        """When the gaze of each shift in :attr:`visits` arrives (its fixation starts)."""
         self.result_s: Optional[float] = None
         """When SUCCESS or FAILURE was decided."""
 
@@ -369,6 +374,7 @@ class SeekingMode(Mode):
         self._motion = motion
         self._arrive_s = arrive_s
         self.visits.append((now_s, self._sweep, self._index, goal.yaw_rad))
+        self.arrivals.append(arrive_s)
 
     def _inside_range(self, motion: _HeadMotion, now_s: float) -> bool:
         count = max(2, int(math.ceil((motion.end_s - now_s) / CHECK_PERIOD_S)) + 1)
