@@ -13,6 +13,14 @@ from conftest import REPO, Process, TopicWatcher, child_env, head_of, overt_atte
 pytestmark = pytest.mark.ros
 
 
+def shipped_config_with(key: str, value: str) -> str:
+    """The shipped configuration text with one key's value replaced."""
+    lines = (REPO / "config" / "overtAttentionConfiguration.ini").read_text().splitlines()
+    replaced = [f"{key} {value}" if line.split()[:1] == [key] else line for line in lines]
+    assert replaced != lines, f"{key} not in the shipped configuration"
+    return "\n".join(replaced) + "\n"
+
+
 def service_proxy(rospy):
     from overt_attention.ros.messages import setMode
 
@@ -38,8 +46,7 @@ def test_node_alone_serves_at_once_and_says_what_it_waits_for(ros_client):
 
 def test_bad_configuration_exits_non_zero_naming_file_line_and_key(tmp_path):
     config = tmp_path / "bad.ini"
-    config.write_text((REPO / "config" / "overtAttentionConfiguration.ini").read_text().replace(
-        "camera                    FrontCamera", "camera                    FishEye"))
+    config.write_text(shipped_config_with("camera", "FishEye"))
     result = subprocess.run(overt_attention("node", "--config", str(config)), capture_output=True, text=True,
                             env=child_env(), timeout=60)
     assert result.returncode == 1
@@ -114,3 +121,57 @@ def test_roslaunch_starts_the_node(ros_client):
     finally:
         code = launch.stop(signal.SIGINT)
     assert code == 0, launch.log()
+
+
+def test_config_parameter_selects_the_file(ros_client, tmp_path):
+    config = tmp_path / "other.ini"
+    config.write_text(shipped_config_with("statusRate", "20"))
+    node = Process("node-config-param", overt_attention("node", f"_config:={config}"))
+    try:
+        service_proxy(ros_client)
+        wait_until(lambda: f"configuration file: {config}" in node.log(), 10, "~config not used")
+        assert "publishing /overtAttention/mode at 20 Hz" in node.log()
+    finally:
+        assert node.stop() == 0, node.log()
+
+
+def test_location_from_a_robot_pose_away_from_the_origin(ros_client):
+    import math
+
+    import numpy as np
+    from geometry_msgs.msg import Pose2D
+    from sensor_msgs.msg import JointState
+
+    from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+    from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
+    from overt_attention.types import HeadPose, RobotPose
+
+    robot = Process("standin-robot-offset", overt_attention("standin-robot", "--x", "2.0", "--y", "6.6",
+                                                            "--theta-deg", "60"))
+    node = Process("node-offset", overt_attention("node"))
+    joints = TopicWatcher(ros_client, "/joint_states", JointState)
+    poses = TopicWatcher(ros_client, "/robotLocalization/pose", Pose2D)
+    camera = CAMERAS[load_config(DEFAULT_CONFIG_PATH).camera]
+    try:
+        set_mode = service_proxy(ros_client)
+        wait_until(lambda: poses.latest() is not None and joints.latest() is not None, 20, "no pose")
+        wait_until(lambda: "follow_joint_trajectory connected" in node.log(), 15, "node not connected")
+        for target in ((2.0, 7.8, 0.82), (4.0, 8.0, 1.5), (0.5, 6.0, 1.0)):
+            assert set_mode("location", *target).mode_set_success == 1
+            time.sleep(0.3)
+            wait_until(lambda: settled(joints) and settled_pose(poses), 15, f"no rest at {target}")
+            pose_msg = poses.latest()
+            pose = RobotPose(0.0, pose_msg.x, pose_msg.y, math.radians(pose_msg.theta))
+            pitch, yaw = head_of(joints.latest())
+            point = world_to_base(np.array(target), pose)
+            assert math.degrees(axis_miss_angle_rad(HeadPose(pitch, yaw), camera, point)) < 0.5, target
+    finally:
+        joints.close()
+        poses.close()
+        assert node.stop() == 0, node.log()
+        robot.stop()
+
+
+def settled_pose(poses) -> bool:
+    recent = poses.since(time.monotonic() - 0.4)
+    return len(recent) >= 4 and max(abs(m.theta - recent[-1].theta) for m in recent) < 0.01
