@@ -227,18 +227,18 @@ def test_a_face_wins_over_brighter_objects():
     # A dim patch where the face is (faces are not bright in this scene) at yaw -15, pitch -5 deg.
     rig.scene.items.append(Item(-15.0, -5.0, 0.35, radius_deg=1.5))
     x_px, y_px = rig.scene.model.angles_to_pixel(math.radians(-15.0), math.radians(-5.0 + 11.46))
-    rig.faces = FaceFrame(0.0, (_face("f001", x_px, y_px),))
-    rig.step()
-    rig.faces = FaceFrame(rig.now_s - 1 / CAMERA_RATE_HZ, (_face("f001", x_px, y_px),))
-    rig.step()
+    for _ in range(3):
+        rig.faces = FaceFrame(rig.now_s, (_face("f001", x_px, y_px),))  # the same capture as the image
+        rig.step()
     first = rig.mode.shifts[0]
+    assert first.decided_s < 0.1  # the face message about the image is in: no waiting
     assert first.label == "face f001"
     assert math.degrees(first.yaw_world_rad) == pytest.approx(-15.0, abs=1.5)
 
 
 def test_without_faces_the_same_dim_patch_does_not_win():
     rig = Rig(FIVE_PLUS + [Item(-15.0, -5.0, 0.35, radius_deg=1.5)])
-    rig.run(0.2)
+    rig.run(0.4)
     assert rig.mode.shifts and rig.mode.shifts[0].label.startswith("pixel")
     assert rig.scene.item_at(rig.mode.shifts[0].yaw_world_rad, rig.mode.shifts[0].pitch_rad) != len(FIVE_PLUS)
 
@@ -307,9 +307,11 @@ def test_without_an_image_it_waits_and_says_so():
         assert rig.statuses[-1] is ModeStatus.WORKING
         assert rig.mode.waiting_for == ("Camera",)
         assert rig.decisions[-1].head is None
-    rig.step()                                         # an image arrives: the first shift
+    rig.step()                                         # an image arrives: no longer waiting for the camera
     assert rig.mode.waiting_for == ()
-    assert rig.decisions[-1].head is not None
+    assert rig.decisions[-1].head is None              # but for the face detector's word on it (0.25 s)
+    rig.run(0.25)
+    assert rig.decisions[-1].head is not None and len(rig.mode.shifts) == 1
 
 
 def test_time_going_backwards_restarts_the_scan():

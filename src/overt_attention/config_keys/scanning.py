@@ -78,6 +78,8 @@ KEYS: Tuple[KeySpec, ...] = (
             "angular radius of the place a focus habituates and inhibits, in world-fixed directions"),
     KeySpec("scanDwell", None, number(0.0, 30.0, unit="s"), "0.8", "[0, 30] s",
             "minimum time between two gaze shifts; no shift while the head still moves"),
+    KeySpec("scanFaceWait", None, number(0.0, 2.0, unit="s"), "0.25", "[0, 2] s",
+            "when a shift is due, wait up to this long for the face detector's message about the latest image"),
     KeySpec("scanYawRange", None, angle_range(-119.5, 119.5),
             f"{-ORIGINAL_SCAN_YAW_DEG:.4f} {ORIGINAL_SCAN_YAW_DEG:.4f}", "min max, within [-119.5, 119.5] degrees",
             "head yaw range scanning stays in (positive left; the original's +-0.58353 rad)"),

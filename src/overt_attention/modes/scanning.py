@@ -44,6 +44,8 @@ IMAGE_MAX_AGE_S = 1.0
 STILL_TOLERANCE_RAD = math.radians(0.2)
 #: Measured joint speed above which the head counts as moving.
 STILL_JOINT_SPEED_RAD_S = 0.05
+#: A face message stamped this little before an image still describes it (the same capture).
+FACE_STAMP_TOLERANCE_S = 0.01
 #: Distance assumed for a face with neither depth nor box size (only its box size depends on it).
 UNKNOWN_FACE_DEPTH_M = 2.0
 
@@ -60,6 +62,7 @@ class ScanConfig:
     pitch_range_rad: Tuple[float, float] = (-0.3, 0.0)
     engagement_radius_m: float = 2.0
     percept_max_age_s: float = 0.5
+    face_wait_s: float = 0.25
 
     @classmethod
     def from_config(cls, config) -> "ScanConfig":
@@ -74,6 +77,7 @@ class ScanConfig:
             pitch_range_rad=(math.radians(pitch[0]), math.radians(pitch[1])),
             engagement_radius_m=float(config.value("engagementRadius")),
             percept_max_age_s=float(config.value("perceptMaxAge")),
+            face_wait_s=float(config.value("scanFaceWait")),
         )
 
     def clamp(self, pose: HeadPose) -> HeadPose:
@@ -86,6 +90,22 @@ class ScanConfig:
     def contains(self, pose: HeadPose, tolerance_rad: float = 1e-9) -> bool:
         return (self.yaw_range_rad[0] - tolerance_rad <= pose.yaw_rad <= self.yaw_range_rad[1] + tolerance_rad
                 and self.pitch_range_rad[0] - tolerance_rad <= pose.pitch_rad <= self.pitch_range_rad[1] + tolerance_rad)
+
+
+@dataclass(frozen=True)
+class _Frame:
+    """What one image gives, computed once: its saliency map and the geometry at its capture time."""
+
+    stamp_s: float
+    width_px: int
+    height_px: int
+    head: HeadPose
+    heading_rad: float
+    model: CameraModel
+    moving: bool
+    saliency: np.ndarray
+    rays_world: np.ndarray
+    reachable: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -126,8 +146,9 @@ class ScanningMode(Mode):
 
     States: ``waiting`` (no recent image, or the head pose at its capture time is unknown:
     ``waiting_for`` names the input) → ``ready`` (the next new image may shift the gaze) ⇄
-    ``dwelling`` (a shift was made less than ``scanDwell`` ago, or the head still moves by the
-    joints or the motion layer; images are
+    ``dwelling`` (a shift was made less than ``scanDwell`` ago, the head still moves by the joints
+    or the motion layer, or the face detector's message about the latest image is still awaited,
+    at most ``scanFaceWait``, before the first shift and while faces are around; images are
     still processed, so habituation keeps counting). ``visitor_found_s`` latches the first qualifying
     mutual gaze until the next :meth:`enter`.
     """
@@ -156,6 +177,9 @@ class ScanningMode(Mode):
         """The final map of the last processed image (after boost, memory and range), for debugging."""
         self.last_head_moving = False
         self._last_image_s: Optional[float] = None
+        self._frame: Optional[_Frame] = None
+        self._faces_used: Optional[FaceFrame] = None
+        self._faces_wait_since_s: Optional[float] = None
         self._next_shift_s = -math.inf
         self._last_now_s: Optional[float] = None
 
@@ -182,9 +206,11 @@ class ScanningMode(Mode):
             self.state = "waiting"
             return Decision(status, reason="scanning: waiting for the head's joint states")
         self.waiting_for = ()
-        if self._last_image_s is not None and image.stamp_s <= self._last_image_s:
-            return Decision(status)  # no new image: nothing to decide
-        return self._process(percepts, head, now_s, status)
+        if self._last_image_s is None or image.stamp_s > self._last_image_s:
+            self._frame = self._analyse(percepts, head)
+        elif percepts.faces is self._faces_used and self._faces_wait_since_s is None:
+            return Decision(status)  # nothing new: nothing to decide
+        return self._select(percepts, now_s, status)
 
     # -- visitor -------------------------------------------------------------------------------
     def _check_visitor(self, percepts: Percepts, now_s: float) -> None:
@@ -212,7 +238,8 @@ class ScanningMode(Mode):
         return self.context.camera_model(camera.nominal_width_px, camera.nominal_height_px)
 
     # -- one image -----------------------------------------------------------------------------
-    def _process(self, percepts: Percepts, head: HeadPose, now_s: float, status: ModeStatus) -> Decision:
+    def _analyse(self, percepts: Percepts, head: HeadPose) -> "_Frame":
+        """Saliency and viewing rays of a new image; ages the memory by one frame."""
         image = percepts.image
         previous_s, self._last_image_s = self._last_image_s, image.stamp_s
         heading = self._heading_at(image.stamp_s, percepts)
@@ -223,32 +250,50 @@ class ScanningMode(Mode):
         rays_base = self._rays_camera(model, saliency.shape) @ head_rotation(head).T
         rays_world = rays_base @ base_to_world_rotation(heading).T
         self.memory.observe_frame(image.stamp_s)
+        return _Frame(image.stamp_s, image.width_px, image.height_px, head, heading, model, moving, saliency,
+                      rays_world, self._reachable(rays_base))
 
-        boxes = self._face_boxes(percepts, head, heading, model, saliency.shape)
-        boosted = saliency.copy()
+    def _select(self, percepts: Percepts, now_s: float, status: ModeStatus) -> Decision:
+        """Face boost, memory and range on the latest image's map; the winner, when a shift is due."""
+        frame = self._frame
+        self._faces_used = percepts.faces
+        boxes = self._face_boxes(percepts, frame)
+        boosted = frame.saliency.copy()
         for box in boxes:
             boosted[box.rows[0]:box.rows[1], box.cols[0]:box.cols[1]] += np.float32(self.settings.face_boost)
-        final = self.memory.suppress(boosted, rays_world)
-        final[~self._reachable(rays_base)] = 0.0
+        final = self.memory.suppress(boosted, frame.rays_world)
+        final[~frame.reachable] = 0.0
         self.last_map = final
 
         motion = self.context.motion
-        if now_s < self._next_shift_s or moving or (motion is not None and motion.active(now_s)):
+        if now_s < self._next_shift_s or frame.moving or (motion is not None and motion.active(now_s)):
             self.state = "dwelling"
             return Decision(status)
+        faces = percepts.faces
+        faces_in = faces is not None and faces.stamp_s >= frame.stamp_s - FACE_STAMP_TOLERANCE_S
+        # The detector sends no message for an image without faces: wait only when it may still come,
+        # i.e. before the first shift and while faces were seen recently.
+        faces_around = not self.shifts or (
+            faces is not None and frame.stamp_s - faces.stamp_s <= self.settings.percept_max_age_s)
+        if not faces_in and faces_around:
+            if self._faces_wait_since_s is None:
+                self._faces_wait_since_s = now_s
+            if now_s - self._faces_wait_since_s < self.settings.face_wait_s:
+                self.state = "dwelling"
+                return Decision(status)  # the face detector's message about this image may be on its way
+        self._faces_wait_since_s = None
         self.state = "ready"
         index = int(np.argmax(final))
         salience = float(final.flat[index])
         if salience <= 0.0:
             return Decision(status, reason="scanning: nothing salient within the scan range")
         row, col = divmod(index, final.shape[1])
-        return self._shift(percepts, model, final.shape, (row, col), salience, boxes, rays_world, now_s, status)
+        return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
 
-    def _shift(self, percepts: Percepts, model: CameraModel, map_shape: Tuple[int, int], winner: Tuple[int, int],
-               salience: float, boxes: List[FaceBox], rays_world: np.ndarray, now_s: float,
-               status: ModeStatus) -> Decision:
-        image = percepts.image
+    def _shift(self, percepts: Percepts, frame: "_Frame", winner: Tuple[int, int], salience: float,
+               boxes: List[FaceBox], now_s: float, status: ModeStatus) -> Decision:
         row, col = winner
+        map_shape = frame.saliency.shape
         box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
         target = None
         if box is not None:
@@ -257,10 +302,10 @@ class ScanningMode(Mode):
             label = f"face {box.face.label}"
         if target is None:
             box = None
-            x_px = (col + 0.5) * image.width_px / map_shape[1]
-            y_px = (row + 0.5) * image.height_px / map_shape[0]
-            target = pixel_target(x_px, y_px, image.stamp_s, self.context, percepts, model=model)
-            direction = rays_world[row, col]
+            x_px = (col + 0.5) * frame.width_px / map_shape[1]
+            y_px = (row + 0.5) * frame.height_px / map_shape[0]
+            target = pixel_target(x_px, y_px, frame.stamp_s, self.context, percepts, model=frame.model)
+            direction = frame.rays_world[row, col]
             label = f"pixel ({x_px:.0f}, {y_px:.0f})"
         if target is None:
             return Decision(status, reason="scanning: the head pose at the image's capture time is unknown")
@@ -268,7 +313,7 @@ class ScanningMode(Mode):
         yaw_world, pitch = angles_from_direction(direction)
         if not self.memory.contains(yaw_world, pitch):
             self.memory.attend(yaw_world, pitch, label=label)
-        focus = ScanFocus(image.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
+        focus = ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
         self.shifts.append(focus)
         self._next_shift_s = now_s + self.settings.dwell_s
         self.state = "dwelling"
@@ -315,13 +360,12 @@ class ScanningMode(Mode):
         (y0, y1), (p0, p1) = self.settings.yaw_range_rad, self.settings.pitch_range_rad
         return (yaw >= y0) & (yaw <= y1) & (pitch >= p0) & (pitch <= p1)
 
-    def _face_boxes(self, percepts: Percepts, head: HeadPose, heading: float, model: CameraModel,
-                    map_shape: Tuple[int, int]) -> List[FaceBox]:
+    def _face_boxes(self, percepts: Percepts, image: "_Frame") -> List[FaceBox]:
         """The faces of the current frame, moved to where they fall in this image, as map boxes."""
         frame: Optional[FaceFrame] = percepts.faces
-        image = percepts.image
         if frame is None or not frame.faces or abs(image.stamp_s - frame.stamp_s) > self.settings.percept_max_age_s:
             return []
+        head, heading, model, map_shape = image.head, image.heading_rad, image.model, image.saliency.shape
         face_head = self.context.head_pose_at(frame.stamp_s, percepts) or head
         face_heading = self._heading_at(frame.stamp_s, percepts)
         to_world = base_to_world_rotation(face_heading) @ head_rotation(face_head)
