@@ -15,7 +15,7 @@ from overt_attention.controller import AttentionController
 from overt_attention.geometry import CAMERAS
 from overt_attention.modes.base import CENTRE_POSE, ModeRequest
 from overt_attention.modes.disabled import DisabledMode
-from overt_attention.modes.social import SocialMode
+from overt_attention.modes.social import TRACK_LEAD_S, TRACK_VELOCITY_GAIN, SocialMode
 from overt_attention.social_saliency import proximity_weight
 from overt_attention.targets import face_target
 from overt_attention.types import Face, FaceFrame, JointStateSample, ModeName, ModeStatus, Percepts, SoundDirection
@@ -45,6 +45,7 @@ class Driver:
         self.sound_stamp_s = None
         self.frame = None
         self.k = 0
+        self.head_yaw_rad = CENTRE_POSE.yaw_rad
 
     @property
     def now_s(self) -> float:
@@ -62,7 +63,7 @@ class Driver:
         if self.sound_az_deg is not None:
             sound = SoundDirection(self.sound_stamp_s if self.sound_stamp_s is not None else now,
                                    math.radians(self.sound_az_deg))
-        joints = JointStateSample(now, CENTRE_POSE.pitch_rad, CENTRE_POSE.yaw_rad)
+        joints = JointStateSample(now, CENTRE_POSE.pitch_rad, self.head_yaw_rad)
         self.context.history.add_joints(joints)
         self.percepts = Percepts(joints=joints, faces=self.frame, sound=sound)
         return self.mode.step(self.percepts, now)
@@ -302,7 +303,13 @@ def test_engaged_person_is_followed_by_label_at_every_face_message():
             if decision.gaze is not None:
                 yaws.append(math.degrees(decision.gaze.pose.yaw_rad))
     assert len(yaws) == 10  # one retarget per face message
-    assert yaws == pytest.approx([float(s) for s in range(1, 11)], abs=0.3)
+    # Expect: the first aim at the person; then ahead of them by the smoothed rate (10 deg/s,
+    # estimate gain 0.5 per message) times the lead (0.25 s; the messages are 0 s old).
+    assert yaws[0] == pytest.approx(1.0, abs=0.3)
+    rate = 0.0
+    for i in range(1, 10):
+        rate += TRACK_VELOCITY_GAIN * (10.0 - rate)
+        assert yaws[i] == pytest.approx(i + 1 + rate * TRACK_LEAD_S, abs=0.3)
     assert d.engaged == ("face", "p")
 
 
@@ -449,3 +456,20 @@ def test_bad_rng_is_refused():
     d = Driver()
     with pytest.raises(TypeError, match="`rng` must be a numpy.random.Generator"):
         SocialMode(d.context, rng=42)
+
+
+def test_voice_outside_the_view_from_a_person_seen_before_turns_to_them():
+    d = Driver(minFixationTime=1.0)
+    d.faces = (face("left", 20.0, 1.0), face("right", -20.0, 2.0))
+    d.run(0.1)
+    assert d.engaged == ("face", "left")
+    right_yaw = d.target_of(d.faces[1]).pose.yaw_rad
+    d.head_yaw_rad = math.radians(30.0)  # the head turned left: "right" is out of view now
+    d.faces = (face("left", -10.0, 1.0),)
+    d.run(0.4)
+    d.sound_az_deg = -50.0  # "right" starts speaking: outside the +-28 deg view
+    decision = d.tick()
+    # Expect: a voice onset; its direction (-20 deg from the base) matches where "right" was seen.
+    assert d.engaged == ("face", "right")
+    assert "voice outside the view from face right" in decision.reason
+    assert decision.gaze.pose.yaw_rad == pytest.approx(right_yaw, abs=1e-9)

@@ -27,7 +27,7 @@ import logging
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import Deque, List, Optional, Tuple
+from typing import Deque, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -42,6 +42,15 @@ LOGGER = logging.getLogger(__name__)
 
 #: A face without a usable label is the engaged person when it is this close in yaw to them.
 TRACK_GATE_RAD = math.radians(12.0)
+#: How far ahead of the latest face message a moving person is aimed at: the message's age plus
+#: about half a gaze shift (a retargeted minimum-jerk shift trails a steadily moving target by that).
+TRACK_LEAD_S = 0.25
+#: Smoothing of the engaged person's angular velocity (weight of the newest estimate).
+TRACK_VELOCITY_GAIN = 0.5
+#: Fastest angular motion of a person the prediction believes (rad/s).
+TRACK_MAX_RATE_RAD_S = math.radians(60.0)
+#: How long a face seen is remembered, so a voice outside the view can be matched to that person.
+PERSON_MEMORY_S = 10.0
 #: Duration of the calm return to the neutral pose.
 NEUTRAL_MOVE_S = 1.5
 STRATEGIES = ("saliency", "random")
@@ -89,6 +98,9 @@ class Target:
     """A voice attended because no face was in view (case 3): a face found ends it at once."""
     hypothesis: str = "front"
     back_yaw_rad: Optional[float] = None
+    world_yaw_rad: Optional[float] = None
+    world_stamp_s: Optional[float] = None
+    yaw_rate_rad_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -145,6 +157,7 @@ class SocialMode(Mode):
         self._last_face_stamp: Optional[float] = None
         self._last_sound_stamp: Optional[float] = None
         self._view: List[Candidate] = []
+        self._memory: Dict[str, Tuple[HeadPose, float, float]] = {}  # label -> (pose, heading, seen_s)
         self._view_model = image_camera_model(self.context, Percepts())
         self._head_yaw_at_view: Optional[float] = None
         self._last_stimulus_s = now_s
@@ -240,7 +253,27 @@ class SocialMode(Mode):
             pose = HeadPose(target.pose.pitch_rad, target.pose.yaw_rad - turned)
             out.append(Candidate(face.label, pose, target.depth_m, target.depth_estimated, face.mutual_gaze,
                                  face.x_px, face.y_px, face.width_px, face.height_px))
+            if face.label:
+                self._memory[face.label] = (pose, self._heading_now(now_s), now_s)
         return out
+
+    def _heading_now(self, now_s: float) -> float:
+        lookup = self.context.history.heading_at(now_s)
+        return 0.0 if lookup is None else lookup.theta_rad
+
+    def _remembered_speaker(self, voice: Voice, now_s: float) -> Optional[Tuple[str, HeadPose, float]]:
+        """A person seen recently (not in view now) where a voice outside the view comes from."""
+        in_view = {c.label for c in self._view}
+        heading = self._heading_now(now_s)
+        best = None
+        for label, (pose, seen_heading, seen_s) in self._memory.items():
+            if label in in_view or now_s - seen_s > PERSON_MEMORY_S:
+                continue
+            yaw_now = _wrap(pose.yaw_rad + seen_heading - heading)
+            miss = abs(_wrap(yaw_now - voice.yaw_rad))
+            if miss <= 2.0 * self.voice_tolerance_rad and (best is None or miss < best[2]):
+                best = (label, HeadPose(pose.pitch_rad, yaw_now), miss, now_s - seen_s)
+        return None if best is None else (best[0], best[1], best[3])
 
     # -- engagement ----------------------------------------------------------------------------
     def _match(self, target: Target) -> Optional[Candidate]:
@@ -261,7 +294,7 @@ class SocialMode(Mode):
                 found = self._match(target)
                 if found is not None:
                     target.label = found.label or target.label
-                    target.pose = found.pose
+                    target.pose = self._predict(target, found, now_s)
                     target.depth_m = found.depth_m
                     target.mutual_gaze = found.mutual_gaze
                     target.last_seen_s = now_s
@@ -296,6 +329,18 @@ class SocialMode(Mode):
             self.target = None
             return None, "no face found toward the voice"
         return None, ""
+
+    def _predict(self, target: Target, found: Candidate, now_s: float) -> HeadPose:
+        """Aim a little ahead of a moving person: their angular rate times the message age and a lead."""
+        stamp = self._last_face_stamp if self._last_face_stamp is not None else now_s
+        world_yaw = found.pose.yaw_rad + self._heading_now(now_s)
+        if target.world_yaw_rad is not None and target.world_stamp_s is not None and stamp - target.world_stamp_s > 1e-3:
+            rate = _wrap(world_yaw - target.world_yaw_rad) / (stamp - target.world_stamp_s)
+            rate = max(-TRACK_MAX_RATE_RAD_S, min(TRACK_MAX_RATE_RAD_S, rate))
+            target.yaw_rate_rad_s += TRACK_VELOCITY_GAIN * (rate - target.yaw_rate_rad_s)
+        target.world_yaw_rad, target.world_stamp_s = world_yaw, stamp
+        lead_s = (now_s - stamp) + TRACK_LEAD_S
+        return HeadPose(found.pose.pitch_rad, found.pose.yaw_rad + target.yaw_rate_rad_s * lead_s)
 
     def _decision_due(self, new_faces: bool, voice: Optional[Voice], onset: bool, now_s: float) -> bool:
         target = self.target
@@ -370,6 +415,17 @@ class SocialMode(Mode):
         if win is None:  # cannot happen with faces in view; keep the engagement
             return self._engage_face(self._view[0], now_s, why="saliency: empty map")
         outside = "" if voice is None or columns is not None else ", voice outside the view ignored"
+        if outside:
+            remembered = self._remembered_speaker(voice, now_s)
+            if remembered is not None:
+                label, pose, age_s = remembered
+                self.target = Target("face", label, pose, since_s=now_s, last_seen_s=now_s, seen_fresh=False)
+                self._mutual_since_s = None
+                self.winners.append(Win(label, pose.yaw_rad, True))
+                self.fixation_until_s = now_s + self.min_fixation_s
+                return self._gaze(pose), (
+                    f"saliency: voice outside the view from face {label}, seen {age_s:.1f} s ago there: turning to them"
+                    f" (yaw {math.degrees(pose.yaw_rad):.1f} deg)")
         if win.owner == VOICE_OWNER:
             return self._engage_voice(voice, now_s, searching=False,
                                       why=f"saliency: voice in view wins (salience {win.salience:.2f})")
