@@ -1,0 +1,195 @@
+#!/usr/bin/env python3
+"""Benchmark of social mode over a real master: decision latency, face message -> head goal sent.
+
+The bench publishes face messages at 15 Hz (1, 5 and 10 faces) as a simulated camera would: the
+engaged person moves across at up to ~45 deg/s and their pixel is computed from the head yaw the
+stand-in robot reports, so the node retargets on most messages. A subscriber on the head action's
+goal topic pairs each goal with the face message published just before it. The face message has
+no header, so its "stamp" is its publish time on this machine's clock.
+
+Baseline, measured in the same run: a plain topic echo (a rospy node that republishes each message
+on another topic), the same two hops (bench -> node -> bench). Target: median <= 10 ms.
+
+Run: ``.venv/bin/python bench/bench_social.py [--control-rate HZ]`` (the node's ``controlRate``;
+the node steps its controller on a timer, so half a period adds to the latency on average).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import textwrap
+import threading
+import time
+import xmlrpc.client
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+VENV_BIN = REPO / ".venv" / "bin"
+FACE_RATE_HZ = 15.0
+SECONDS_PER_COUNT = 12.0
+FACE_COUNTS = (1, 5, 10)
+WIDTH_PX, HEIGHT_PX = 640, 480  # the node's nominal FrontCamera size (no camera images in this bench)
+HFOV_DEG = 56.3
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--control-rate", type=float, default=100.0, help="the node's controlRate (Hz)")
+    args = parser.parse_args(argv)
+    tmp = Path(tempfile.mkdtemp(prefix="bench-social-"))
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_HOSTNAME="127.0.0.1",
+               ROS_HOME=str(tmp), ROS_LOG_DIR=str(tmp))
+    env["PYTHONPATH"] = str(REPO / "build" / "python") + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME", "ROS_LOG_DIR")})
+    sys.path.insert(0, str(REPO / "build" / "python"))
+    processes = []
+
+    def start(cmd):
+        log = open(tmp / f"{len(processes)}.log", "w")
+        processes.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=str(REPO)))
+        return processes[-1]
+
+    echo = textwrap.dedent(
+        """
+        import rospy
+        import overt_attention.ros.messages as m
+        rospy.init_node("baseline_echo")
+        out = rospy.Publisher("/baseline/echo_out", m.face_detection_msg_file, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber("/baseline/echo_in", m.face_detection_msg_file, out.publish, queue_size=1, tcp_nodelay=True)
+        rospy.spin()
+        """
+    )
+    try:
+        start(["rosmaster", "--core", "-p", str(port)])
+        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+        for _ in range(200):
+            try:
+                proxy.getSystemState("/bench")
+                break
+            except OSError:
+                time.sleep(0.05)
+        start([str(VENV_BIN / "overt-attention"), "standin-robot"])
+        start([str(VENV_BIN / "overt-attention"), "node", f"_controlRate:={args.control_rate:g}"])
+        start([str(VENV_BIN / "python"), "-c", echo])
+
+        import rospy
+        from geometry_msgs.msg import Point
+        from sensor_msgs.msg import JointState
+
+        from control_msgs.msg import FollowJointTrajectoryActionGoal
+
+        from overt_attention.ros.messages import face_detection_msg_file, setMode
+
+        rospy.init_node("bench_social", anonymous=True, disable_signals=True)
+        rospy.wait_for_service("/overtAttention/set_mode", timeout=30)
+        lock = threading.Lock()
+        head_yaw = [0.0]
+        goals, echoes = [], []
+        rospy.Subscriber("/joint_states", JointState, lambda m: head_yaw.__setitem__(0, dict(zip(m.name, m.position)).get("HeadYaw", head_yaw[0])), queue_size=1)
+
+        def on_goal(msg):
+            with lock:
+                goals.append(time.perf_counter())
+
+        def on_echo(msg):
+            with lock:
+                echoes.append((time.perf_counter(), msg.face_label_id[0]))
+
+        rospy.Subscriber("/pepper_dcm/Head_controller/follow_joint_trajectory/goal", FollowJointTrajectoryActionGoal,
+                         on_goal, queue_size=10, tcp_nodelay=True)
+        rospy.Subscriber("/baseline/echo_out", face_detection_msg_file, on_echo, queue_size=10, tcp_nodelay=True)
+        faces_pub = rospy.Publisher("/faceDetection/data", face_detection_msg_file, queue_size=1, tcp_nodelay=True)
+        echo_pub = rospy.Publisher("/baseline/echo_in", face_detection_msg_file, queue_size=1, tcp_nodelay=True)
+        time.sleep(2.0)
+        if rospy.ServiceProxy("/overtAttention/set_mode", setMode)("social", 0.0, 0.0, 0.0).mode_set_success != 1:
+            raise RuntimeError("the node refused social mode")
+        fx = (WIDTH_PX / 2) / math.tan(math.radians(HFOV_DEG) / 2)
+
+        def message(count: int, t_s: float, label0: str = "1") -> face_detection_msg_file:
+            person_yaw = math.radians(25.0) * math.sin(2 * math.pi * 0.3 * t_s)  # peak 47 deg/s
+            msg = face_detection_msg_file()
+            for i in range(count):
+                yaw = person_yaw if i == 0 else math.radians(-20.0 + 5.0 * i)
+                dyaw = max(-0.45, min(0.45, yaw - head_yaw[0]))
+                msg.face_label_id.append(label0 if i == 0 else str(100 + i))
+                msg.centroids.append(Point(WIDTH_PX / 2 - fx * math.tan(dyaw), HEIGHT_PX / 2, 1.2 if i == 0 else 3.0))
+                msg.width.append(60.0)
+                msg.height.append(60.0)
+                msg.mutualGaze.append(i == 0)
+            return msg
+
+        print(f"social mode decision latency, face message published -> head goal received, ms "
+              f"(node controlRate {args.control_rate:g} Hz, faces at {FACE_RATE_HZ:g} Hz):")
+        print(f"{'':26s}{'n':>6s}{'median':>8s}{'p95':>8s}{'max':>8s}")
+        medians = {}
+        for count in FACE_COUNTS:
+            sent, echo_sent = [], {}
+            with lock:
+                goals.clear()
+                echoes.clear()
+            period = 1.0 / FACE_RATE_HZ
+            t0 = time.perf_counter()
+            k = 0
+            while time.perf_counter() - t0 < SECONDS_PER_COUNT:
+                target = t0 + k * period
+                while time.perf_counter() < target:
+                    time.sleep(0.0005)
+                now = time.perf_counter()
+                faces_pub.publish(message(count, now - t0))
+                sent.append(now)
+                time.sleep(0.030)  # the echo in between frames, so the two paths do not queue on each other
+                key = f"e{k}"
+                echo_sent[key] = time.perf_counter()
+                echo_pub.publish(message(count, 0.0, label0=key))
+                k += 1
+            time.sleep(0.5)
+            with lock:
+                goal_times, echo_times = list(goals), list(echoes)
+            sent_arr = np.array(sent)
+            node_ms = []
+            for g in goal_times:
+                index = np.searchsorted(sent_arr, g) - 1
+                if index >= 0 and g - sent_arr[index] < 0.030:  # a goal caused by that message
+                    node_ms.append((g - sent_arr[index]) * 1000.0)
+            base_ms = np.array([(t - echo_sent[key]) * 1000.0 for t, key in echo_times if key in echo_sent])
+            node_ms = np.array(node_ms)
+            for label, values in ((f"baseline echo, {count} face(s)", base_ms), (f"social node, {count} face(s)", node_ms)):
+                if values.size:
+                    print(f"{label:26s}{values.size:6d}{np.median(values):8.2f}{np.percentile(values, 95):8.2f}{values.max():8.2f}")
+                else:
+                    print(f"{label:26s}{0:6d}   (no samples)")
+            if node_ms.size and base_ms.size:
+                medians[count] = float(np.median(node_ms))
+                print(f"{'':26s}ratio node/baseline (median) {np.median(node_ms) / np.median(base_ms):.2f}; "
+                      f"{node_ms.size} goals for {len(sent)} face messages")
+        met = bool(medians) and all(m <= 10.0 for m in medians.values()) and len(medians) == len(FACE_COUNTS)
+        print(f"target: median <= 10 ms for 1-10 faces -> {'met' if met else 'NOT met'}")
+        return 0
+    finally:
+        for process in reversed(processes):
+            if process.poll() is None:
+                process.send_signal(signal.SIGTERM)
+                try:
+                    process.wait(15)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
