@@ -47,6 +47,15 @@ def image_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
     return context.camera_model(context.camera.nominal_width_px, context.camera.nominal_height_px)
 
 
+def face_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
+    """The camera model of the face detector's images: ``faceImageSize``, or the camera images' size."""
+    size = context.config.value("faceImageSize")
+    if size == "camera":
+        return image_camera_model(context, percepts)
+    width, height = (int(v) for v in str(size).split("x"))
+    return context.camera_model(width, height)
+
+
 def depth_from_box_m(face: Face, model: CameraModel) -> Optional[float]:
     """Distance along the optical axis estimated from the box width (pinhole: Z = f * W / w)."""
     size_px = face.width_px if face.width_px > 0 else face.height_px
@@ -77,8 +86,9 @@ def pixel_target(
     x_px: float, y_px: float, stamp_s: float, context: ModeContext, percepts: Percepts,
     *, depth_m: Optional[float] = None, model: Optional[CameraModel] = None,
 ) -> Optional[VisualTarget]:
-    """The head pose (relative to the base) that centres pixel (x, y) of an image captured at ``stamp_s``.
+    """The head pose that centres pixel (x, y) of an image captured at ``stamp_s``.
 
+    The pose is relative to the base at the capture time.
     ``depth_m`` (along the optical axis) makes it exact for a near target; ``None`` treats the pixel
     as far away (only its direction counts). Returns None when the head pose is unknown.
     """
@@ -103,7 +113,7 @@ def pixel_target(
 
 def face_target(face: Face, stamp_s: float, context: ModeContext, percepts: Percepts) -> Optional[VisualTarget]:
     """The head pose that looks at ``face`` (from a face message captured at ``stamp_s``)."""
-    model = image_camera_model(context, percepts)
+    model = face_camera_model(context, percepts)
     depth, estimated = face_depth_m(face, model)
     target = pixel_target(face.x_px, face.y_px, stamp_s, context, percepts, depth_m=depth, model=model)
     if target is None:
@@ -115,11 +125,11 @@ def sound_target(azimuth_rad: float, stamp_s: float, context: ModeContext, perce
                  *, pitch_rad: float) -> Optional[HeadPose]:
     """The head pose that turns to a voice heard at ``azimuth_rad`` from the head (positive left).
 
-    The sound's direction is relative to the head at its capture time; the pitch is chosen by
-    the caller (a voice carries no elevation).
+    The sound's direction is relative to the head at its capture time; the pitch is chosen by the caller (a voice carries no elevation).
     """
     head = context.head_pose_at(stamp_s, percepts)
     if head is None:
         return None
-    return HeadPose(pitch_rad=pitch_rad, yaw_rad=head.yaw_rad + azimuth_rad)
+    yaw = head.yaw_rad + azimuth_rad
+    return HeadPose(pitch_rad=pitch_rad, yaw_rad=yaw)
 

@@ -104,3 +104,13 @@ def test_sound_is_relative_to_the_head_at_capture_time():
     ctx.history.add_joints(JointStateSample(0.5, -0.2, 0.8))
     pose = sound_target(math.radians(20), 0.0, ctx, Percepts(joints=JointStateSample(0.5, -0.2, 0.8)), pitch_rad=-0.1)
     assert pose.yaw_rad == pytest.approx(0.3 + math.radians(20)) and pose.pitch_rad == -0.1
+
+
+def test_face_image_size_key_sets_the_face_pixels_frame():
+    from overt_attention.targets import face_camera_model
+    from overt_attention.types import CameraFrame
+
+    image = CameraFrame(0.0, np.zeros((240, 320, 3), np.uint8))
+    assert face_camera_model(context(), Percepts(image=image)).width_px == 320
+    fixed = face_camera_model(context(faceImageSize="640x480"), Percepts(image=image))
+    assert (fixed.width_px, fixed.height_px) == (640, 480)

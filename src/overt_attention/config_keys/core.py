@@ -7,6 +7,16 @@ from typing import Tuple
 from ..geometry import CAMERAS, PROJECTIONS
 from .spec import KeySpec, boolean, choice, file_name, number
 
+
+def image_size(value: str) -> str:
+    """``camera`` or a size ``WxH`` in pixels (e.g. ``640x480``)."""
+    if value == "camera":
+        return value
+    parts = value.lower().split("x")
+    if len(parts) == 2 and all(p.isdigit() and 0 < int(p) <= 8192 for p in parts):
+        return f"{int(parts[0])}x{int(parts[1])}"
+    raise ValueError(f"'{value}' is neither 'camera' nor a size WxH in pixels (e.g. 640x480)")
+
 KEYS: Tuple[KeySpec, ...] = (
     KeySpec("platform", "platform", choice(("robot", "simulator"), lower=True), "robot",
             "robot, simulator", "which topic file to use: robotTopics or simulatorTopics"),
@@ -28,6 +38,9 @@ KEYS: Tuple[KeySpec, ...] = (
             "log every decision and the per-shift motion metrics"),
     KeySpec("cameraProjection", "camera_projection", choice(PROJECTIONS), "pinhole",
             ", ".join(PROJECTIONS), "pixel-to-angle model: pinhole (exact) or linear (the design's equations 1, 2)"),
+    KeySpec("faceImageSize", None, image_size, "camera", "camera, or WxH in pixels",
+            "size of the images the face detector's centroids refer to: the received camera images, "
+            "or a fixed size when the face node uses another resolution"),
     KeySpec("baseInterface", "base_interface", choice(("moveto", "velocity")), "moveto",
             "moveto, velocity",
             "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)"),
