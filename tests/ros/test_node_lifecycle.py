@@ -21,6 +21,14 @@ def shipped_config_with(key: str, value: str) -> str:
     return "\n".join(replaced) + "\n"
 
 
+@pytest.fixture(autouse=True)
+def clear_private_parameters(ros_client):
+    """Private parameters given as ``_key:=value`` stay on the parameter server after the node exits."""
+    yield
+    if ros_client.has_param("/overtAttention"):
+        ros_client.delete_param("/overtAttention")
+
+
 def service_proxy(rospy):
     from overt_attention.ros.messages import setMode
 
