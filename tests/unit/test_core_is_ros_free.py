@@ -1,17 +1,21 @@
 """The core never imports ROS: every module outside ``overt_attention.ros`` imports with rospy blocked."""
 
+import os
 import pkgutil
 import subprocess
 import sys
 
 import overt_attention
+import overt_attention.config
 
 BLOCKED = ("rospy", "actionlib", "genpy", "rosgraph", "std_msgs", "sensor_msgs", "geometry_msgs")
 
 
 def core_modules():
     names = []
-    for info in pkgutil.walk_packages(overt_attention.__path__, "overt_attention."):
+    # Walk the source tree only: the generated message classes (overt_attention.msg, .srv) are ROS.
+    source_dir = os.path.dirname(overt_attention.config.__file__)
+    for info in pkgutil.walk_packages([source_dir], "overt_attention."):
         if info.name.startswith("overt_attention.ros"):
             continue
         names.append(info.name)
