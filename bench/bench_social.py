@@ -49,7 +49,7 @@ def free_port() -> int:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--control-rate", type=float, default=100.0, help="the node's controlRate (Hz)")
+    parser.add_argument("--control-rate", type=float, default=50.0, help="the node's controlRate (Hz); 50 is the shipped default")
     args = parser.parse_args(argv)
     tmp = Path(tempfile.mkdtemp(prefix="bench-social-"))
     port = free_port()

@@ -95,6 +95,11 @@ class OvertAttentionNode:
 
         self._publish_status(force=True)
         self._control_timer = rospy.Timer(rospy.Duration(1.0 / config.control_rate_hz), self._on_control_tick)
+        # A face or sound message wakes an extra tick at once, so a decision does not wait for the
+        # next timer tick (half a control period on average); the tick still decides, on a snapshot.
+        self._percept_arrived = threading.Event()
+        self._event_thread = threading.Thread(target=self._event_ticks, name="percept-ticks", daemon=True)
+        self._event_thread.start()
         self._status_timer = rospy.Timer(rospy.Duration(1.0 / config.status_rate_hz), self._on_status_tick)
         self._heartbeat_timer = rospy.Timer(rospy.Duration(HEARTBEAT_PERIOD_S), self._on_heartbeat)
         rospy.loginfo("%s: initialisation complete; mode disabled", rospy.get_name())
@@ -116,9 +121,11 @@ class OvertAttentionNode:
 
     def _on_faces(self, msg) -> None:
         self._store("FaceDetection", conv.faces_from_msg(msg, rospy.get_time()))
+        self._percept_arrived.set()
 
     def _on_sound(self, msg: Float32) -> None:
         self._store("SoundLocalization", conv.sound_from_msg(msg, rospy.get_time(), sign=self.config.value("soundAngleSign")))
+        self._percept_arrived.set()
 
     def _on_pose(self, msg: Pose2D) -> None:
         self._store("RobotPose", conv.pose_from_msg(msg, rospy.get_time()))
@@ -157,12 +164,19 @@ class OvertAttentionNode:
             image=latest.get("Camera"),
         )
 
-    def _on_control_tick(self, _event) -> None:
+    def _event_ticks(self) -> None:
+        """Run a control tick whenever a face or sound message has arrived."""
+        while not rospy.is_shutdown() and not self._stopping:
+            if self._percept_arrived.wait(0.5):
+                self._percept_arrived.clear()
+                self._on_control_tick(None, woken=True)
+
+    def _on_control_tick(self, _event, woken: bool = False) -> None:
         if rospy.is_shutdown() or self._stopping:
             return
         now = rospy.get_time()
         with self._lock:
-            if self.controller.idle and now - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
+            if not woken and self.controller.idle and now - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
                 return
             self._last_idle_tick_s = now
             decision = self.controller.step(self._snapshot(), now)
