@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, PACKAGE_ROOT, key_reference_markdown, shipped_configuration_text
 

@@ -7,24 +7,9 @@ the realignment threshold and the base interface are core keys (``realignmentThr
 
 from __future__ import annotations
 
-from typing import Callable, Dict, Tuple
+from typing import Dict, Tuple
 
-from .spec import KeySpec, boolean, choice, number
-
-
-def integer(low: int, high: int) -> Callable[[str], int]:
-    """A whole number inside [low, high]."""
-
-    def parse(value: str) -> int:
-        try:
-            result = int(value)
-        except ValueError:
-            raise ValueError(f"'{value}' is not a whole number (expected [{low}, {high}])") from None
-        if not low <= result <= high:
-            raise ValueError(f"{value} is outside [{low}, {high}]")
-        return result
-
-    return parse
+from .spec import KeySpec, boolean, choice, number, whole_number
 
 
 KEYS: Tuple[KeySpec, ...] = (
@@ -40,7 +25,7 @@ KEYS: Tuple[KeySpec, ...] = (
             "a target closer than this to where the head is already going sends nothing (location mode uses 0.25)"),
     KeySpec("oscillationWindow", None, number(0.0, 60.0, low_open=True, unit="s"), "2", "(0, 60] s",
             "window in which reversals of the requested direction are counted, per joint"),
-    KeySpec("oscillationMaxReversals", None, integer(0, 100), "2", "[0, 100]",
+    KeySpec("oscillationMaxReversals", None, whole_number(0, 100), "2", "[0, 100]",
             "reversals allowed in the window before each further reversal's step is shortened"),
     KeySpec("oscillationStepGain", None, number(0.0, 1.0), "0.5", "[0, 1]",
             "factor shortening each step beyond the allowed reversals (0.5, 0.25, ...); 0 holds at once"),

@@ -7,24 +7,9 @@ The engagement radius (how near a person with mutual gaze must be) is the social
 
 from __future__ import annotations
 
-from typing import Callable, Tuple
+from typing import Tuple
 
-from .spec import KeySpec, number, number_list
-
-
-def whole_number(low: int, high: int) -> Callable[[str], int]:
-    """A whole number inside [low, high] (a count, so ``4.5`` is refused)."""
-
-    def parse(value: str) -> int:
-        try:
-            result = int(value)
-        except ValueError:
-            raise ValueError(f"'{value}' is not a whole number (expected [{low}, {high}])") from None
-        if not low <= result <= high:
-            raise ValueError(f"{value} is outside [{low}, {high}]")
-        return result
-
-    return parse
+from .spec import KeySpec, number, number_list, whole_number
 
 
 KEYS: Tuple[KeySpec, ...] = (

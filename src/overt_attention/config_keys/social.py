@@ -7,9 +7,9 @@ the core's radians. ``docs/social.md`` explains the design behind each key.
 
 from __future__ import annotations
 
-from typing import Callable, Tuple
+from typing import Tuple
 
-from .spec import KeySpec, boolean, number, number_list
+from .spec import KeySpec, boolean, number, ordered_range, whole_number
 
 
 def sign(value: str) -> float:
@@ -17,34 +17,6 @@ def sign(value: str) -> float:
     if value.strip() not in ("1", "+1", "-1"):
         raise ValueError(f"'{value}' is not one of: -1, 1")
     return -1.0 if value.strip() == "-1" else 1.0
-
-
-def whole(low: int, high: int) -> Callable[[str], int]:
-    """A whole number inside [low, high]."""
-
-    def parse(value: str) -> int:
-        try:
-            result = int(value)
-        except ValueError:
-            raise ValueError(f"'{value}' is not a whole number (expected [{low}, {high}])") from None
-        if not low <= result <= high:
-            raise ValueError(f"{value} is outside [{low}, {high}]")
-        return result
-
-    return parse
-
-
-def ordered_range(low: float, high: float, unit: str) -> Callable[[str], Tuple[float, float]]:
-    """Two numbers ``lower upper`` inside [low, high] with lower < upper."""
-    pair = number_list(low, high, unit=unit, min_count=2)
-
-    def parse(value: str) -> Tuple[float, float]:
-        numbers = pair(value)
-        if len(numbers) != 2 or not numbers[0] < numbers[1]:
-            raise ValueError(f"'{value}' must be two numbers 'lower upper' in [{low:g}, {high:g}] {unit} with lower < upper")
-        return float(numbers[0]), float(numbers[1])
-
-    return parse
 
 
 KEYS: Tuple[KeySpec, ...] = (
@@ -57,7 +29,7 @@ KEYS: Tuple[KeySpec, ...] = (
             "face and sound messages older than this (by their time stamp) are ignored"),
     KeySpec("neutralPoseTimeout", None, number(0.0, 600.0, unit="s"), "5", "[0, 600] s",
             "with neither faces nor voices for this long the head returns to the neutral pose; 0 never"),
-    KeySpec("habituationDecisions", None, whole(0, 20), "3", "[0, 20]",
+    KeySpec("habituationDecisions", None, whole_number(0, 20), "3", "[0, 20]",
             "saliency strategy: how many recent decisions habituate their winner; 0 switches habituation off"),
     KeySpec("habituationFactor", None, number(0.0, 1.0), "0.7", "[0, 1]",
             "saliency strategy: a winner of k of the recent decisions has its salience multiplied by this to the power k"),
@@ -67,7 +39,7 @@ KEYS: Tuple[KeySpec, ...] = (
             "an engaged person is followed at least this long before another face may win"),
     KeySpec("lostTargetTimeout", None, number(0.0, 30.0, unit="s"), "1.5", "[0, 30] s",
             "an engaged person who disappears is held (the head waits where they were) this long"),
-    KeySpec("randomVoicePeriod", None, whole(0, 1000), "20", "[0, 1000]",
+    KeySpec("randomVoicePeriod", None, whole_number(0, 1000), "20", "[0, 1000]",
             "random strategy: every this-many-th decision looks at the voice when one is heard; 0 never"),
     KeySpec("voiceBackSearch", None, boolean, "true", "true, false",
             "a voice heard outside the view with no face found there is looked for behind too (two microphones "

@@ -92,3 +92,31 @@ def number_list(low: float, high: float, *, unit: str = "", min_count: int = 1) 
         return tuple(numbers)
 
     return parse
+
+
+def whole_number(low: int, high: int) -> Callable[[str], int]:
+    """A whole number inside [low, high] (a count: ``4.5`` is refused)."""
+
+    def parse(value: str) -> int:
+        try:
+            result = int(value)
+        except ValueError:
+            raise ValueError(f"'{value}' is not a whole number (expected [{low}, {high}])") from None
+        if not low <= result <= high:
+            raise ValueError(f"{value} is outside [{low}, {high}]")
+        return result
+
+    return parse
+
+
+def ordered_range(low: float, high: float, unit: str) -> Callable[[str], Tuple[float, float]]:
+    """Two numbers ``lower upper`` inside [low, high] with lower < upper."""
+    pair = number_list(low, high, unit=unit, min_count=2)
+
+    def parse(value: str) -> Tuple[float, float]:
+        numbers = pair(value)
+        if len(numbers) != 2 or not numbers[0] < numbers[1]:
+            raise ValueError(f"'{value}' must be two numbers 'lower upper' in [{low:g}, {high:g}] {unit} with lower < upper")
+        return float(numbers[0]), float(numbers[1])
+
+    return parse

@@ -7,7 +7,6 @@ the loop waits for the robot.
 
 from __future__ import annotations
 
-import logging
 import signal
 import sys
 import threading
