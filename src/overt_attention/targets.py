@@ -21,6 +21,7 @@ from .geometry import (
     direction_to_head_angles,
     point_to_head_angles,
     ray_in_camera,
+    wrap_angle_rad,
 )
 from .modes.base import ModeContext
 from .types import Face, HeadPose, Percepts
@@ -33,11 +34,16 @@ FAR_TARGET_DEPTH_M = 3.0
 
 @dataclass(frozen=True)
 class VisualTarget:
-    """A gaze target: the head pose that looks at it, and what is known about its distance."""
+    """A gaze target: the head pose that looks at it, and what is known about its distance.
+
+    ``depth_m`` is measured along the optical axis (what a depth camera reports); ``distance_m`` is
+    the straight-line distance from the camera, the one engagement radii are about.
+    """
 
     pose: HeadPose
     depth_m: float
     depth_estimated: bool
+    distance_m: float = math.inf
 
 
 def image_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
@@ -54,6 +60,24 @@ def face_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
         return image_camera_model(context, percepts)
     width, height = (int(v) for v in str(size).split("x"))
     return context.camera_model(width, height)
+
+
+def base_turn_since(stamp_s: float, context: ModeContext, percepts: Percepts) -> float:
+    """How far the base has turned (rad, counter-clockwise) from ``stamp_s`` to the latest pose.
+
+    A target seen at ``stamp_s`` lies that much further clockwise relative to the base now; 0
+    without localisation.
+    """
+    if percepts.pose is None:
+        return 0.0
+    then = context.history.heading_at(stamp_s)
+    if then is None:
+        return 0.0
+    return wrap_angle_rad(percepts.pose.theta_rad - then.theta_rad)
+
+
+def _now_relative(pose: HeadPose, stamp_s: float, context: ModeContext, percepts: Percepts) -> HeadPose:
+    return HeadPose(pose.pitch_rad, pose.yaw_rad - base_turn_since(stamp_s, context, percepts))
 
 
 def depth_from_box_m(face: Face, model: CameraModel) -> Optional[float]:
@@ -74,6 +98,21 @@ def face_depth_m(face: Face, model: CameraModel) -> tuple:
     return FAR_TARGET_DEPTH_M, True
 
 
+def face_distance_m(face: Face, model: CameraModel) -> float:
+    """Straight-line distance from the camera to ``face``: its depth along the axis over the ray's
+    cosine (a face at the image edge is farther than its depth says), from the box size when the
+    depth is unknown."""
+    depth, _ = face_depth_m(face, model)
+    dyaw, dpitch = model.pixel_to_angles(face.x_px, face.y_px)
+    forward = math.cos(dpitch) * math.cos(dyaw)
+    return depth / max(forward, 1e-6)
+
+
+def is_engaged_visitor(face: Face, model: CameraModel, radius_m: float) -> bool:
+    """A face that looks at the robot from within ``radius_m`` (the engagement test of every mode)."""
+    return face.mutual_gaze and face_distance_m(face, model) <= radius_m
+
+
 def _apply_offsets(pose: HeadPose, context: ModeContext) -> HeadPose:
     config = context.config
     return HeadPose(
@@ -88,7 +127,7 @@ def pixel_target(
 ) -> Optional[VisualTarget]:
     """The head pose that centres pixel (x, y) of an image captured at ``stamp_s``.
 
-    The pose is relative to the base at the capture time.
+    The pose is relative to the base as it is now (a base turn since the capture is taken out).
     ``depth_m`` (along the optical axis) makes it exact for a near target; ``None`` treats the pixel
     as far away (only its direction counts). Returns None when the head pose is unknown.
     """
@@ -100,7 +139,7 @@ def pixel_target(
     position, rotation = camera_pose_in_base(head, context.camera)
     ray_base = rotation @ ray_in_camera(dyaw, dpitch)
     if depth_m is None:
-        pose = direction_to_head_angles(ray_base)
+        pose = _now_relative(direction_to_head_angles(ray_base), stamp_s, context, percepts)
         return VisualTarget(_apply_offsets(pose, context), FAR_TARGET_DEPTH_M, True)
     forward = float(ray_in_camera(dyaw, dpitch)[0])
     point = position + ray_base * (depth_m / max(forward, 1e-6))
@@ -108,6 +147,7 @@ def pixel_target(
         pose = point_to_head_angles(point, context.camera)
     except ValueError:
         pose = direction_to_head_angles(ray_base)
+    pose = _now_relative(pose, stamp_s, context, percepts)
     return VisualTarget(_apply_offsets(pose, context), depth_m, False)
 
 
@@ -118,18 +158,19 @@ def face_target(face: Face, stamp_s: float, context: ModeContext, percepts: Perc
     target = pixel_target(face.x_px, face.y_px, stamp_s, context, percepts, depth_m=depth, model=model)
     if target is None:
         return None
-    return VisualTarget(target.pose, depth, estimated)
+    return VisualTarget(target.pose, depth, estimated, face_distance_m(face, model))
 
 
 def sound_target(azimuth_rad: float, stamp_s: float, context: ModeContext, percepts: Percepts,
                  *, pitch_rad: float) -> Optional[HeadPose]:
     """The head pose that turns to a voice heard at ``azimuth_rad`` from the head (positive left).
 
-    The sound's direction is relative to the head at its capture time; the pitch is chosen by the caller (a voice carries no elevation).
+    The sound's direction is relative to the head at its capture time (the result is relative to
+    the base as it is now); the pitch is chosen by the caller (a voice carries no elevation).
     """
     head = context.head_pose_at(stamp_s, percepts)
     if head is None:
         return None
-    yaw = head.yaw_rad + azimuth_rad
+    yaw = head.yaw_rad + azimuth_rad - base_turn_since(stamp_s, context, percepts)
     return HeadPose(pitch_rad=pitch_rad, yaw_rad=yaw)
 

@@ -114,3 +114,31 @@ def test_face_image_size_key_sets_the_face_pixels_frame():
     assert face_camera_model(context(), Percepts(image=image)).width_px == 320
     fixed = face_camera_model(context(faceImageSize="640x480"), Percepts(image=image))
     assert (fixed.width_px, fixed.height_px) == (640, 480)
+
+
+def test_a_base_turn_since_the_capture_is_taken_out():
+    from overt_attention.types import RobotPose
+
+    ctx = context()
+    ctx.history.add_joints(JointStateSample(1.0, -0.2, 0.0))
+    ctx.history.add_pose(RobotPose(1.0, 0.0, 0.0, 0.0))
+    ctx.history.add_pose(RobotPose(1.5, 0.0, 0.0, 0.4))  # the base turned 0.4 rad left since
+    percepts = Percepts(joints=JointStateSample(1.5, -0.2, 0.0), pose=RobotPose(1.5, 0.0, 0.0, 0.4))
+    seen = pixel_target(320, 240, 1.0, ctx, percepts)
+    assert seen.pose.yaw_rad == pytest.approx(-0.4)  # straight ahead then is 0.4 rad to the right now
+    heard = sound_target(0.3, 1.0, ctx, percepts, pitch_rad=0.0)
+    assert heard.yaw_rad == pytest.approx(0.3 - 0.4)
+
+
+def test_engagement_uses_the_straight_line_distance():
+    from overt_attention.targets import face_distance_m, is_engaged_visitor
+
+    model = CameraModel.from_fov(640, 480, 56.3, 43.7)
+    centre = Face("1", 320, 240, 1.9, mutual_gaze=True)
+    edge = Face("2", 5, 240, 1.9, mutual_gaze=True)  # near the left edge: 28 deg off the axis
+    assert face_distance_m(centre, model) == pytest.approx(1.9)
+    assert face_distance_m(edge, model) == pytest.approx(1.9 / math.cos(model.pixel_to_angles(5, 240)[0]))
+    assert is_engaged_visitor(centre, model, 2.0) and not is_engaged_visitor(edge, model, 2.0)
+    assert not is_engaged_visitor(Face("3", 320, 240, 1.0, mutual_gaze=False), model, 2.0)
+    no_depth_no_box = Face("4", 320, 240, 0.0, mutual_gaze=True)
+    assert not is_engaged_visitor(no_depth_no_box, model, 2.0)  # unknown is not "close" (the original's D31)

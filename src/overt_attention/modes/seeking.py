@@ -34,7 +34,7 @@ from ..motion import (
     sample_head_trajectory,
     shift_duration_s,
 )
-from ..targets import face_depth_m, face_target, image_camera_model
+from ..targets import face_camera_model, face_target, is_engaged_visitor
 from ..types import (
     BaseRotation,
     Decision,
@@ -387,10 +387,7 @@ class SeekingMode(Mode):
 
     # -- faces ---------------------------------------------------------------------------------
     def _qualifies(self, face: Face, percepts: Percepts) -> bool:
-        if not face.mutual_gaze:
-            return False
-        depth, _ = face_depth_m(face, image_camera_model(self.context, percepts))
-        return depth <= self.settings.engagement_radius_m
+        return is_engaged_visitor(face, face_camera_model(self.context, percepts), self.settings.engagement_radius_m)
 
     def _examine_faces(self, percepts: Percepts, now_s: float) -> bool:
         """Examine the face message if it is new; True when one face's mutual gaze is confirmed."""

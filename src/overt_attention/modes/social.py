@@ -34,7 +34,7 @@ import numpy as np
 from ..social_saliency import (
     VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all,
 )
-from ..targets import face_target, image_camera_model
+from ..targets import base_turn_since, face_camera_model, face_target, sound_target
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 
@@ -69,6 +69,8 @@ class Candidate:
     y_px: float
     width_px: float
     height_px: float
+    distance_m: float = math.inf
+    """Straight-line distance from the camera (the engagement radius applies to it)."""
 
 
 @dataclass(frozen=True)
@@ -92,6 +94,7 @@ class Target:
     heading_rad: Optional[float] = None
     """Base heading when ``pose`` was computed (to re-express it after the base turned)."""
     depth_m: float = math.inf
+    distance_m: float = math.inf
     mutual_gaze: bool = False
     seen_fresh: bool = True
     searching: bool = False
@@ -158,7 +161,7 @@ class SocialMode(Mode):
         self._last_sound_stamp: Optional[float] = None
         self._view: List[Candidate] = []
         self._memory: Dict[str, Tuple[HeadPose, float, float]] = {}  # label -> (pose, heading, seen_s)
-        self._view_model = image_camera_model(self.context, Percepts())
+        self._view_model = face_camera_model(self.context, Percepts())
         self._head_yaw_at_view: Optional[float] = None
         self._last_stimulus_s = now_s
         self._neutral_sent = False
@@ -224,23 +227,16 @@ class SocialMode(Mode):
         voice = self._voice(sound, percepts, now_s)
         return voice, onset
 
-    def _heading_change_rad(self, stamp_s: float, now_s: float) -> float:
-        """How far the base turned from ``stamp_s`` to ``now_s`` (0 without localisation)."""
-        then, current = self.context.history.heading_at(stamp_s), self.context.history.heading_at(now_s)
-        if then is None or current is None:
-            return 0.0
-        return _wrap(current.theta_rad - then.theta_rad)
-
     def _voice(self, sound: SoundDirection, percepts: Percepts, now_s: float) -> Optional[Voice]:
         head = self.context.head_pose_at(sound.stamp_s, percepts)
         if head is None:
             return None
-        yaw = head.yaw_rad + sound.azimuth_rad - self._heading_change_rad(sound.stamp_s, now_s)
-        return Voice(sound.stamp_s, yaw, sound.azimuth_rad)
+        heard = sound_target(sound.azimuth_rad, sound.stamp_s, self.context, percepts, pitch_rad=head.pitch_rad)
+        return Voice(sound.stamp_s, heard.yaw_rad, sound.azimuth_rad)
 
     def _candidates(self, frame: FaceFrame, percepts: Percepts, now_s: float) -> List[Candidate]:
-        turned = self._heading_change_rad(frame.stamp_s, now_s)
-        self._view_model = image_camera_model(self.context, percepts)
+        turned = base_turn_since(frame.stamp_s, self.context, percepts)
+        self._view_model = face_camera_model(self.context, percepts)
         head = self.context.head_pose_at(frame.stamp_s, percepts)
         self._head_yaw_at_view = None if head is None else head.yaw_rad - turned
         out: List[Candidate] = []
@@ -250,9 +246,9 @@ class SocialMode(Mode):
             target = face_target(face, frame.stamp_s, self.context, percepts)
             if target is None:
                 continue
-            pose = HeadPose(target.pose.pitch_rad, target.pose.yaw_rad - turned)
+            pose = target.pose  # relative to the base now: targets takes a base turn out
             out.append(Candidate(face.label, pose, target.depth_m, target.depth_estimated, face.mutual_gaze,
-                                 face.x_px, face.y_px, face.width_px, face.height_px))
+                                 face.x_px, face.y_px, face.width_px, face.height_px, target.distance_m))
             if face.label:
                 self._memory[face.label] = (pose, self._heading_now(now_s), now_s)
         return out
@@ -296,6 +292,7 @@ class SocialMode(Mode):
                     target.label = found.label or target.label
                     target.pose = self._predict(target, found, now_s)
                     target.depth_m = found.depth_m
+                    target.distance_m = found.distance_m
                     target.mutual_gaze = found.mutual_gaze
                     target.last_seen_s = now_s
                     target.seen_fresh = True
@@ -447,6 +444,7 @@ class SocialMode(Mode):
                                  depth_m=chosen.depth_m, mutual_gaze=chosen.mutual_gaze)
             self._mutual_since_s = None
         self.target.depth_m = chosen.depth_m
+        self.target.distance_m = chosen.distance_m
         self.target.mutual_gaze = chosen.mutual_gaze
         self.target.seen_fresh = True
         self.fixation_until_s = now_s + self.min_fixation_s
@@ -504,7 +502,7 @@ class SocialMode(Mode):
     def _status(self, now_s: float) -> ModeStatus:
         target = self.target
         engaged = (target is not None and target.kind == "face" and target.seen_fresh and target.mutual_gaze
-                   and now_s - target.last_seen_s <= self.max_age_s and target.depth_m <= self.engagement_radius_m)
+                   and now_s - target.last_seen_s <= self.max_age_s and target.distance_m <= self.engagement_radius_m)
         return ModeStatus.SUCCESS if engaged else ModeStatus.DEFAULT
 
     # -- helpers -------------------------------------------------------------------------------
