@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
@@ -177,3 +178,22 @@ def test_aim_basis_is_small_and_aim_loads_another_basis(tmp_path):
     assert m.compute(_scene(rng)).shape == (48, 64)
     with pytest.raises(FileNotFoundError):
         make_saliency_model("aim", basis_path=tmp_path / "none.npz")
+
+
+@pytest.mark.parametrize("level", [4, 5, 6])
+def test_itti_koch_surround_stays_registered_with_the_image(level):
+    # A coarse level brought back to the output level keeps a blob where it is in the image
+    # (cv2.resize's pixel-centre convention shifts it towards the bottom right: 4 px from level 4,
+    # 18 px from level 6).
+    from overt_attention.saliency._itti import _pyramid, _rescale
+
+    image = np.zeros((240, 320), np.float32)
+    cv2.circle(image, (250, 100), 20, 1.0, -1)
+    pyr = _pyramid(image, 7)
+    shapes = [p.shape for p in pyr]
+    back = _rescale(pyr[level], level, 3, shapes)
+    rows, cols = np.mgrid[: back.shape[0], : back.shape[1]]
+    weight = np.maximum(back - back.min(), 0)
+    row_px = 8 * float((rows * weight).sum() / weight.sum())
+    col_px = 8 * float((cols * weight).sum() / weight.sum())
+    assert abs(row_px - 100) < 3.0 and abs(col_px - 250) < 3.0

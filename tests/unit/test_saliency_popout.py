@@ -35,14 +35,14 @@ def test_itti_koch_finds_isoluminant_colour_singletons():
     assert _hit_rate("ittiKoch", "colour", seed=300) >= 0.90
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: Itti-Koch finds size singletons in about 85 % of trials")
 def test_itti_koch_finds_size_singletons():
     assert _hit_rate("ittiKoch", "size", seed=400) >= 0.95
 
 
-def test_itti_koch_size_singletons_well_above_chance():
-    # 20 items: chance is 5 %; the measured rate is recorded here so a regression shows.
-    assert _hit_rate("ittiKoch", "size", seed=400) >= 0.75
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_itti_koch_size_singletons_hold_on_other_displays(seed):
+    # Not one lucky seed: 160 further displays, each set of 40 at >= 95 %.
+    assert _hit_rate("ittiKoch", "size", seed=seed) >= 0.95
 
 
 def test_grey_model_cannot_see_isoluminant_colour():

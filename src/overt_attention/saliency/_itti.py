@@ -14,6 +14,7 @@ from ._base import (
     check_positive_int,
     resize_to_width,
     to_float,
+    working_shape,
 )
 
 
@@ -22,6 +23,10 @@ _COLOUR_FULL_SCALE = 3.0
 
 _ORIENTATION_FULL_SCALE = 0.5
 """Largest Gabor energy for a unit step edge with the kernels of :func:`_gabor_pair` (sum |even| = 1)."""
+
+_GABOR_BORDER = cv2.BORDER_REPLICATE
+"""Border of the Gabor filters: replicating the edge pixels adds no structure to a plain
+background, whereas reflecting mirrors an item near the edge into a phantom pair."""
 
 
 def normalise_n(
@@ -84,11 +89,38 @@ def _gabor_pair(theta_rad: float, wavelength_px: float) -> Tuple[np.ndarray, np.
     return even * scale, odd * scale
 
 
-def _across_scale_sum(maps: Sequence[np.ndarray], shape: Tuple[int, int]) -> np.ndarray:
-    """Itti's across-scale addition: bring every map to ``shape`` (the output scale) and add."""
-    total = np.zeros(shape, np.float32)
-    for m in maps:
-        total += cv2.resize(m, (shape[1], shape[0]), interpolation=cv2.INTER_AREA if m.shape[1] > shape[1] else cv2.INTER_LINEAR)
+def _rescale(feature: np.ndarray, from_level: int, to_level: int, shapes: Sequence[Tuple[int, int]]) -> np.ndarray:
+    """A map moved from one pyramid level to another with the pyramid's own geometry.
+
+    ``cv2.pyrDown`` puts pixel i of level l + 1 on pixel 2i of level l, whereas ``cv2.resize``
+    assumes pixel centres at (i + 0.5) * 2 - 0.5; resizing a level-7 map up to level 3 that way
+    shifts it by 60 px of a 320-px image towards the bottom right. Expanding (``pyrUp``) and
+    reducing (``pyrDown``) one level at a time keeps every level registered with the image.
+
+    Args:
+        feature: ndarray of shape ``shapes[from_level]``, float32; not modified.
+        from_level: the level ``feature`` is at.
+        to_level: the level wanted.
+        shapes: (rows, cols) of every pyramid level, level 0 first.
+
+    Returns:
+        ndarray of shape ``shapes[to_level]``, float32.
+    """
+    out = feature
+    for lv in range(from_level, to_level):
+        out = out if shapes[lv + 1] == shapes[lv] else cv2.pyrDown(out, dstsize=(shapes[lv + 1][1], shapes[lv + 1][0]))
+    for lv in range(from_level, to_level, -1):
+        out = out if shapes[lv - 1] == shapes[lv] else cv2.pyrUp(out, dstsize=(shapes[lv - 1][1], shapes[lv - 1][0]))
+    return out
+
+
+def _across_scale_sum(
+    maps: Sequence[Tuple[int, np.ndarray]], shapes: Sequence[Tuple[int, int]], level: int
+) -> np.ndarray:
+    """Itti's across-scale addition: bring every (level, map) to ``level`` (the output scale) and add."""
+    total = np.zeros(shapes[level], np.float32)
+    for lv, m in maps:
+        total += _rescale(m, lv, level, shapes)
     return total
 
 
@@ -142,6 +174,7 @@ class IttiKoch(SaliencyModel):
         min_contrast: float = 0.1,
         conspicuity_min_range: float = 0.3,
         blur_sigma_px: float = 2.0,
+        normalise_at_output_level: bool = True,
         map_width_px: int = DEFAULT_MAP_WIDTH_PX,
     ) -> None:
         super().__init__(map_width_px=map_width_px)
@@ -168,6 +201,9 @@ class IttiKoch(SaliencyModel):
         self.min_contrast = check_non_negative(min_contrast, name="min_contrast")
         self.conspicuity_min_range = check_non_negative(conspicuity_min_range, name="conspicuity_min_range")
         self.blur_sigma_px = check_non_negative(blur_sigma_px, name="blur_sigma_px")
+        if not isinstance(normalise_at_output_level, bool):
+            raise ValueError(f"`normalise_at_output_level` must be True or False; got {normalise_at_output_level!r}")
+        self.normalise_at_output_level = normalise_at_output_level
         self._n_levels = max(self.centre_levels) + max(self.surround_deltas)
         self._gabors = [
             _gabor_pair(np.pi * k / self.n_orientations, self.gabor_wavelength_px)
@@ -190,10 +226,14 @@ class IttiKoch(SaliencyModel):
         r, g, b = img[:, :, 0], img[:, :, 1], img[:, :, 2]
         intensity = (r + g + b) * np.float32(1.0 / 3.0)
         i_pyr = _pyramid(intensity, self._n_levels)
-        out_shape = i_pyr[min(self.output_level, self._n_levels)].shape[:2]
+        shapes = [p.shape[:2] for p in i_pyr]
+        out_level = min(self.output_level, self._n_levels)
+        out_shape = shapes[out_level]
 
-        feats_i = [self._n(m, self.min_contrast) for m in self._centre_surround(i_pyr)]
-        consp = {"intensity": _across_scale_sum(feats_i, out_shape)}
+        def n_maps(pyr: Sequence[Optional[np.ndarray]], min_range: float) -> List[Tuple[int, np.ndarray]]:
+            return [(lv, self._n(m, min_range)) for lv, m in self._centre_surround(pyr, shapes, out_level)]
+
+        consp = {"intensity": _across_scale_sum(n_maps(i_pyr, self.min_contrast), shapes, out_level)}
 
         # Hue decoupled from intensity, only where there is enough light to have a hue (paper, 2.1).
         lit = intensity > 0.1 * float(intensity.max())
@@ -206,11 +246,9 @@ class IttiKoch(SaliencyModel):
         # Negative values are set to zero (paper); each opponent pair is then differenced per level.
         rg_pyr = [R - G for R, G in zip(_pyramid(np.maximum(red, 0), self._n_levels), _pyramid(np.maximum(green, 0), self._n_levels))]
         by_pyr = [B - Y for B, Y in zip(_pyramid(np.maximum(blue, 0), self._n_levels), _pyramid(np.maximum(yellow, 0), self._n_levels))]
-        feats_c = [
-            self._n(m, self.min_contrast * _COLOUR_FULL_SCALE)
-            for m in self._centre_surround(rg_pyr) + self._centre_surround(by_pyr)
-        ]
-        consp["colour"] = _across_scale_sum(feats_c, out_shape)
+        colour_range = self.min_contrast * _COLOUR_FULL_SCALE
+        feats_c = n_maps(rg_pyr, colour_range) + n_maps(by_pyr, colour_range)
+        consp["colour"] = _across_scale_sum(feats_c, shapes, out_level)
 
         orient = np.zeros(out_shape, np.float32)
         levels = sorted({lv for c in self.centre_levels for lv in [c] + [c + d for d in self.surround_deltas]})
@@ -218,11 +256,11 @@ class IttiKoch(SaliencyModel):
             o_pyr: List[Optional[np.ndarray]] = [None] * (self._n_levels + 1)
             for lv in levels:
                 src = i_pyr[lv]
-                e = cv2.filter2D(src, -1, even, borderType=cv2.BORDER_REFLECT_101)
-                o = cv2.filter2D(src, -1, odd, borderType=cv2.BORDER_REFLECT_101)
+                e = cv2.filter2D(src, -1, even, borderType=_GABOR_BORDER)
+                o = cv2.filter2D(src, -1, odd, borderType=_GABOR_BORDER)
                 o_pyr[lv] = cv2.magnitude(e, o)  # phase-invariant orientation energy
-            feats_o = [self._n(m, self.min_contrast * _ORIENTATION_FULL_SCALE) for m in self._centre_surround(o_pyr)]
-            orient += self._n(_across_scale_sum(feats_o, out_shape), self.conspicuity_min_range)
+            feats_o = n_maps(o_pyr, self.min_contrast * _ORIENTATION_FULL_SCALE)
+            orient += self._n(_across_scale_sum(feats_o, shapes, out_level), self.conspicuity_min_range)
         consp["orientation"] = orient
         # A conspicuity map is a sum of N-maps; one full-scale feature map (range 1) is the floor.
         return {k: self._n(v, self.conspicuity_min_range) for k, v in consp.items()}
@@ -230,21 +268,45 @@ class IttiKoch(SaliencyModel):
     def _n(self, feature: np.ndarray, min_range: float) -> np.ndarray:
         return normalise_n(feature, local_max_threshold=self.local_max_threshold, min_range=min_range)
 
-    def _centre_surround(self, pyr: Sequence[Optional[np.ndarray]]) -> List[np.ndarray]:
-        """|centre - surround| for every (c, s): the surround is interpolated up to the centre's size."""
+    def _centre_surround(
+        self, pyr: Sequence[Optional[np.ndarray]], shapes: Sequence[Tuple[int, int]], out_level: int
+    ) -> List[Tuple[int, np.ndarray]]:
+        """(level, |centre - surround|) for every (c, s); the surround is expanded to the centre's level.
+
+        With ``normalise_at_output_level`` each difference is then reduced to ``out_level``, so N(.)
+        sees it at the scale where the maps are summed (about one local maximum per object).
+        """
         maps = []
         for c in self.centre_levels:
-            centre = pyr[c]
             for d in self.surround_deltas:
-                surround = cv2.resize(pyr[c + d], (centre.shape[1], centre.shape[0]), interpolation=cv2.INTER_LINEAR)
-                maps.append(np.abs(centre - surround))
+                diff = np.abs(pyr[c] - _rescale(pyr[c + d], c + d, c, shapes))
+                if self.normalise_at_output_level:
+                    maps.append((out_level, _rescale(diff, c, out_level, shapes)))
+                else:
+                    maps.append((c, diff))
         return maps
 
     def _saliency(self, image: np.ndarray, *, stamp_s: Optional[float], head_moving: bool) -> np.ndarray:
         consp = self.conspicuity_maps(image)
         w_i, w_c, w_o = self.channel_weights
         total = (w_i * consp["intensity"] + w_c * consp["colour"] + w_o * consp["orientation"]) / (w_i + w_c + w_o)
-        return total
+        return self._to_map(total, image.shape[:2])
+
+    def _to_map(self, level_map: np.ndarray, image_shape: Tuple[int, int]) -> np.ndarray:
+        """The output-level map resampled onto the map grid with the pyramid's geometry.
+
+        Pixel x of level L lies on pixel 2^L x of the working image; map pixel j covers working
+        pixels around (j + 0.5) * width_px / map_w - 0.5 (``cv2.resize``'s convention).
+        """
+        rows, cols = self.map_shape(image_shape)
+        work_rows, work_cols = working_shape(image_shape[0], image_shape[1], width_px=self.width_px)
+        step = float(2 ** min(self.output_level, self._n_levels))
+        sx, sy = work_cols / float(cols), work_rows / float(rows)
+        inverse = np.array([[sx / step, 0.0, (0.5 * sx - 0.5) / step], [0.0, sy / step, (0.5 * sy - 0.5) / step]])
+        if sx > step:  # the map is coarser than the level: average first, so nothing aliases
+            level_map = cv2.GaussianBlur(level_map, (0, 0), 0.5 * sx / step)
+        return cv2.warpAffine(level_map, inverse, (cols, rows), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                              borderMode=cv2.BORDER_REPLICATE)
 
     def _finish(self, saliency: np.ndarray) -> np.ndarray:
         if self.blur_sigma_px > 0:
