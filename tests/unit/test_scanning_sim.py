@@ -1,7 +1,8 @@
 """Scanning in the simulated busy room, in-process: SimWorld renders, the controller decides.
 
 One 27-second run (module fixture) of the ``busy_room`` scenario at a 50 Hz control rate with the
-camera at its 15 Hz, shared by the tests: people are visited before objects, the visitor who
+camera at its 15 Hz, shared by the tests: every person in view is visited before any object is
+(definitions in :func:`test_people_are_visited_before_objects`), the visitor who
 looks at the robot (grace, 20-26 s, about 1.5 m away) is reported as ``("scanning", 2)`` within
 0.5 s of the first qualifying face message, and the head never leaves the scan range.
 """
@@ -10,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import List, Optional, Tuple
+from typing import Dict, FrozenSet, List, Optional, Set, Tuple
 
 import pytest
 
@@ -18,12 +19,26 @@ from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
 from overt_attention.modes.scanning import ScanConfig
 from overt_attention.targets import depth_from_box_m
-from overt_attention.types import ModeStatus, Percepts
+from overt_attention.types import HeadPose, ModeStatus, Percepts
 
 sim_world = pytest.importorskip("overt_attention.sim.world", reason="the simulator needs pybullet")
 
 CONTROL_PERIOD_S = 0.02
 RUN_S = 27.0
+
+
+SETTLE_S = 0.7
+"""A shift is judged this long after it is decided: the head has arrived (0.8 s dwell)."""
+
+
+@dataclass
+class Shift:
+    """One gaze shift with the ground truth around it."""
+
+    decided_s: float
+    label: str  # the mode's label: "face <detector label>" or "pixel (x, y)"
+    in_view: FrozenSet[str]  # people in view when it was decided (see the people-first test)
+    landed_on: Optional[str] = None  # the person the optical axis meets once settled, if any
 
 
 @dataclass
@@ -33,6 +48,8 @@ class Run:
     qualifying_face_s: Optional[float] = None
     qualifying_label: str = ""
     fixations: List[Tuple[float, str, Optional[str]]] = field(default_factory=list)  # (t, focus label, centre)
+    shifts: List[Shift] = field(default_factory=list)
+    labels: Dict[str, str] = field(default_factory=dict)  # detector label -> person
     settings: Optional[ScanConfig] = None
 
 
@@ -53,7 +70,7 @@ def run() -> Run:
         mode = controller._modes[controller.mode]  # the scanning mode object, for its shift log
         result.settings = mode.settings
         shifts_seen = 0
-        pending: List[Tuple[float, str]] = []
+        pending: List[Tuple[float, Shift]] = []
         for k in range(1, int(RUN_S / CONTROL_PERIOD_S) + 1):
             now = k * CONTROL_PERIOD_S
             world.step(now)
@@ -78,25 +95,75 @@ def run() -> Run:
             result.statuses.append((now, decision.status))
             result.joints.append((now, joints.pitch_rad, joints.yaw_rad))
             while shifts_seen < len(mode.shifts):
-                pending.append((now + 0.7, mode.shifts[shifts_seen].label))  # look once the shift is done
+                truth = world.ground_truth(now)
+                result.labels.update({p.label: p.name for p in truth.people})
+                shift = Shift(now, mode.shifts[shifts_seen].label, _in_view(truth, world.camera_model, mode.settings))
+                result.shifts.append(shift)
+                pending.append((now + SETTLE_S, shift))  # look once the shift is done
                 shifts_seen += 1
             while pending and pending[0][0] <= now:
-                t, label = pending.pop(0)
-                result.fixations.append((t, label, world.ground_truth(now).centre_person))
+                t, shift = pending.pop(0)
+                shift.landed_on = world.ground_truth(now).centre_person
+                result.fixations.append((t, shift.label, shift.landed_on))
     finally:
         world.close()
     return result
 
 
+def _in_view(truth, camera_model, settings: ScanConfig) -> FrozenSet[str]:
+    """People the scan can see and reach: the simulated detector sees their face (in the image,
+    not turned away, not occluded) and the head pose that centres the face lies in the scan range."""
+    names = set()
+    for p in truth.people:
+        if not p.face_visible or p.face_px is None:
+            continue
+        dyaw, dpitch = camera_model.pixel_to_angles(*p.face_px)
+        centred = HeadPose(pitch_rad=truth.head.pitch_rad + dpitch, yaw_rad=truth.head.yaw_rad + dyaw)
+        if settings.contains(centred, tolerance_rad=math.radians(1.0)):
+            names.add(p.name)
+    return frozenset(names)
+
+
+def _visited(shift: Shift, labels: Dict[str, str]) -> Set[str]:
+    """People a shift visits: the face it aims at (the detector's label, mapped to the person by the
+    simulator's ground truth) and the person the optical axis meets once the head has settled."""
+    people = {shift.landed_on} if shift.landed_on is not None else set()
+    if shift.label.startswith("face "):
+        people.add(labels[shift.label[len("face "):]])
+    return people
+
+
 def test_people_are_visited_before_objects(run):
-    assert len(run.fixations) >= 10
-    first_three = run.fixations[:3]
+    # A shift visits an object when it visits no person (:func:`_visited`). Every person in view
+    # (:func:`_in_view`) when such a shift is decided must have been visited since they were last out
+    # of view: faces outrank objects, and an object gets a turn only while the people in view are
+    # habituated or inhibited.
+    shifts = [s for s in run.shifts if s.decided_s + SETTLE_S <= RUN_S]
+    assert len(shifts) >= 20
+    visited_since: Dict[str, bool] = {}
+    object_shifts_with_people = 0
+    people_visited = set()
+    for k, shift in enumerate(shifts):
+        for name in list(visited_since):
+            if name not in shift.in_view:
+                del visited_since[name]  # out of view: must be visited again when back
+        for name in shift.in_view:
+            visited_since.setdefault(name, False)
+        visits = _visited(shift, run.labels)
+        if not visits:
+            unvisited = sorted(n for n, seen in visited_since.items() if not seen)
+            assert not unvisited, (k, shift, unvisited)
+            object_shifts_with_people += bool(shift.in_view)
+        for name in visits:
+            people_visited.add(name)
+            if name in visited_since:
+                visited_since[name] = True
+    # Not vacuous: both people who show their faces are visited, and objects do get turns while
+    # people are in view (after the people have been seen).
+    assert people_visited >= {"amara", "grace"}, people_visited
+    assert object_shifts_with_people >= 5
     # amara stands in view at the start: the first shift goes to her face and lands on her.
-    assert first_three[0][1].startswith("face"), run.fixations[:5]
-    assert first_three[0][2] == "amara", run.fixations[:5]
-    face_shifts = [f for f in run.fixations if f[1].startswith("face")]
-    people_hit = {f[2] for f in run.fixations if f[2] is not None}
-    assert len(face_shifts) >= 2 and people_hit >= {"amara"}
+    assert shifts[0].label == "face 1" and run.labels["1"] == "amara" and shifts[0].landed_on == "amara"
 
 
 def test_visitor_found_within_half_a_second_of_the_first_qualifying_face(run):
