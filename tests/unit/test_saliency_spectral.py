@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 import pytest
 
-from overt_attention.saliency import SpectralResidual
+from overt_attention.saliency import OPENCV_COMPATIBLE, SpectralResidual
 from overt_attention.saliency._base import resize_map
 
 OSIE_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "osie-dev"
@@ -46,31 +46,47 @@ def _pearson_vs_opencv(model, images):
     return np.array(rs)
 
 
-def test_identical_configuration_matches_opencv(images):
-    # OpenCV: linear resize to 64 x 64, log, 3 x 3 mean (reflected border), blur 5 x 5 sigma 8, then square.
-    same = SpectralResidual(
-        working_height_px=64, interpolation="linear", blur_sigma_px=8.0, blur_ksize_px=5,
-        square_before_blur=False, blur_border="reflect",
-    )
-    r = _pearson_vs_opencv(same, images)
-    assert np.median(r) >= 0.99 and r.min() >= 0.95
+def test_opencv_compatible_settings_agree_at_r_0_9_median_and_worst_case(images):
+    # The issue's check: Pearson r >= 0.9 against OpenCV on varied images, here for the documented
+    # OpenCV-compatible settings (linear 64 x 64 resize, reflected border, 5 x 5 sigma 8, then square).
+    r = _pearson_vs_opencv(SpectralResidual(**OPENCV_COMPATIBLE), images)
+    assert np.median(r) >= 0.99 and r.min() >= 0.9, np.round(r, 3)
 
 
-def test_paper_smoothing_on_opencv_samples_agrees_at_r_0_9(images):
-    # Same input samples as OpenCV, but the paper's order (square, then Gaussian sigma 2.5 with zero
-    # padding, as in the authors' code): the smoothing choices alone keep r >= 0.9.
-    paper_smoothing = SpectralResidual(working_height_px=64, interpolation="linear")
-    r = _pearson_vs_opencv(paper_smoothing, images)
-    assert np.median(r) >= 0.9
+# From the defaults (the paper and the authors' code) to OpenCV's implementation, one step at a time.
+STEPS = (
+    ("defaults", {}),
+    ("resize: linear to 64 x 64", {"working_height_px": 64, "interpolation": "linear"}),
+    ("border: reflected", {"blur_border": "reflect"}),
+    ("order: blur, then square", {"square_before_blur": False}),
+    ("sigma: 8 on a 5 x 5 kernel", {"blur_sigma_px": 8.0, "blur_ksize_px": 5}),
+)
 
 
-def test_antialiased_resampling_is_the_main_remaining_difference(images):
-    # The default resizes with area averaging (as MATLAB's imresize does) and keeps the aspect ratio;
-    # OpenCV's linear 64 x 64 resize samples every k-th pixel, so fine texture aliases into its map.
-    default = _pearson_vs_opencv(SpectralResidual(), images)
-    same_samples = _pearson_vs_opencv(SpectralResidual(working_height_px=64, interpolation="linear"), images)
-    assert np.median(same_samples) - np.median(default) >= 0.05
-    assert np.median(default) >= 0.7
+def test_each_step_towards_opencv_raises_the_agreement(images):
+    settings, medians, worst = {}, [], []
+    for _, change in STEPS:
+        settings.update(change)
+        r = _pearson_vs_opencv(SpectralResidual(**settings), images)
+        medians.append(float(np.median(r)))
+        worst.append(float(r.min()))
+    assert settings == OPENCV_COMPATIBLE
+    assert all(b > a for a, b in zip(medians, medians[1:])), np.round(medians, 3)
+    # docs/saliency.md tabulates these: the resize is the largest single step (about +0.07), the
+    # order the one that lifts the worst case (about 0.75 -> 0.93), sigma the last +0.04.
+    assert medians[0] >= 0.8
+    assert medians[1] - medians[0] == max(b - a for a, b in zip(medians, medians[1:]))
+    assert medians[1] >= 0.9 and worst[3] >= 0.9 and worst[2] < 0.9
+
+
+def test_aspect_and_interpolation_both_count_in_the_resize(images):
+    # OpenCV's resize differs in two ways: it squashes 4:3 into 64 x 64, and its linear filter
+    # samples every k-th pixel (fine texture aliases) where the default averages the area.
+    default = np.median(_pearson_vs_opencv(SpectralResidual(), images))
+    square = np.median(_pearson_vs_opencv(SpectralResidual(working_height_px=64), images))
+    linear = np.median(_pearson_vs_opencv(SpectralResidual(interpolation="linear"), images))
+    both = np.median(_pearson_vs_opencv(SpectralResidual(working_height_px=64, interpolation="linear"), images))
+    assert default < linear < both and default < square < both
 
 
 def test_square_then_blur_differs_from_blur_then_square():

@@ -31,7 +31,7 @@ from ._itti import IttiKoch, normalise_n
 from ._motion import CombinedSaliency, MotionSaliency
 from ._onnx import OnnxSaliency
 from ._registry import DEFAULT_MODEL, ModelFactory, SaliencyRegistry
-from ._spectral import SpectralResidual, spectral_residual
+from ._spectral import OPENCV_COMPATIBLE, SpectralResidual, spectral_residual
 
 REGISTRY = SaliencyRegistry()
 """The registry :func:`make_saliency_model` reads; built-in models first, plug-ins after."""
@@ -74,6 +74,7 @@ __all__ = [
     "FineGrained",
     "IttiKoch",
     "MotionSaliency",
+    "OPENCV_COMPATIBLE",
     "OnnxSaliency",
     "REGISTRY",
     "SaliencyModel",

@@ -15,6 +15,19 @@ _LOG_FLOOR = 1e-9
 _FLAT_RANGE = 1.0 / 1024.0
 """Grey range (0..1 scale) below which an image counts as flat, i.e. has no saliency."""
 
+OPENCV_COMPATIBLE = {
+    "working_height_px": 64,
+    "interpolation": "linear",
+    "blur_border": "reflect",
+    "square_before_blur": False,
+    "blur_sigma_px": 8.0,
+    "blur_ksize_px": 5,
+}
+"""Settings that reproduce OpenCV's ``StaticSaliencySpectralResidual`` step by step (linear resize to
+64 x 64, 3 x 3 mean, 5 x 5 Gaussian of sigma 8 on the magnitude with a reflected border, then the
+square); use ``SpectralResidual(**OPENCV_COMPATIBLE)``. The defaults stay with the paper and the
+authors' code instead: they alias less and score better on real fixations (docs/saliency.md)."""
+
 _BORDERS = {"zero": cv2.BORDER_CONSTANT, "replicate": cv2.BORDER_REPLICATE, "reflect": cv2.BORDER_REFLECT_101}
 _INTERPOLATIONS = {"area": cv2.INTER_AREA, "linear": cv2.INTER_LINEAR}
 
@@ -87,6 +100,8 @@ class SpectralResidual(SaliencyModel):
         interpolation: down-sampling filter, ``"area"`` (anti-aliased, like MATLAB's ``imresize``)
             or ``"linear"`` (OpenCV's choice: samples every k-th pixel, so fine texture aliases).
         map_width_px: output width (see the package docstring).
+
+    ``SpectralResidual(**OPENCV_COMPATIBLE)`` follows OpenCV's implementation instead.
     """
 
     name = "spectralResidual"
