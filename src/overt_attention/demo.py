@@ -35,7 +35,7 @@ REPO = Path(__file__).resolve().parents[2]
 BUILD = REPO / "build"
 VENV_BIN = REPO / ".venv" / "bin"
 
-DEFAULT_SCENARIO = "group_of_three"
+DEFAULT_SCENARIO = "demo_visit"
 VIDEO_NAME = "demo_camera.mp4"
 PLOT_NAME = "demo_head_and_base.png"
 #: The video is the camera view enlarged by this factor, so the drawings are readable.

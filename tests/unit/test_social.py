@@ -383,8 +383,9 @@ def test_status_needs_the_engaged_person_to_look():
     d.faces = (face("engaged", 0.0, 1.0, mutual=True), face("other", 20.0, 1.5, mutual=False))
     assert d.run(0.1)[-1].status is ModeStatus.SUCCESS
     d.faces = ()
-    d.frame = None  # the person is gone: no fresh face, no engaged visitor
-    assert d.run(0.1)[-1].status is ModeStatus.DEFAULT
+    d.frame = None  # the person is gone: a dropped message or two keep the status (no 2/-1 flicker) ...
+    assert d.run(0.1)[-1].status is ModeStatus.SUCCESS
+    assert d.run(0.5)[-1].status is ModeStatus.DEFAULT  # ... until perceptMaxAge (0.5 s) has passed
 
 
 def test_pitch_is_not_capped_at_the_originals_minus_0_2():

@@ -500,8 +500,13 @@ class SocialMode(Mode):
                 f"gaze aversion after {self.aversion_after_s:g} s of mutual gaze, for {self.aversion_duration_s:g} s")
 
     def _status(self, now_s: float) -> ModeStatus:
+        """SUCCESS while the engaged person was seen with mutual gaze within ``perceptMaxAge``.
+
+        A single face message that misses the person (detectors drop frames) does not flip the
+        status: the behaviour controller polls it and should not see 2, -1, 2 flicker.
+        """
         target = self.target
-        engaged = (target is not None and target.kind == "face" and target.seen_fresh and target.mutual_gaze
+        engaged = (target is not None and target.kind == "face" and target.mutual_gaze
                    and now_s - target.last_seen_s <= self.max_age_s and target.distance_m <= self.engagement_radius_m)
         return ModeStatus.SUCCESS if engaged else ModeStatus.DEFAULT
 
