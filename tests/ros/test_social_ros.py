@@ -1,0 +1,341 @@
+"""Social mode over a real master: the node process and the simulator node, judged on the ground truth.
+
+Each test starts one ``overt-attention node`` (``_platform:=simulator`` on ``/use_sim_time``) and
+then one ``overt-attention sim SCENARIO``, drives the node through ``/overtAttention/set_mode`` as
+the behaviour controller does, and judges what happened in simulation time: the simulator's ground
+truth (at 50 Hz) says where the head looked, the status and the head goals are stamped with the
+simulation clock. The thresholds are those of the in-process version (``tests/unit/test_social_world.py``).
+
+Social mode reads no camera image, so the node's camera topic is remapped to an unused name and
+``faceImageSize`` gives the face node's image size: the simulator then renders nothing and keeps a
+real-time factor of 2 on two loaded cores (the camera path is checked in ``test_sim_e2e.py``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import threading
+import time
+from typing import List, Optional, Tuple
+
+import pytest
+
+from overt_attention.config import load_config
+from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
+from overt_attention.sim.scenario import load_scenario
+from overt_attention.types import HeadPose, RobotPose
+
+from conftest import Process, overt_attention, wait_until
+
+pytestmark = pytest.mark.ros
+
+#: Simulation seconds per wall second; judged in simulation time, so a slower machine only takes longer.
+REAL_TIME_FACTOR = 2.0
+GROUND_TRUTH_RATE_HZ = 50.0
+CONFIG = load_config(overrides={"platform": "simulator"})
+TOPICS = CONFIG.topics
+CAMERA = CAMERAS[CONFIG.value("camera")]
+NODE_ARGS = ("_platform:=simulator", "_verboseMode:=true", "_faceImageSize:=320x240",
+             f"{TOPICS.camera}:=/overtAttention/sim/camera_not_read")
+#: Median lag of the node's clock behind the simulator's at a head goal (four simulator steps).
+MAX_NODE_LAG_S = 0.02
+
+
+class SimClock:
+    """The latest ``/clock`` value seen by this process (the simulation time of an arrival)."""
+
+    def __init__(self, rospy) -> None:
+        from rosgraph_msgs.msg import Clock
+
+        self.now_s = 0.0
+        self._sub = rospy.Subscriber("/clock", Clock, self._on_clock, queue_size=10)
+
+    def _on_clock(self, msg) -> None:
+        self.now_s = max(self.now_s, msg.clock.to_sec())
+
+    def close(self) -> None:
+        self._sub.unregister()
+
+
+class Recorder:
+    """Every message of a topic with the simulation time it arrived at."""
+
+    def __init__(self, rospy, topic: str, msg_type, clock: SimClock) -> None:
+        self._lock = threading.Lock()
+        self._clock = clock
+        self.messages: List[Tuple[float, object]] = []
+        self._sub = rospy.Subscriber(topic, msg_type, self._on_message, queue_size=100)
+
+    def _on_message(self, msg) -> None:
+        with self._lock:
+            self.messages.append((self._clock.now_s, msg))
+
+    def all(self) -> List[Tuple[float, object]]:
+        with self._lock:
+            return list(self.messages)
+
+    def close(self) -> None:
+        self._sub.unregister()
+
+
+class SimRun:
+    """One node and one simulator of ``scenario`` on a fresh simulation clock."""
+
+    def __init__(self, rospy, scenario: str, *node_params: str) -> None:
+        from geometry_msgs.msg import Twist
+        from rosgraph_msgs.msg import Log
+        from std_msgs.msg import String
+
+        from control_msgs.msg import FollowJointTrajectoryActionGoal
+        from overt_attention.ros.messages import Status, setMode
+
+        self.scenario = load_scenario(scenario)
+        rospy.set_param("/use_sim_time", True)
+        # The node first, so that it is in the requested mode from the first simulated instants.
+        self.node = Process(f"node-{self.scenario.name}", overt_attention("node", *NODE_ARGS, *node_params))
+        rospy.wait_for_service("/overtAttention/set_mode", timeout=30)
+        self.clock = SimClock(rospy)
+        self.truth = Recorder(rospy, "/overtAttention/sim/ground_truth", String, self.clock)
+        self.status = Recorder(rospy, "/overtAttention/mode", Status, self.clock)
+        self.goals = Recorder(rospy, TOPICS.head + "/goal", FollowJointTrajectoryActionGoal, self.clock)
+        self.wheels = Recorder(rospy, TOPICS.wheels, Twist, self.clock)
+        self.rosout = Recorder(rospy, "/rosout", Log, self.clock)
+        self.sim = Process(f"sim-{self.scenario.name}", overt_attention(
+            "sim", scenario, "--real-time-factor", str(REAL_TIME_FACTOR),
+            "--ground-truth-rate", str(GROUND_TRUTH_RATE_HZ)))
+        self.set_mode = rospy.ServiceProxy("/overtAttention/set_mode", setMode)
+        wait_until(lambda: self.truth.all(), 60, f"the simulator of {scenario} published no ground truth")
+        self.wall_start_s, self.sim_start_s = time.monotonic(), self.clock.now_s
+        self.factor = math.nan
+
+    def request(self, state: str) -> float:
+        """``set_mode(state)`` as the behaviour controller calls it; returns the simulation time of the call."""
+        at_s = self.clock.now_s
+        assert self.set_mode(state=state).mode_set_success == 1
+        return at_s
+
+    def run_until(self, t_s: float) -> None:
+        """Wait until the simulation clock passes ``t_s`` (and the ground truth of that instant is in)."""
+        wait_until(lambda: self.truths() and self.truths()[-1]["stamp_s"] >= t_s,
+                   (t_s - self.clock.now_s) / (0.25 * REAL_TIME_FACTOR) + 30,
+                   f"simulation time did not reach {t_s:.1f} s")
+
+    def truths(self) -> List[dict]:
+        return [json.loads(m.data) for _, m in self.truth.all()]
+
+    def statuses(self) -> List[Tuple[float, str, int]]:
+        return [(t, m.state, m.value) for t, m in self.status.all()]
+
+    def goal_poses(self) -> List[Tuple[float, HeadPose]]:
+        """Each head goal the node sent: its send time (simulation) and its final (pitch, yaw)."""
+        out = []
+        for _, msg in self.goals.all():
+            names = list(msg.goal.trajectory.joint_names)
+            final = msg.goal.trajectory.points[-1].positions
+            out.append((msg.header.stamp.to_sec(),
+                        HeadPose(final[names.index("HeadPitch")], final[names.index("HeadYaw")])))
+        return out
+
+    def reasons(self) -> List[Tuple[float, str]]:
+        """The node's decision reasons (``verboseMode``) with the simulation time it logged them at."""
+        return [(m.header.stamp.to_sec(), m.msg) for _, m in self.rosout.all()
+                if m.name == "/overtAttention" and ": social: " in m.msg]
+
+    def node_lag_s(self) -> List[float]:
+        """How far the node's clock trailed the simulator's when each head goal arrived here."""
+        return [arrived - msg.header.stamp.to_sec() for arrived, msg in self.goals.all()]
+
+    def close(self) -> None:
+        wall_s = time.monotonic() - self.wall_start_s
+        self.factor = (self.clock.now_s - self.sim_start_s) / wall_s if wall_s > 0 else math.nan
+        self.set_mode.close()
+        for recorder in (self.truth, self.status, self.goals, self.wheels, self.rosout):
+            recorder.close()
+        self.clock.close()
+        node_code, sim_code = self.node.stop(), self.sim.stop()
+        lags = sorted(self.node_lag_s()) or [math.nan]
+        print(f"\n{self.scenario.name}: {self.factor:.2f}x real time (asked {REAL_TIME_FACTOR}); at the {len(lags)} "
+              f"head goals the node's clock was behind the simulator's by median {1000 * lags[len(lags) // 2]:.0f} ms, "
+              f"95th percentile {1000 * lags[int(0.95 * (len(lags) - 1))]:.0f} ms (as seen from the test process)")
+        assert node_code == 0, self.node.log()
+        assert sim_code == 0, self.sim.log()
+        assert lags[len(lags) // 2] <= MAX_NODE_LAG_S, "the node did not keep up with the simulation"
+
+
+def finished_run(rospy, scenario: str, state: str, until_s: float, *node_params: str) -> SimRun:
+    """Run ``scenario`` with the node in ``state`` (requested at once) until ``until_s`` of simulation time."""
+    run = SimRun(rospy, scenario, *node_params)
+    try:
+        run.mode_s = run.request(state)
+        run.run_until(until_s)
+    finally:
+        run.close()
+    return run
+
+
+@pytest.fixture(autouse=True, scope="module")
+def wall_clock_afterwards(ros_client):
+    yield
+    ros_client.set_param("/use_sim_time", False)
+
+
+def person(truth: dict, name: str) -> dict:
+    return next(p for p in truth["people"] if p["name"] == name)
+
+
+def aimed_at(truth: dict, pose: HeadPose, limit_deg: float = 4.0) -> Optional[str]:
+    """The person whose face a head pose puts within ``limit_deg`` of the optical axis (ground truth)."""
+    robot = truth["robot"]
+    base = RobotPose(0.0, robot["x_m"], robot["y_m"], math.radians(robot["theta_deg"]))
+    misses = {p["name"]: math.degrees(axis_miss_angle_rad(pose, CAMERA, world_to_base(p["face_centre_m"], base)))
+              for p in truth["people"]}
+    name = min(misses, key=misses.get)
+    return name if misses[name] <= limit_deg else None
+
+
+def truth_at(truths: List[dict], t_s: float) -> dict:
+    """The last ground truth at or before ``t_s``."""
+    before = [g for g in truths if g["stamp_s"] <= t_s]
+    return before[-1] if before else truths[0]
+
+
+#: A defect the in-process tests cannot see: the face message has no stamp, so the node dates each
+#: one at its receipt, a detector latency (0.1 s in these scenarios) after the capture, and places
+#: the faces with the head pose of that later instant. While the head moves a face seems to move
+#: with it; the mode's tracking lead then makes the head swing about a person standing still
+#: (group_of_three: 23 -> 38 -> 12 deg of yaw about a face at 23 deg in the first second). With
+#: the simulated detector's latency set to 0 the speaker is reached in 0.58 s and fixations last
+#: 1.525 s or more.
+FACE_STAMP_DEFECT = pytest.mark.xfail(strict=True, reason=(
+    "face messages are dated at receipt, not capture: faces are misplaced by the head's motion "
+    "during the detector latency and the head swings about a still person"))
+
+
+@pytest.fixture(scope="module")
+def group(ros_client):
+    return finished_run(ros_client, "group_of_three", "social", 4.0)
+
+
+@pytest.fixture(scope="module")
+def walker(ros_client):
+    return finished_run(ros_client, "walker", "social", 22.0)
+
+
+@pytest.fixture(scope="module")
+def behind(ros_client):
+    return finished_run(ros_client, "person_behind", "social", 9.0)
+
+
+@pytest.fixture(scope="module")
+def visitor(ros_client):
+    return finished_run(ros_client, "social_visitor", "social", 4.5)
+
+
+@pytest.fixture(scope="module")
+def quiet_group(ros_client):
+    return finished_run(ros_client, "social_quiet_group", "social", 20.0)
+
+
+@FACE_STAMP_DEFECT
+def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group):
+    onset_s = group.scenario.person("kofi").speaks[0][0]  # 1.0 s
+    assert group.mode_s < onset_s - 0.3, f"social mode set at {group.mode_s:.2f} s, too late for the onset at {onset_s} s"
+    truths = group.truths()
+    at_onset = truth_at(truths, onset_s)
+    assert person(at_onset, "kofi")["angle_from_axis_deg"] > 10.0, "the head must be elsewhere when kofi starts"
+    reached = [g["stamp_s"] for g in truths
+               if g["stamp_s"] >= onset_s and person(g, "kofi")["angle_from_axis_deg"] < 5.0]
+    assert reached, "the head never reached the speaker"
+    print(f"speaker reached {reached[0] - onset_s:.2f} s after speech onset "
+          f"(was {person(at_onset, 'kofi')['angle_from_axis_deg']:.1f} deg away)")
+    assert reached[0] - onset_s <= 1.0
+    stays = [person(g, "kofi")["angle_from_axis_deg"] for g in truths if reached[0] + 0.2 <= g["stamp_s"] <= onset_s + 3.0]
+    assert len(stays) >= 0.9 * GROUND_TRUTH_RATE_HZ * (onset_s + 2.8 - reached[0])
+    assert max(stays) < 5.0, "the head left the speaker while they spoke"
+
+
+@FACE_STAMP_DEFECT
+def test_walker_stays_within_3_deg_of_the_image_centre(walker):
+    visible_since = None
+    errors = []
+    for g in walker.truths():
+        amara = person(g, "amara")
+        if not amara["face_visible"]:
+            visible_since = None
+            continue
+        visible_since = g["stamp_s"] if visible_since is None else visible_since
+        if g["stamp_s"] - visible_since >= 1.0 and amara["walking"]:  # tracking, after (re)acquisition
+            errors.append(amara["angle_from_axis_deg"])
+    print(f"walker: {len(errors)} samples while tracked, median {statistics.median(errors):.2f} deg, "
+          f"max {max(errors):.2f} deg from the optical axis")
+    assert len(errors) >= 10.0 * GROUND_TRUTH_RATE_HZ  # ~10 s of tracking
+    assert max(errors) <= 3.0
+    assert statistics.median(errors) <= 1.5
+
+
+def test_voice_from_behind_turns_the_base_toward_it_and_then_finds_the_face(behind):
+    onset_s = behind.scenario.person("amara").speaks[0][0]  # 3.0 s
+    truths = behind.truths()
+    assert not any(person(g, "amara")["face_visible"] for g in truths if g["stamp_s"] <= onset_s), \
+        "the person behind must not be in view before they speak"
+    turns = [(t, m.angular.z) for t, m in behind.wheels.all() if m.angular.z != 0.0]
+    assert turns, "the node sent no base turn"
+    assert turns[0][0] > onset_s
+    assert max(g["robot"]["theta_deg"] for g in truths) >= 60.0  # toward the person behind-left (135 deg)
+    first_seen = next(g["stamp_s"] for g in truths if person(g, "amara")["face_visible"])
+    centred = [g["stamp_s"] for g in truths if person(g, "amara")["angle_from_axis_deg"] < 5.0]
+    print(f"person behind: first base turn {math.degrees(turns[0][1]):.1f} deg at {turns[0][0]:.2f} s, face first "
+          f"seen at {first_seen:.2f} s, within 5 deg first at {centred[0] if centred else None}; heading at the end "
+          f"{truths[-1]['robot']['theta_deg']:.1f} deg")
+    assert turns[0][0] < first_seen  # turned toward the voice first, then found the face
+    assert centred, "the face found was never centred"
+    # The node engaged the face it found: its decisions say so, after the turn.
+    engaged = [t for t, reason in behind.reasons() if "wins with" in reason or "following face" in reason]
+    assert engaged and engaged[0] > turns[0][0]
+    assert person(truths[-1], "amara")["face_visible"]
+
+
+@FACE_STAMP_DEFECT
+def test_voice_from_behind_the_face_found_stays_centred(behind):
+    end = [person(g, "amara")["angle_from_axis_deg"] for g in behind.truths() if g["stamp_s"] >= 8.0]
+    print(f"person behind, last second: within {max(end):.2f} deg of the optical axis")
+    assert len(end) >= 0.9 * GROUND_TRUTH_RATE_HZ
+    assert max(end) < 5.0
+
+
+def test_mutual_gaze_gives_success_within_half_a_second(visitor):
+    gaze_from_s = visitor.scenario.person("amara").looks_at[0][0]  # 3.0 s
+    statuses = [(t, value) for t, state, value in visitor.statuses() if state == "social"]
+    assert statuses and statuses[0][0] < gaze_from_s - 1.0
+    assert {value for t, value in statuses if t < gaze_from_s} == {-1}
+    first = next(t for t, value in statuses if value == 2)
+    print(f"(social, 2) {first - gaze_from_s:.3f} s after the visitor started to look (simulation time at arrival)")
+    assert first - gaze_from_s <= 0.5
+    assert all(value == 2 for t, value in statuses if t >= first)
+    assert statuses[-1][0] >= gaze_from_s + 1.4
+    assert person(visitor.truths()[-1], "amara")["mutual_gaze"]
+
+
+def test_no_face_switch_faster_than_min_fixation(quiet_group):
+    min_fixation_s = float(CONFIG.value("minFixationTime"))
+    assert min_fixation_s == pytest.approx(1.5)
+    switches = []  # (simulation time of the decision, face label), from the node's own reasons
+    previous = None
+    for t, reason in quiet_group.reasons():
+        if " wins with " in reason and "; stays" not in reason:
+            label = reason.split(" face ", 1)[1].split(" ", 1)[0]
+            if label != previous:
+                switches.append((t, label))
+                previous = label
+    gaps = [b[0] - a[0] for a, b in zip(switches, switches[1:])]
+    print(f"quiet group: {len(switches)} switches {[(round(t, 2), n) for t, n in switches]}; "
+          f"shortest fixation {min(gaps):.3f} s")
+    assert len(switches) >= 5  # habituation keeps attention moving among the three
+    assert min(gaps) >= min_fixation_s - 1e-6
+    labels = {p.name: p.label for p in quiet_group.scenario.people}
+    assert {label for _, label in switches} == set(labels.values())
+    # ... and the head really went to each of them (ground truth of the camera, not only the decisions).
+    centred = {p["name"] for g in quiet_group.truths() for p in g["people"] if p["angle_from_axis_deg"] < 3.0}
+    assert centred == set(labels)
