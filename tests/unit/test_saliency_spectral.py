@@ -108,3 +108,19 @@ def test_working_resolution_is_64_px_wide_by_default():
     m = SpectralResidual(map_width_px=64)
     raw = m._saliency(np.zeros((480, 640, 3), np.uint8) + np.arange(640, dtype=np.uint8)[None, :, None], stamp_s=None, head_moving=False)
     assert raw.shape == (48, 64)
+
+
+def test_area_resize_keeps_the_map_steadier_under_a_small_pan(images):
+    # Why the default keeps area averaging: a 2-px pan of a 640-px frame (0.2 degrees) changes the
+    # aliased linear 64-px samples, and with them the map, more than the area averages.
+    def steadiness(model):
+        rs = []
+        for rgb in images[:10]:
+            frame = cv2.resize(rgb, (640, 480), interpolation=cv2.INTER_AREA)
+            a, b = model.compute(frame[:, 0:636]), model.compute(frame[:, 2:638])
+            rs.append(np.corrcoef(a.ravel(), b.ravel())[0, 1])
+        return np.median(rs), np.min(rs)
+
+    area_median, area_worst = steadiness(SpectralResidual())
+    linear_median, linear_worst = steadiness(SpectralResidual(working_height_px=64, interpolation="linear"))
+    assert area_median > linear_median and area_worst >= linear_worst + 0.02
