@@ -41,6 +41,11 @@ KEYS: Tuple[KeySpec, ...] = (
     KeySpec("faceImageSize", None, image_size, "camera", "camera, or WxH in pixels",
             "size of the images the face detector's centroids refer to: the received camera images, "
             "or a fixed size when the face node uses another resolution"),
+    KeySpec("faceDetectionLatency", None, number(0.0, 2.0, unit="s"), "0.1", "[0, 2] s",
+            "time from a camera frame's capture to its face message (the message has no time stamp): "
+            "faces are converted with the head pose that long before their arrival; measure it on the robot"),
+    KeySpec("soundDetectionLatency", None, number(0.0, 2.0, unit="s"), "0.05", "[0, 2] s",
+            "time from a voice's capture to its direction message (no time stamp either); measure it on the robot"),
     KeySpec("baseInterface", "base_interface", choice(("moveto", "velocity")), "moveto",
             "moveto, velocity",
             "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)"),

@@ -58,6 +58,8 @@ class OvertAttentionNode:
         self._stopping = False
         self._image_error_logged = False
         self._server_was_connected = False
+        self._face_latency_s = float(config.value("faceDetectionLatency"))
+        self._sound_latency_s = float(config.value("soundDetectionLatency"))
         topics = config.topics
         self._topic_of_role = {
             "JointStates": topics.joint_states,
@@ -119,11 +121,13 @@ class OvertAttentionNode:
         self._store("JointStates", conv.joint_state_from_msg(msg, rospy.get_time()))
 
     def _on_faces(self, msg) -> None:
-        self._store("FaceDetection", conv.faces_from_msg(msg, rospy.get_time()))
+        # The face message carries no time stamp: its capture time is the arrival minus the latency.
+        self._store("FaceDetection", conv.faces_from_msg(msg, rospy.get_time() - self._face_latency_s))
         self._percept_arrived.set()
 
     def _on_sound(self, msg: Float32) -> None:
-        self._store("SoundLocalization", conv.sound_from_msg(msg, rospy.get_time(), sign=self.config.value("soundAngleSign")))
+        self._store("SoundLocalization", conv.sound_from_msg(msg, rospy.get_time() - self._sound_latency_s,
+                                                             sign=self.config.value("soundAngleSign")))
         self._percept_arrived.set()
 
     def _on_pose(self, msg: Pose2D) -> None:
