@@ -32,7 +32,7 @@ from ..memory import (
     map_rays_camera,
 )
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
-from ..targets import FACE_WIDTH_M, depth_from_box_m, face_target, pixel_target
+from ..targets import FACE_WIDTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
 from .base import Mode, ModeRequest
 
@@ -219,23 +219,14 @@ class ScanningMode(Mode):
         frame = percepts.faces
         if now_s - frame.stamp_s > self.settings.percept_max_age_s:
             return
-        model = self._face_camera_model(percepts)
+        model = face_camera_model(self.context, percepts)
         for face in frame.faces:
-            if not face.mutual_gaze:
-                continue
-            depth = face.depth_m if face.depth_m > 0.0 else depth_from_box_m(face, model)
-            if depth is None or depth <= self.settings.engagement_radius_m:
+            if is_engaged_visitor(face, model, self.settings.engagement_radius_m):
                 self.visitor_found_s = now_s
                 self.visitor_label = face.label
-                where = "unknown distance" if depth is None else f"{depth:.2f} m"
-                LOGGER.info("scanning: visitor found: face %s with mutual gaze at %s", face.label, where)
+                LOGGER.info("scanning: visitor found: face %s with mutual gaze at %.2f m", face.label,
+                            face_distance_m(face, model))
                 return
-
-    def _face_camera_model(self, percepts: Percepts) -> CameraModel:
-        if percepts.image is not None:
-            return self.context.camera_model(percepts.image.width_px, percepts.image.height_px)
-        camera = self.context.camera
-        return self.context.camera_model(camera.nominal_width_px, camera.nominal_height_px)
 
     # -- one image -----------------------------------------------------------------------------
     def _analyse(self, percepts: Percepts, head: HeadPose) -> "_Frame":
