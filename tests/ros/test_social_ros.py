@@ -201,16 +201,14 @@ def truth_at(truths: List[dict], t_s: float) -> dict:
     return before[-1] if before else truths[0]
 
 
-#: A defect the in-process tests cannot see: the face message has no stamp, so the node dates each
-#: one at its receipt, a detector latency (0.1 s in these scenarios) after the capture, and places
-#: the faces with the head pose of that later instant. While the head moves a face seems to move
-#: with it; the mode's tracking lead then makes the head swing about a person standing still
-#: (group_of_three: 23 -> 38 -> 12 deg of yaw about a face at 23 deg in the first second). With
-#: the simulated detector's latency set to 0 the speaker is reached in 0.58 s and fixations last
-#: 1.525 s or more.
-FACE_STAMP_DEFECT = pytest.mark.xfail(strict=True, reason=(
-    "face messages are dated at receipt, not capture: faces are misplaced by the head's motion "
-    "during the detector latency and the head swings about a still person"))
+#: Over ROS the head still misses a person by more than the in-process bounds: the face and pose
+#: messages have no stamp (the node dates faces at arrival minus ``faceDetectionLatency``, the
+#: pose at arrival), so while the head or the base moves a face is placed a few degrees off and
+#: the tracking lead amplifies it. Measured with capture-time face stamps: walker median 1.4 deg,
+#: max 9.7 deg (in-process: max 3); the person behind up to 7.1 deg in the last second (limit 5).
+OVER_ROS_TRACKING_GAP = pytest.mark.xfail(strict=True, reason=(
+    "over ROS the head misses a tracked person by more than the bound (undated face and pose "
+    "messages: walker up to 9.7 deg, person behind up to 7.1 deg)"))
 
 
 @pytest.fixture(scope="module")
@@ -238,7 +236,6 @@ def quiet_group(ros_client):
     return finished_run(ros_client, "social_quiet_group", "social", 20.0)
 
 
-@FACE_STAMP_DEFECT
 def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group):
     onset_s = group.scenario.person("kofi").speaks[0][0]  # 1.0 s
     assert group.mode_s < onset_s - 0.3, f"social mode set at {group.mode_s:.2f} s, too late for the onset at {onset_s} s"
@@ -256,7 +253,7 @@ def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group
     assert max(stays) < 5.0, "the head left the speaker while they spoke"
 
 
-@FACE_STAMP_DEFECT
+@OVER_ROS_TRACKING_GAP
 def test_walker_stays_within_3_deg_of_the_image_centre(walker):
     visible_since = None
     errors = []
@@ -297,7 +294,7 @@ def test_voice_from_behind_turns_the_base_toward_it_and_then_finds_the_face(behi
     assert person(truths[-1], "amara")["face_visible"]
 
 
-@FACE_STAMP_DEFECT
+@OVER_ROS_TRACKING_GAP
 def test_voice_from_behind_the_face_found_stays_centred(behind):
     end = [person(g, "amara")["angle_from_axis_deg"] for g in behind.truths() if g["stamp_s"] >= 8.0]
     print(f"person behind, last second: within {max(end):.2f} deg of the optical axis")
