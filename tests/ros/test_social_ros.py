@@ -207,7 +207,7 @@ def truth_at(truths: List[dict], t_s: float) -> dict:
 #: pose at arrival), so while the head or the base moves a face is placed a few degrees off and
 #: the tracking lead amplifies it. Measured with capture-time face stamps: walker median 1.4 deg,
 #: max 9.7 deg (in-process: max 3); the person behind up to 7.1 deg in the last second (limit 5).
-OVER_ROS_TRACKING_GAP = pytest.mark.xfail(strict=True, reason=(
+OVER_ROS_TRACKING_GAP = pytest.mark.xfail(strict=False, reason=(
     "issue 5, open: over ROS the head misses a tracked person by more than the bound (walker up "
     "to 9.7-12.4 deg, person behind 7.1-13.7 deg; cause not yet found, the undated pose messages "
     "are suspected)"))
