@@ -9,9 +9,9 @@ is the shared ``engagementRadius`` (social group).
 from __future__ import annotations
 
 import math
-from typing import Callable, Tuple
+from typing import Tuple
 
-from .spec import KeySpec, choice, number
+from .spec import KeySpec, choice, number, ordered_range, whole_number
 
 #: Saliency models the key accepts (``onnx`` needs a model file and is used from code only).
 SCAN_SALIENCY_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
@@ -20,40 +20,6 @@ SCAN_SALIENCY_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
 #: ``MIN/MAX_HEAD_PITCH_SCANNING`` −0.3…0 rad), in degrees, rounded so the range never grows.
 ORIGINAL_SCAN_YAW_DEG = math.floor(math.degrees(0.58353) * 1e4) / 1e4
 ORIGINAL_SCAN_PITCH_DEG = -math.floor(math.degrees(0.3) * 1e4) / 1e4
-
-
-def whole_number(low: int, high: int) -> Callable[[str], int]:
-    """A whole number inside [low, high]."""
-
-    def parse(value: str) -> int:
-        try:
-            result = int(value)
-        except ValueError:
-            raise ValueError(f"'{value}' is not a whole number (expected [{low}, {high}])") from None
-        if not low <= result <= high:
-            raise ValueError(f"{value} is outside [{low}, {high}]")
-        return result
-
-    return parse
-
-
-def angle_range(low_deg: float, high_deg: float) -> Callable[[str], Tuple[float, float]]:
-    """Two numbers ``min max`` in degrees with ``low_deg <= min < max <= high_deg``."""
-
-    def parse(value: str) -> Tuple[float, float]:
-        items = value.replace(",", " ").split()
-        expected = f"two numbers 'min max' in degrees within [{low_deg:g}, {high_deg:g}], min < max"
-        if len(items) != 2:
-            raise ValueError(f"'{value}' is not {expected}")
-        try:
-            first, second = float(items[0]), float(items[1])
-        except ValueError:
-            raise ValueError(f"'{value}' is not {expected}") from None
-        if not (math.isfinite(first) and math.isfinite(second) and low_deg <= first < second <= high_deg):
-            raise ValueError(f"'{value}' is not {expected}")
-        return first, second
-
-    return parse
 
 
 KEYS: Tuple[KeySpec, ...] = (
@@ -80,10 +46,10 @@ KEYS: Tuple[KeySpec, ...] = (
             "minimum time between two gaze shifts; no shift while the head still moves"),
     KeySpec("scanFaceWait", None, number(0.0, 2.0, unit="s"), "0.25", "[0, 2] s",
             "when a shift is due, wait up to this long for the face detector's message about the latest image"),
-    KeySpec("scanYawRange", None, angle_range(-119.5, 119.5),
+    KeySpec("scanYawRange", None, ordered_range(-119.5, 119.5, "degrees"),
             f"{-ORIGINAL_SCAN_YAW_DEG:.4f} {ORIGINAL_SCAN_YAW_DEG:.4f}", "min max, within [-119.5, 119.5] degrees",
             "head yaw range scanning stays in (positive left; the original's +-0.58353 rad)"),
-    KeySpec("scanPitchRange", None, angle_range(-40.5, 25.5), f"{ORIGINAL_SCAN_PITCH_DEG:.4f} 0",
+    KeySpec("scanPitchRange", None, ordered_range(-40.5, 25.5, "degrees"), f"{ORIGINAL_SCAN_PITCH_DEG:.4f} 0",
             "min max, within [-40.5, 25.5] degrees",
             "head pitch range scanning stays in (positive down; the original's -0.3..0 rad)"),
 )
