@@ -11,27 +11,14 @@ Run: ``.venv/bin/python bench/bench_node.py``
 from __future__ import annotations
 
 import os
-import signal
-import socket
-import subprocess
 import sys
-import tempfile
 import textwrap
 import time
-import xmlrpc.client
-from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-VENV_BIN = REPO / ".venv" / "bin"
+from _ros_stack import VENV_BIN, RosStack  # noqa: E402  (the bench folder is on sys.path)
 CALLS = 200
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 def cpu_seconds(pid: int) -> float:
@@ -40,20 +27,6 @@ def cpu_seconds(pid: int) -> float:
 
 
 def main() -> int:
-    tmp = Path(tempfile.mkdtemp(prefix="bench-node-"))
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_HOSTNAME="127.0.0.1",
-               ROS_HOME=str(tmp), ROS_LOG_DIR=str(tmp))
-    env["PYTHONPATH"] = str(REPO / "build" / "python") + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME", "ROS_LOG_DIR")})
-    sys.path.insert(0, str(REPO / "build" / "python"))
-    processes = []
-
-    def start(args):
-        log = open(tmp / f"{len(processes)}.log", "w")
-        processes.append(subprocess.Popen(args, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=str(REPO)))
-        return processes[-1]
-
     baseline_server = textwrap.dedent(
         """
         import rospy
@@ -63,18 +36,10 @@ def main() -> int:
         rospy.spin()
         """
     )
-    try:
-        start(["rosmaster", "--core", "-p", str(port)])
-        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-        for _ in range(200):
-            try:
-                proxy.getSystemState("/bench")
-                break
-            except OSError:
-                time.sleep(0.05)
-        start([str(VENV_BIN / "overt-attention"), "standin-robot"])
-        node = start([str(VENV_BIN / "overt-attention"), "node"])
-        start([str(VENV_BIN / "python"), "-c", baseline_server])
+    with RosStack("bench-node") as stack:
+        stack.start([str(VENV_BIN / "overt-attention"), "standin-robot"])
+        node = stack.start([str(VENV_BIN / "overt-attention"), "node"])
+        stack.start([str(VENV_BIN / "python"), "-c", baseline_server])
 
         import rospy
 
@@ -122,14 +87,6 @@ def main() -> int:
         print(f"disabled mode, {window_s:.0f} s: node CPU {share:.1%} of one core "
               f"(the original: about 100 %); status rate {rate:.1f} Hz (configured 10 Hz)")
         return 0
-    finally:
-        for process in reversed(processes):
-            if process.poll() is None:
-                process.send_signal(signal.SIGTERM)
-                try:
-                    process.wait(15)
-                except subprocess.TimeoutExpired:
-                    process.kill()
 
 
 if __name__ == "__main__":

@@ -18,22 +18,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import signal
-import socket
-import subprocess
 import sys
-import tempfile
 import textwrap
 import threading
 import time
-import xmlrpc.client
-from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-VENV_BIN = REPO / ".venv" / "bin"
+from _ros_stack import VENV_BIN, RosStack  # noqa: E402  (the bench folder is on sys.path)
 FACE_RATE_HZ = 15.0
 SECONDS_PER_COUNT = 12.0
 FACE_COUNTS = (1, 5, 10)
@@ -41,30 +33,10 @@ WIDTH_PX, HEIGHT_PX = 640, 480  # the node's nominal FrontCamera size (no camera
 HFOV_DEG = 56.3
 
 
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--control-rate", type=float, default=50.0, help="the node's controlRate (Hz); 50 is the shipped default")
     args = parser.parse_args(argv)
-    tmp = Path(tempfile.mkdtemp(prefix="bench-social-"))
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f"http://127.0.0.1:{port}", ROS_HOSTNAME="127.0.0.1",
-               ROS_HOME=str(tmp), ROS_LOG_DIR=str(tmp))
-    env["PYTHONPATH"] = str(REPO / "build" / "python") + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME", "ROS_LOG_DIR")})
-    sys.path.insert(0, str(REPO / "build" / "python"))
-    processes = []
-
-    def start(cmd):
-        log = open(tmp / f"{len(processes)}.log", "w")
-        processes.append(subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=str(REPO)))
-        return processes[-1]
-
     echo = textwrap.dedent(
         """
         import rospy
@@ -75,18 +47,10 @@ def main(argv=None) -> int:
         rospy.spin()
         """
     )
-    try:
-        start(["rosmaster", "--core", "-p", str(port)])
-        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-        for _ in range(200):
-            try:
-                proxy.getSystemState("/bench")
-                break
-            except OSError:
-                time.sleep(0.05)
-        start([str(VENV_BIN / "overt-attention"), "standin-robot"])
-        start([str(VENV_BIN / "overt-attention"), "node", f"_controlRate:={args.control_rate:g}"])
-        start([str(VENV_BIN / "python"), "-c", echo])
+    with RosStack("bench-social") as stack:
+        stack.start([str(VENV_BIN / "overt-attention"), "standin-robot"])
+        stack.start([str(VENV_BIN / "overt-attention"), "node", f"_controlRate:={args.control_rate:g}"])
+        stack.start([str(VENV_BIN / "python"), "-c", echo])
 
         import rospy
         from geometry_msgs.msg import Point
@@ -181,14 +145,6 @@ def main(argv=None) -> int:
         met = bool(medians) and all(m <= 10.0 for m in medians.values()) and len(medians) == len(FACE_COUNTS)
         print(f"target: median <= 10 ms for 1-10 faces -> {'met' if met else 'NOT met'}")
         return 0
-    finally:
-        for process in reversed(processes):
-            if process.poll() is None:
-                process.send_signal(signal.SIGTERM)
-                try:
-                    process.wait(15)
-                except subprocess.TimeoutExpired:
-                    process.kill()
 
 
 if __name__ == "__main__":
