@@ -49,6 +49,13 @@ class OvertAttentionNode:
         self.config = config
         self.controller = AttentionController(config)
         self._lock = threading.Lock()
+        # One tick at a time, from its decision to its goal sent: the timer and the percept thread
+        # both tick, and a tick that acted after a later one would send an older goal last (or the
+        # same goal twice, which a trajectory controller restarts from its first point).
+        self._tick_lock = threading.Lock()
+        # The status is read and published under one lock, so the status timer cannot publish a
+        # value read before a tick's newer one after it (a 2 followed by a stale -1).
+        self._status_lock = threading.Lock()
         self._latest: Dict[str, object] = {}
         self._first_received: Dict[str, float] = {}
         self._last_published: Optional[tuple] = None
@@ -177,14 +184,15 @@ class OvertAttentionNode:
     def _on_control_tick(self, _event, woken: bool = False) -> None:
         if rospy.is_shutdown() or self._stopping:
             return
-        now = rospy.get_time()
-        with self._lock:
-            if not woken and self.controller.idle and now - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
-                return
-            self._last_idle_tick_s = now
-            decision = self.controller.step(self._snapshot(), now)
-            waiting = self.controller.active_mode.waiting_for
-        self._act(decision)
+        with self._tick_lock:
+            now = rospy.get_time()
+            with self._lock:
+                if not woken and self.controller.idle and now - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
+                    return
+                self._last_idle_tick_s = now
+                decision = self.controller.step(self._snapshot(), now)
+                waiting = self.controller.active_mode.waiting_for
+            self._act(decision)
         if waiting and now - self._last_wait_log_s > WAIT_LOG_PERIOD_S:
             self._last_wait_log_s = now
             topics = ", ".join(self._topic_of_role.get(role, role) for role in waiting)
@@ -229,11 +237,12 @@ class OvertAttentionNode:
 
     # -- status and diagnostics ------------------------------------------------------------------
     def _publish_status(self, force: bool = False) -> None:
-        with self._lock:
-            current = (self.controller.mode, self.controller.status)
-        if not force and current == self._last_published:
-            return
-        self._send_status(current)
+        with self._status_lock:
+            with self._lock:
+                current = (self.controller.mode, self.controller.status)
+            if not force and current == self._last_published:
+                return
+            self._send_status(current)
 
     def _send_status(self, current) -> None:
         mode, status = current
@@ -246,9 +255,10 @@ class OvertAttentionNode:
     def _on_status_tick(self, _event) -> None:
         if rospy.is_shutdown():
             return
-        with self._lock:
-            current = (self.controller.mode, self.controller.status)
-        self._send_status(current)
+        with self._status_lock:
+            with self._lock:
+                current = (self.controller.mode, self.controller.status)
+            self._send_status(current)
 
     def _on_heartbeat(self, _event) -> None:
         if rospy.is_shutdown():
