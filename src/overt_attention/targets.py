@@ -30,6 +30,11 @@ from .types import Face, HeadPose, Percepts
 FACE_WIDTH_M = 0.16
 #: Depth assumed for a far target when nothing better is known.
 FAR_TARGET_DEPTH_M = 3.0
+#: Longest extrapolation of the base heading past the latest pose (a pose stream that stops is
+#: not a turn that goes on).
+MAX_HEADING_EXTRAPOLATION_S = 0.1
+#: Interval before the latest pose over which the base's turn rate is measured for the extrapolation.
+HEADING_RATE_INTERVAL_S = 0.05
 
 
 @dataclass(frozen=True)
@@ -62,22 +67,50 @@ def face_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
     return context.camera_model(width, height)
 
 
-def base_turn_since(stamp_s: float, context: ModeContext, percepts: Percepts) -> float:
-    """How far the base has turned (rad, counter-clockwise) from ``stamp_s`` to the latest pose.
+def heading_now_rad(context: ModeContext, percepts: Percepts, now_s: Optional[float] = None) -> Optional[float]:
+    """The base heading (rad) at ``now_s``: the latest pose, carried on at the rate of its last interval.
 
-    A target seen at ``stamp_s`` lies that much further clockwise relative to the base now; 0
-    without localisation.
+    A pose message is dated at its arrival and comes at 20 Hz, so during a base turn the latest
+    one is up to 50 ms old (about 2 deg at 40 deg/s). With ``now_s`` the heading is extrapolated
+    from the last two recorded poses, by at most :data:`MAX_HEADING_EXTRAPOLATION_S`; without it
+    (or with a single pose) it is the latest pose's. None without localisation.
     """
-    if percepts.pose is None:
+    pose = percepts.pose
+    if pose is None:
+        return None
+    if now_s is None:
+        return pose.theta_rad
+    ahead_s = min(now_s - pose.stamp_s, MAX_HEADING_EXTRAPOLATION_S)
+    span = context.history.base_span_s
+    if ahead_s <= 0.0 or span is None or span[1] - span[0] <= 0.0:
+        return pose.theta_rad
+    back_s = min(HEADING_RATE_INTERVAL_S, span[1] - span[0])
+    before = context.history.heading_at(pose.stamp_s - back_s)
+    if before is None or before.clamped:
+        return pose.theta_rad
+    rate_rad_s = wrap_angle_rad(pose.theta_rad - before.theta_rad) / back_s
+    return wrap_angle_rad(pose.theta_rad + rate_rad_s * ahead_s)
+
+
+def base_turn_since(stamp_s: float, context: ModeContext, percepts: Percepts, now_s: Optional[float] = None) -> float:
+    """How far the base has turned (rad, counter-clockwise) from ``stamp_s`` to now.
+
+    Now is the latest pose, or with ``now_s`` the heading extrapolated to ``now_s``
+    (:func:`heading_now_rad`). A target seen at ``stamp_s`` lies that much further clockwise
+    relative to the base now; 0 without localisation.
+    """
+    now = heading_now_rad(context, percepts, now_s)
+    if now is None:
         return 0.0
     then = context.history.heading_at(stamp_s)
     if then is None:
         return 0.0
-    return wrap_angle_rad(percepts.pose.theta_rad - then.theta_rad)
+    return wrap_angle_rad(now - then.theta_rad)
 
 
-def _now_relative(pose: HeadPose, stamp_s: float, context: ModeContext, percepts: Percepts) -> HeadPose:
-    return HeadPose(pose.pitch_rad, pose.yaw_rad - base_turn_since(stamp_s, context, percepts))
+def _now_relative(pose: HeadPose, stamp_s: float, context: ModeContext, percepts: Percepts,
+                  now_s: Optional[float]) -> HeadPose:
+    return HeadPose(pose.pitch_rad, pose.yaw_rad - base_turn_since(stamp_s, context, percepts, now_s))
 
 
 def depth_from_box_m(face: Face, model: CameraModel) -> Optional[float]:
@@ -123,13 +156,14 @@ def _apply_offsets(pose: HeadPose, context: ModeContext) -> HeadPose:
 
 def pixel_target(
     x_px: float, y_px: float, stamp_s: float, context: ModeContext, percepts: Percepts,
-    *, depth_m: Optional[float] = None, model: Optional[CameraModel] = None,
+    *, depth_m: Optional[float] = None, model: Optional[CameraModel] = None, now_s: Optional[float] = None,
 ) -> Optional[VisualTarget]:
     """The head pose that centres pixel (x, y) of an image captured at ``stamp_s``.
 
     The pose is relative to the base as it is now (a base turn since the capture is taken out).
     ``depth_m`` (along the optical axis) makes it exact for a near target; ``None`` treats the pixel
-    as far away (only its direction counts). Returns None when the head pose is unknown.
+    as far away (only its direction counts). ``now_s`` dates "now" for the base turn
+    (:func:`base_turn_since`). Returns None when the head pose is unknown.
     """
     head = context.head_pose_at(stamp_s, percepts)
     if head is None:
@@ -139,7 +173,7 @@ def pixel_target(
     position, rotation = camera_pose_in_base(head, context.camera)
     ray_base = rotation @ ray_in_camera(dyaw, dpitch)
     if depth_m is None:
-        pose = _now_relative(direction_to_head_angles(ray_base), stamp_s, context, percepts)
+        pose = _now_relative(direction_to_head_angles(ray_base), stamp_s, context, percepts, now_s)
         return VisualTarget(_apply_offsets(pose, context), FAR_TARGET_DEPTH_M, True)
     forward = float(ray_in_camera(dyaw, dpitch)[0])
     point = position + ray_base * (depth_m / max(forward, 1e-6))
@@ -147,22 +181,23 @@ def pixel_target(
         pose = point_to_head_angles(point, context.camera)
     except ValueError:
         pose = direction_to_head_angles(ray_base)
-    pose = _now_relative(pose, stamp_s, context, percepts)
+    pose = _now_relative(pose, stamp_s, context, percepts, now_s)
     return VisualTarget(_apply_offsets(pose, context), depth_m, False)
 
 
-def face_target(face: Face, stamp_s: float, context: ModeContext, percepts: Percepts) -> Optional[VisualTarget]:
+def face_target(face: Face, stamp_s: float, context: ModeContext, percepts: Percepts,
+                *, now_s: Optional[float] = None) -> Optional[VisualTarget]:
     """The head pose that looks at ``face`` (from a face message captured at ``stamp_s``)."""
     model = face_camera_model(context, percepts)
     depth, estimated = face_depth_m(face, model)
-    target = pixel_target(face.x_px, face.y_px, stamp_s, context, percepts, depth_m=depth, model=model)
+    target = pixel_target(face.x_px, face.y_px, stamp_s, context, percepts, depth_m=depth, model=model, now_s=now_s)
     if target is None:
         return None
     return VisualTarget(target.pose, depth, estimated, face_distance_m(face, model))
 
 
 def sound_target(azimuth_rad: float, stamp_s: float, context: ModeContext, percepts: Percepts,
-                 *, pitch_rad: float) -> Optional[HeadPose]:
+                 *, pitch_rad: float, now_s: Optional[float] = None) -> Optional[HeadPose]:
     """The head pose that turns to a voice heard at ``azimuth_rad`` from the head (positive left).
 
     The sound's direction is relative to the head at its capture time (the result is relative to
@@ -171,6 +206,6 @@ def sound_target(azimuth_rad: float, stamp_s: float, context: ModeContext, perce
     head = context.head_pose_at(stamp_s, percepts)
     if head is None:
         return None
-    yaw = head.yaw_rad + azimuth_rad - base_turn_since(stamp_s, context, percepts)
+    yaw = head.yaw_rad + azimuth_rad - base_turn_since(stamp_s, context, percepts, now_s)
     return HeadPose(pitch_rad=pitch_rad, yaw_rad=yaw)
 

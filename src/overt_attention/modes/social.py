@@ -34,7 +34,7 @@ import numpy as np
 from ..social_saliency import (
     VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all,
 )
-from ..targets import base_turn_since, face_camera_model, face_target, sound_target
+from ..targets import base_turn_since, face_camera_model, face_target, heading_now_rad, sound_target
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 
@@ -166,6 +166,7 @@ class SocialMode(Mode):
         self._last_stimulus_s = now_s
         self._neutral_sent = False
         self._mutual_since_s: Optional[float] = None
+        self._heading_now_rad: Optional[float] = None
         self._avert_until_s = -math.inf
         self._avert_side = 1.0
         self.waiting_for = ()
@@ -179,6 +180,8 @@ class SocialMode(Mode):
             self.waiting_for = ("JointState",)
             return Decision(ModeStatus.DEFAULT, reason="social: waiting for the head joint states")
         self.waiting_for = ()
+        # The base heading now, as targets.base_turn_since takes it (the latest pose carried on to now_s).
+        self._heading_now_rad = heading_now_rad(self.context, percepts, now_s)
         faces = self._fresh_faces(percepts, now_s)
         new_faces = faces is not None and faces.stamp_s != self._last_face_stamp
         if faces is None:
@@ -231,11 +234,12 @@ class SocialMode(Mode):
         head = self.context.head_pose_at(sound.stamp_s, percepts)
         if head is None:
             return None
-        heard = sound_target(sound.azimuth_rad, sound.stamp_s, self.context, percepts, pitch_rad=head.pitch_rad)
+        heard = sound_target(sound.azimuth_rad, sound.stamp_s, self.context, percepts, pitch_rad=head.pitch_rad,
+                             now_s=now_s)
         return Voice(sound.stamp_s, heard.yaw_rad, sound.azimuth_rad)
 
     def _candidates(self, frame: FaceFrame, percepts: Percepts, now_s: float) -> List[Candidate]:
-        turned = base_turn_since(frame.stamp_s, self.context, percepts)
+        turned = base_turn_since(frame.stamp_s, self.context, percepts, now_s)
         self._view_model = face_camera_model(self.context, percepts)
         head = self.context.head_pose_at(frame.stamp_s, percepts)
         self._head_yaw_at_view = None if head is None else head.yaw_rad - turned
@@ -243,7 +247,7 @@ class SocialMode(Mode):
         for face in frame.faces:
             if not (math.isfinite(face.x_px) and math.isfinite(face.y_px)):
                 continue
-            target = face_target(face, frame.stamp_s, self.context, percepts)
+            target = face_target(face, frame.stamp_s, self.context, percepts, now_s=now_s)
             if target is None:
                 continue
             pose = target.pose  # relative to the base now: targets takes a base turn out
@@ -254,8 +258,8 @@ class SocialMode(Mode):
         return out
 
     def _heading_now(self, now_s: float) -> float:
-        lookup = self.context.history.heading_at(now_s)
-        return 0.0 if lookup is None else lookup.theta_rad
+        """The base heading at ``now_s`` (this tick's), 0 without localisation."""
+        return 0.0 if self._heading_now_rad is None else self._heading_now_rad
 
     def _remembered_speaker(self, voice: Voice, now_s: float) -> Optional[Tuple[str, HeadPose, float]]:
         """A person seen recently (not in view now) where a voice outside the view comes from."""
