@@ -202,15 +202,17 @@ def truth_at(truths: List[dict], t_s: float) -> dict:
     return before[-1] if before else truths[0]
 
 
-#: Over ROS the head still misses a person by more than the in-process bounds: the face and pose
-#: messages have no stamp (the node dates faces at arrival minus ``faceDetectionLatency``, the
-#: pose at arrival), so while the head or the base moves a face is placed a few degrees off and
-#: the tracking lead amplifies it. Measured with capture-time face stamps: walker median 1.4 deg,
-#: max 9.7 deg (in-process: max 3); the person behind up to 7.1 deg in the last second (limit 5).
-OVER_ROS_TRACKING_GAP = pytest.mark.xfail(strict=False, reason=(
-    "issue 5, open: over ROS the head misses a tracked person by more than the bound (walker up "
-    "to 9.7-12.4 deg, person behind 7.1-13.7 deg; cause not yet found, the undated pose messages "
-    "are suspected)"))
+#: Over ROS the walker is still tracked a little worse than in-process. Two causes were found and
+#: fixed: the simulator's head action server started a pre-empting goal up to 0.2 s of simulation
+#: time late (actionlib's SimpleActionServer waits up to 0.1 s wall before its next goal), and the
+#: node could send a goal twice or an older one last (ticks from two threads). With both fixed the
+#: walker's median is 0.7-0.9 deg and its max 2.7-3.2 deg over 6 runs (one at 4.6 deg), the
+#: largest errors at the base turn of the reversal at y = 3 m, with the head goals within 0.5 deg of
+#: the base plan and the face targets within 1.4 deg of the truth: the rest is the dead zone and
+#: the lead of the tracking while the head counter-rotates.
+OVER_ROS_WALKER_GAP = pytest.mark.xfail(strict=False, reason=(
+    "issue 5, open: over ROS the walker's max error is 2.7-3.2 deg on most runs (bound 3 deg), "
+    "up to 4.6 deg on some, during the realignment turn at the reversal"))
 
 
 @pytest.fixture(scope="module")
@@ -239,8 +241,8 @@ def quiet_group(ros_client):
 
 
 @pytest.mark.xfail(strict=False, reason=(
-    "issue 5, open: over ROS the speaker is reached 0.5-1.5 s after speech onset (the first voice "
-    "message comes up to 0.34 s after the onset, then the shift); in-process it is 0.66 s"))
+    "issue 5, open: over ROS the speaker is reached 0.52-0.58 s after speech onset on most runs, "
+    "1.78 s on one of four after the head-goal fixes (cause not yet measured); in-process 0.66 s"))
 def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group):
     onset_s = group.scenario.person("kofi").speaks[0][0]  # 1.0 s
     assert group.mode_s < onset_s - 0.3, f"social mode set at {group.mode_s:.2f} s, too late for the onset at {onset_s} s"
@@ -258,7 +260,7 @@ def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group
     assert max(stays) < 5.0, "the head left the speaker while they spoke"
 
 
-@OVER_ROS_TRACKING_GAP
+@OVER_ROS_WALKER_GAP
 def test_walker_stays_within_3_deg_of_the_image_centre(walker):
     visible_since = None
     errors = []
@@ -299,7 +301,6 @@ def test_voice_from_behind_turns_the_base_toward_it_and_then_finds_the_face(behi
     assert person(truths[-1], "amara")["face_visible"]
 
 
-@OVER_ROS_TRACKING_GAP
 def test_voice_from_behind_the_face_found_stays_centred(behind):
     end = [person(g, "amara")["angle_from_axis_deg"] for g in behind.truths() if g["stamp_s"] >= 8.0]
     print(f"person behind, last second: within {max(end):.2f} deg of the optical axis")
