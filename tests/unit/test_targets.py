@@ -142,3 +142,27 @@ def test_engagement_uses_the_straight_line_distance():
     assert not is_engaged_visitor(Face("3", 320, 240, 1.0, mutual_gaze=False), model, 2.0)
     no_depth_no_box = Face("4", 320, 240, 0.0, mutual_gaze=True)
     assert not is_engaged_visitor(no_depth_no_box, model, 2.0)  # unknown is not "close" (the original's D31)
+
+
+def test_the_heading_now_is_the_latest_pose_carried_on_at_its_rate():
+    from overt_attention.targets import MAX_HEADING_EXTRAPOLATION_S, base_turn_since, heading_now_rad
+    from overt_attention.types import RobotPose
+
+    ctx = context()
+    ctx.history.add_joints(JointStateSample(1.0, -0.2, 0.0))
+    ctx.history.add_pose(RobotPose(1.00, 0.0, 0.0, 0.00))
+    ctx.history.add_pose(RobotPose(1.05, 0.0, 0.0, 0.04))  # turning at 0.8 rad/s
+    percepts = Percepts(joints=JointStateSample(1.05, -0.2, 0.0), pose=RobotPose(1.05, 0.0, 0.0, 0.04))
+    assert heading_now_rad(ctx, percepts) == pytest.approx(0.04)  # no time: the latest pose
+    assert heading_now_rad(ctx, percepts, 1.08) == pytest.approx(0.04 + 0.8 * 0.03)
+    far = heading_now_rad(ctx, percepts, 2.0)  # a pose stream that stopped is not a turn going on
+    assert far == pytest.approx(0.04 + 0.8 * MAX_HEADING_EXTRAPOLATION_S)
+    assert base_turn_since(1.0, ctx, percepts, 1.08) == pytest.approx(0.064)
+    seen = pixel_target(320, 240, 1.0, ctx, percepts, now_s=1.08)
+    assert seen.pose.yaw_rad == pytest.approx(-0.064)
+    # A base at rest is not extrapolated, and without localisation there is no heading.
+    still = context()
+    still.history.add_pose(RobotPose(1.00, 0.0, 0.0, 0.3))
+    still.history.add_pose(RobotPose(1.05, 0.0, 0.0, 0.3))
+    assert heading_now_rad(still, Percepts(pose=RobotPose(1.05, 0.0, 0.0, 0.3)), 1.1) == pytest.approx(0.3)
+    assert heading_now_rad(still, Percepts(), 1.1) is None
