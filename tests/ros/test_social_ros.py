@@ -295,9 +295,10 @@ def test_voice_from_behind_turns_the_base_toward_it_and_then_finds_the_face(behi
           f"{truths[-1]['robot']['theta_deg']:.1f} deg")
     assert turns[0][0] < first_seen  # turned toward the voice first, then found the face
     assert centred, "the face found was never centred"
-    # The node engaged the face it found: its decisions say so, after the turn.
-    engaged = [t for t, reason in behind.reasons() if "wins with" in reason or "following face" in reason]
-    assert engaged and engaged[0] > turns[0][0]
+    # The node engaged the face it found: once centred, the head stays on it (within 5 deg) for 1 s.
+    held = [g for g in truths if centred[0] <= g["stamp_s"] <= centred[0] + 1.0]
+    assert len(held) >= 0.9 * GROUND_TRUTH_RATE_HZ
+    assert max(person(g, "amara")["angle_from_axis_deg"] for g in held) < 5.0, "the face found was not followed"
     assert person(truths[-1], "amara")["face_visible"]
 
 
@@ -313,10 +314,13 @@ def test_mutual_gaze_gives_success_within_half_a_second(visitor):
     statuses = [(t, value) for t, state, value in visitor.statuses() if state == "social"]
     assert statuses and statuses[0][0] < gaze_from_s - 1.0
     assert {value for t, value in statuses if t < gaze_from_s} == {-1}
-    first = next(t for t, value in statuses if value == 2)
+    first_index = next(i for i, (t, value) in enumerate(statuses) if value == 2)
+    first = statuses[first_index][0]
     print(f"(social, 2) {first - gaze_from_s:.3f} s after the visitor started to look (simulation time at arrival)")
     assert first - gaze_from_s <= 0.5
-    assert all(value == 2 for t, value in statuses if t >= first)
+    # by arrival order: a -1 sent just before the first 2 can carry the same clock value
+    after = [(round(t, 3), value) for t, value in statuses[first_index:]]
+    assert all(value == 2 for t, value in after), f"the status left 2: {[sv for sv in after if sv[1] != 2][:5]} (first 2 at {first:.3f} s)"
     assert statuses[-1][0] >= gaze_from_s + 1.4
     assert person(visitor.truths()[-1], "amara")["mutual_gaze"]
 

@@ -474,3 +474,15 @@ def test_voice_outside_the_view_from_a_person_seen_before_turns_to_them():
     assert d.engaged == ("face", "right")
     assert "voice outside the view from face right" in decision.reason
     assert decision.gaze.pose.yaw_rad == pytest.approx(right_yaw, abs=1e-9)
+
+
+def test_status_holds_through_a_flicker_of_mutual_gaze():
+    d = Driver(minFixationTime=10.0)
+    d.faces = (face("engaged", 0.0, 1.0, mutual=True),)
+    assert d.run(0.2)[-1].status is ModeStatus.SUCCESS
+    d.faces = (face("engaged", 0.0, 1.0, mutual=False),)  # the detector misses the gaze for a moment
+    assert all(decision.status is ModeStatus.SUCCESS for decision in d.run(0.2))
+    d.faces = (face("engaged", 0.0, 1.0, mutual=True),)
+    assert all(decision.status is ModeStatus.SUCCESS for decision in d.run(0.2))
+    d.faces = (face("engaged", 0.0, 1.0, mutual=False),)  # ... and really looks away
+    assert d.run(0.6)[-1].status is ModeStatus.DEFAULT

@@ -96,6 +96,8 @@ class Target:
     depth_m: float = math.inf
     distance_m: float = math.inf
     mutual_gaze: bool = False
+    last_mutual_s: Optional[float] = None
+    """When the person last had mutual gaze (the status holds through a flicker of the detector)."""
     seen_fresh: bool = True
     searching: bool = False
     """A voice attended because no face was in view (case 3): a face found ends it at once."""
@@ -298,6 +300,8 @@ class SocialMode(Mode):
                     target.depth_m = found.depth_m
                     target.distance_m = found.distance_m
                     target.mutual_gaze = found.mutual_gaze
+                    if found.mutual_gaze:
+                        target.last_mutual_s = now_s
                     target.last_seen_s = now_s
                     target.seen_fresh = True
                     return self._gaze(target.pose), f"following face {target.label or '?'} ({self._describe(found)})"
@@ -450,6 +454,8 @@ class SocialMode(Mode):
         self.target.depth_m = chosen.depth_m
         self.target.distance_m = chosen.distance_m
         self.target.mutual_gaze = chosen.mutual_gaze
+        if chosen.mutual_gaze:
+            self.target.last_mutual_s = now_s
         self.target.seen_fresh = True
         self.fixation_until_s = now_s + self.min_fixation_s
         return self._gaze(chosen.pose), f"{why} ({self._describe(chosen)}){'; stays' if same else ''}"
@@ -504,13 +510,15 @@ class SocialMode(Mode):
                 f"gaze aversion after {self.aversion_after_s:g} s of mutual gaze, for {self.aversion_duration_s:g} s")
 
     def _status(self, now_s: float) -> ModeStatus:
-        """SUCCESS while the engaged person was seen with mutual gaze within ``perceptMaxAge``.
+        """SUCCESS while the engaged person was seen, with mutual gaze, within ``perceptMaxAge``.
 
-        A single face message that misses the person (detectors drop frames) does not flip the
-        status: the behaviour controller polls it and should not see 2, -1, 2 flicker.
+        A face message that misses the person or their mutual gaze for a moment (detectors drop
+        frames and flicker at the gaze threshold) does not flip the status: the behaviour controller
+        polls it and should not see 2, -1, 2.
         """
         target = self.target
-        engaged = (target is not None and target.kind == "face" and target.mutual_gaze
+        engaged = (target is not None and target.kind == "face" and target.last_mutual_s is not None
+                   and now_s - target.last_mutual_s <= self.max_age_s
                    and now_s - target.last_seen_s <= self.max_age_s and target.distance_m <= self.engagement_radius_m)
         return ModeStatus.SUCCESS if engaged else ModeStatus.DEFAULT
 
