@@ -233,6 +233,9 @@ class MotionConfig:
             inside the dead zone the head holds. The guard is per joint and counts the direction
             of every request outside the dead zone, held ones included, so a target that keeps
             oscillating keeps the head still until the reversals age out of the window.
+        oscillation_min_step_deg: only steps at least this large count as a direction; smaller
+            retargets are tracking a person (a detector's jitter of a degree or two), not
+            switching between targets, and must not make the guard damp the next real shift.
         realignment_enabled: allow base turns at all (location or scanning may want head only).
         realignment_threshold_deg: a goal yaw beyond this (relative to the base) turns the base
             (the design's ``realignmentThreshold``, 50° by default).
@@ -260,6 +263,7 @@ class MotionConfig:
     oscillation_window_s: float = 2.0
     oscillation_max_reversals: int = 2
     oscillation_step_gain: float = 0.5
+    oscillation_min_step_deg: float = 5.0
     realignment_enabled: bool = True
     realignment_threshold_deg: float = 50.0
     realignment_cooldown_s: float = 3.0
@@ -295,6 +299,7 @@ class MotionConfig:
                 or not 0 <= self.oscillation_max_reversals <= 100:
             problems.append(f"`oscillation_max_reversals` must be an integer in [0, 100]; got {self.oscillation_max_reversals!r}")
         check("oscillation_step_gain", 0.0, 1.0)
+        check("oscillation_min_step_deg", 0.0, 90.0)
         if not isinstance(self.realignment_enabled, bool):
             problems.append(f"`realignment_enabled` must be True or False; got {self.realignment_enabled!r}")
         check("realignment_threshold_deg", 0.0, 180.0, low_open=True)
@@ -1008,7 +1013,7 @@ class GazeMotionPlanner:
         step = step.copy()
         damped = False
         for joint in (PITCH, YAW):
-            sign = _sign(step[joint], cfg.dead_zone_rad)
+            sign = _sign(step[joint], self._guard_step_rad(cfg))
             if sign == 0:
                 continue
             reversals, last = self._reversals(joint, now_s)
@@ -1019,8 +1024,13 @@ class GazeMotionPlanner:
         return step, damped
 
     def _record_request(self, step: np.ndarray, now_s: float, cfg: MotionConfig) -> None:
-        dz = cfg.dead_zone_rad
-        self._moves.append((float(now_s), _sign(step[PITCH], dz), _sign(step[YAW], dz)))
+        smallest = self._guard_step_rad(cfg)
+        self._moves.append((float(now_s), _sign(step[PITCH], smallest), _sign(step[YAW], smallest)))
+
+    @staticmethod
+    def _guard_step_rad(cfg: MotionConfig) -> float:
+        """The smallest step that counts as a direction for the oscillation guard."""
+        return max(cfg.dead_zone_rad, math.radians(cfg.oscillation_min_step_deg))
 
 
 def _sign(value: float, dead_zone_rad: float) -> int:

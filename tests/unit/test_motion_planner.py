@@ -180,6 +180,18 @@ def test_oscillation_guard_forgets_after_the_window():
     assert trajectory is not None and trajectory.final.yaw_rad == pytest.approx(-20 * DEG)
 
 
+def test_tracking_jitter_does_not_make_the_guard_damp_a_real_shift():
+    planner = _planner(dead_zone_deg=1.0)
+    now = 0.0
+    for i in range(8):  # following a person: retargets jittering +-1.5 deg around 20 deg
+        now += 0.07
+        planner.retarget(HeadPose(-0.2, (20.0 + (1.5 if i % 2 else -1.5)) * DEG), now)
+    now += 0.07
+    trajectory = planner.retarget(HeadPose(-0.2, -25.0 * DEG), now)  # a new person speaks: a full shift
+    assert trajectory is not None and trajectory.final.yaw_rad == pytest.approx(-25.0 * DEG)
+    assert "oscillation" not in planner.last_reason
+
+
 # -- cancel, measurement, time -----------------------------------------------------------------
 def test_after_cancel_the_next_move_starts_from_the_measurement():
     planner = _planner()

@@ -121,6 +121,8 @@ class SocialMode(Mode):
     """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
 
     name = ModeName.SOCIAL
+    #: Following a person retargets once the target moved 1 deg (the motion layer's default is 2).
+    gaze_dead_zone_deg = 1.0
 
     def __init__(self, context: ModeContext, *, rng: Optional[np.random.Generator] = None) -> None:
         super().__init__(context)
