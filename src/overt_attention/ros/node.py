@@ -1,8 +1,9 @@
 """The ``overtAttention`` ROS node: a thin shell around :class:`~overt_attention.controller.AttentionController`.
 
-Callbacks only convert and store the latest value under one lock; one fixed-rate timer takes a
-snapshot, steps the controller and sends what it decides; the service answers at once. Nothing in
-the loop waits for the robot.
+Callbacks only convert and store the latest value under one lock; a fixed-rate timer (and, at
+once, the arrival of a face or sound message) runs one tick at a time: a snapshot, a controller
+step, and what it decides sent. The service answers at once. Nothing in the loop waits for the
+robot.
 """
 
 from __future__ import annotations
