@@ -25,6 +25,13 @@ MAX_SEARCH_S = 30.0
 PREEMPT_S = 0.1
 
 
+def from_result(values, result: int) -> list:
+    """The status values from the first ``result`` on, in arrival order (a message sent just before
+    it can carry the same clock value, so selecting by time would take it in)."""
+    index = next(i for i, (t, v) in enumerate(values) if v == result)
+    return [v for t, v in values[index:]]
+
+
 @pytest.fixture(autouse=True, scope="module")
 def wall_clock_afterwards(ros_client):
     yield
@@ -95,7 +102,7 @@ def test_a_person_behind_left_is_found_after_the_first_turn_and_centred(behind):
     sent = turns(behind.run)
     assert len(sent) == 1 and sent[0][0] < behind.result_s  # found after the first base turn, before a second
     assert math.degrees(sent[0][1]) == pytest.approx(90.0, abs=1.0)
-    assert {v for t, v in behind.values if t >= behind.result_s} == {2}  # success is kept
+    assert set(from_result(behind.values, 2)) == {2}  # success is kept
     amara = person(behind.truths[-1], "amara")
     print(f"person behind: found {behind.result_s - sent[0][0]:.2f} s after the turn command; at the end "
           f"{amara['angle_from_axis_deg']:.2f} deg from the optical axis, heading "
@@ -157,7 +164,7 @@ def test_set_mode_pre_empts_the_search_then_an_empty_room_fails_within_30_s_at_t
     assert len(sent) == 4
     assert abs(heading_error) < 5.0
     assert abs(end["head"]["yaw_deg"]) < 1.0
-    assert {v for t, v in values if t < result_s} <= {1} and {v for t, v in values if t >= result_s} == {3}
+    assert {v for t, v in values if t < result_s} <= {1} and set(from_result(values, 3)) == {3}
 
 
 def test_a_face_turned_away_gives_failure(facing_away):
@@ -182,5 +189,5 @@ def test_a_person_looking_from_3_m_gives_failure_and_coming_close_later_does_not
     print(f"late visitor: {len(close)} ground-truth samples in view, looking, within 2 m after the failure; "
           f"{len(late_faces)} face messages with mutual gaze after {walk_s} s")
     assert len(close) >= 50 and late_faces
-    assert {v for t, v in late_visitor.values if t >= late_visitor.result_s} == {3}
+    assert set(from_result(late_visitor.values, 3)) == {3}
     assert late_visitor.values[-1][0] >= close[-1]["stamp_s"] - 0.2
