@@ -155,6 +155,7 @@ def test_disabled_centres_the_head_and_stays_still(system, ros_client):
                          FollowJointTrajectoryActionGoal)
     time.sleep(0.3)
     try:
+        requested = time.monotonic()
         assert system.set_mode(state="disabled").mode_set_success == 1
         time.sleep(0.3)
         wait_settled(system)
@@ -165,7 +166,7 @@ def test_disabled_centres_the_head_and_stays_still(system, ros_client):
         window = [head_of(m) for m in system.joints.since(start)]
         assert len(window) > 50
         assert max(abs(p - pitch) + abs(y - yaw) for p, y in window) < 1e-6
-        assert len(goals.messages) == 1, "disabled sends exactly one centring goal"
+        assert len(goals.since(requested)) == 1, "disabled sends exactly one centring goal"
         assert goals.since(start) == []
         states = {(m.state, m.value) for m in system.status.since(start)}
         assert states == {("disabled", 0)}
