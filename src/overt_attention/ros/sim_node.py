@@ -42,8 +42,8 @@ from ..sim.perception import sound_to_wire_deg
 from ..sim.world import GroundTruth, SimWorld
 from ..types import BaseRotation, HeadTrajectory, JointStateSample
 from . import conversions as conv
-from .messages import FollowJointTrajectoryFeedback, FollowJointTrajectoryResult, face_detection_msg_file
-from .standin_robot import GOAL_SETTLE_S, HeadActionServer, subscribe_base_commands
+from .messages import face_detection_msg_file
+from .standin_robot import HeadActionServer, subscribe_base_commands
 
 LOGGER = logging.getLogger(__name__)
 
@@ -55,8 +55,6 @@ DEFAULT_STEP_S = 0.005
 #: When the loop falls this far behind its wall-clock schedule, it stops trying to catch up.
 MAX_LAG_S = 0.25
 IMAGE_ENCODINGS = ("rgb8", "bgr8")
-#: How often (wall seconds) a running head goal looks for a pre-emption or a cancel it was not woken for.
-GOAL_POLL_WALL_S = 0.005
 
 
 def ground_truth_to_dict(truth: GroundTruth) -> dict:
@@ -139,70 +137,6 @@ class _WorldHead:
             return self._sim.world.joint_state()
 
 
-class PromptHeadActionServer(HeadActionServer):
-    """The head action server with pre-emption at once, as a trajectory controller does it.
-
-    actionlib's ``SimpleActionServer`` starts the next goal only after its execute loop has waited
-    up to 0.1 s (wall) once the pre-empted goal's callback has returned; the trajectory, which
-    starts on arrival, then runs that much late (0.2 s of simulation time at twice real time, 9-13
-    deg of gaze error while tracking a person during a base turn). Here the running callback
-    accepts a pre-empting goal itself, woken by the server's pre-emption callback, and starts it
-    at once; feedback goes out at ``feedback_rate_hz`` of ROS time as before.
-    """
-
-    def __init__(self, topic: str, head, *, feedback_rate_hz: float = JOINT_STATE_RATE_HZ) -> None:
-        self._wake = threading.Event()
-        super().__init__(topic, head, feedback_rate_hz=feedback_rate_hz)
-        self._server.register_preempt_callback(self._wake.set)
-
-    def _execute(self, goal) -> None:
-        while goal is not None:
-            goal = self._follow(goal)
-
-    def _follow(self, goal):
-        """Follow one goal; returns the goal that pre-empted it (accepted), else None."""
-        start = rospy.get_time()
-        try:
-            trajectory = conv.trajectory_from_goal_msg(goal, start)
-        except ValueError as error:
-            result = FollowJointTrajectoryResult(error_code=FollowJointTrajectoryResult.INVALID_JOINTS,
-                                                 error_string=str(error))
-            self._server.set_aborted(result, str(error))
-            return None
-        if not trajectory.points:
-            self._server.set_succeeded(FollowJointTrajectoryResult(error_string="empty trajectory"))
-            return None
-        self.goal_count += 1
-        self._head.start(trajectory)
-        end_s = start + trajectory.duration_s + GOAL_SETTLE_S
-        period_s = 1.0 / self._feedback_rate_hz
-        next_feedback_s = start
-        while not rospy.is_shutdown():
-            self._wake.clear()
-            now = rospy.get_time()
-            if self._server.is_preempt_requested():
-                if self._server.is_new_goal_available():
-                    return self._server.accept_new_goal()  # the running goal ends as pre-empted
-                self._head.cancel(now)
-                self._server.set_preempted(FollowJointTrajectoryResult(error_string="preempted"))
-                return None
-            if now >= next_feedback_s:
-                next_feedback_s = max(next_feedback_s + period_s, now)
-                sample = self._head.sample(now)
-                feedback = FollowJointTrajectoryFeedback()
-                feedback.header.stamp = rospy.Time.from_sec(sample.stamp_s)
-                feedback.joint_names = list(conv.HEAD_JOINT_NAMES)
-                feedback.actual.positions = [sample.pitch_rad, sample.yaw_rad]
-                feedback.actual.velocities = [sample.pitch_vel_rad_s, sample.yaw_vel_rad_s]
-                self._server.publish_feedback(feedback)
-            if now >= end_s:
-                break
-            self._wake.wait(GOAL_POLL_WALL_S)
-        if not rospy.is_shutdown():
-            self._server.set_succeeded(FollowJointTrajectoryResult(error_code=0, error_string="ok"))
-        return None
-
-
 class SimNode:
     """Publishes a :class:`SimWorld` and serves its robot over ROS; :meth:`run` drives the time."""
 
@@ -241,7 +175,7 @@ class SimNode:
         self._sound_pub = rospy.Publisher(topics.sound_localization, Float32, queue_size=5)
         self._truth_pub = rospy.Publisher(GROUND_TRUTH_TOPIC, String, queue_size=5)
         self._base_subs = subscribe_base_commands(config, self._on_base_command, cmd_vel_topic=cmd_vel_topic)
-        self.head_server = PromptHeadActionServer(topics.head, _WorldHead(self))
+        self.head_server = HeadActionServer(topics.head, _WorldHead(self))
         self.published = {"clock": 0, "joint_states": 0, "pose": 0, "images": 0, "faces": 0, "sound": 0,
                           "ground_truth": 0}
         rospy.loginfo("%s: scenario %s (%s %dx%d at %.0f Hz); images on %s (%s), faces on %s, sound on %s "

@@ -35,6 +35,8 @@ JOINT_STATE_RATE_HZ = 50.0
 POSE_RATE_HZ = 20.0
 #: Extra time after a trajectory's end for the head to settle before the goal succeeds.
 GOAL_SETTLE_S = 0.05
+#: How often (wall seconds) a running head goal looks for a pre-emption or a cancel it was not woken for.
+GOAL_POLL_WALL_S = 0.005
 
 
 class HeadDriver(Protocol):
@@ -51,9 +53,16 @@ class HeadActionServer:
     """``FollowJointTrajectory`` over a :class:`HeadDriver`, in ROS time (wall or ``/clock``).
 
     A goal starts on arrival (the node sends header stamp zero) and succeeds once its last point's
-    time plus :data:`GOAL_SETTLE_S` has passed; feedback goes out at ``feedback_rate_hz``. A new
-    goal pre-empts the running one (the head plant retargets from where it is); a cancel without a
-    new goal holds the head where it is.
+    time plus :data:`GOAL_SETTLE_S` has passed; feedback goes out at ``feedback_rate_hz``. A cancel
+    without a new goal holds the head where it is. A new goal pre-empts the running one at once, as
+    a trajectory controller does it:
+
+    actionlib's ``SimpleActionServer`` starts the next goal only after its execute loop has waited
+    up to 0.1 s (wall) once the pre-empted goal's callback has returned; the trajectory, which
+    starts on arrival, then runs that much late (0.2 s of simulation time at twice real time, 9-13
+    deg of gaze error while tracking a person during a base turn). Here the running callback
+    accepts a pre-empting goal itself, woken by the server's pre-emption callback, and starts it
+    at once.
     """
 
     def __init__(self, topic: str, head: HeadDriver, *, feedback_rate_hz: float = JOINT_STATE_RATE_HZ) -> None:
@@ -62,12 +71,18 @@ class HeadActionServer:
         self._head = head
         self._feedback_rate_hz = float(feedback_rate_hz)
         self.goal_count = 0
+        self._wake = threading.Event()
         self._server = actionlib.SimpleActionServer(topic, FollowJointTrajectoryAction, execute_cb=self._execute,
                                                     auto_start=False)
+        self._server.register_preempt_callback(self._wake.set)
         self._server.start()
 
     def _execute(self, goal) -> None:
-        """Follow one goal; runs in the action server's thread, polling for pre-emption."""
+        while goal is not None:
+            goal = self._follow(goal)
+
+    def _follow(self, goal):
+        """Follow one goal; returns the goal that pre-empted it (accepted), else None."""
         start = rospy.get_time()
         try:
             trajectory = conv.trajectory_from_goal_msg(goal, start)
@@ -75,36 +90,39 @@ class HeadActionServer:
             result = FollowJointTrajectoryResult(error_code=FollowJointTrajectoryResult.INVALID_JOINTS,
                                                  error_string=str(error))
             self._server.set_aborted(result, str(error))
-            return
+            return None
         if not trajectory.points:
             self._server.set_succeeded(FollowJointTrajectoryResult(error_string="empty trajectory"))
-            return
+            return None
         self.goal_count += 1
         self._head.start(trajectory)
         end_s = start + trajectory.duration_s + GOAL_SETTLE_S
-        rate = rospy.Rate(self._feedback_rate_hz)
+        period_s = 1.0 / self._feedback_rate_hz
+        next_feedback_s = start
         while not rospy.is_shutdown():
+            self._wake.clear()
             now = rospy.get_time()
             if self._server.is_preempt_requested():
-                if not self._server.is_new_goal_available():
-                    self._head.cancel(now)
+                if self._server.is_new_goal_available():
+                    return self._server.accept_new_goal()  # the running goal ends as pre-empted
+                self._head.cancel(now)
                 self._server.set_preempted(FollowJointTrajectoryResult(error_string="preempted"))
-                return
-            sample = self._head.sample(now)
-            feedback = FollowJointTrajectoryFeedback()
-            feedback.header.stamp = rospy.Time.from_sec(sample.stamp_s)
-            feedback.joint_names = list(conv.HEAD_JOINT_NAMES)
-            feedback.actual.positions = [sample.pitch_rad, sample.yaw_rad]
-            feedback.actual.velocities = [sample.pitch_vel_rad_s, sample.yaw_vel_rad_s]
-            self._server.publish_feedback(feedback)
+                return None
+            if now >= next_feedback_s:
+                next_feedback_s = max(next_feedback_s + period_s, now)
+                sample = self._head.sample(now)
+                feedback = FollowJointTrajectoryFeedback()
+                feedback.header.stamp = rospy.Time.from_sec(sample.stamp_s)
+                feedback.joint_names = list(conv.HEAD_JOINT_NAMES)
+                feedback.actual.positions = [sample.pitch_rad, sample.yaw_rad]
+                feedback.actual.velocities = [sample.pitch_vel_rad_s, sample.yaw_vel_rad_s]
+                self._server.publish_feedback(feedback)
             if now >= end_s:
                 break
-            try:
-                rate.sleep()
-            except (rospy.ROSInterruptException, rospy.ROSTimeMovedBackwardsException):
-                return
+            self._wake.wait(GOAL_POLL_WALL_S)
         if not rospy.is_shutdown():
             self._server.set_succeeded(FollowJointTrajectoryResult(error_code=0, error_string="ok"))
+        return None
 
 
 def subscribe_base_commands(config: Config, apply: Callable[[BaseRotation], None], *,
