@@ -69,12 +69,7 @@ def run_seek(scenario: str, *, seed: int = 0, settle_s: float = 2.0, max_s: floa
                 assert controller.set_mode("seek").success
             percepts = Percepts(joints=world.joint_state(), pose=world.robot_pose(), faces=faces, image=image)
             decision = controller.step(percepts, t)
-            if decision.cancel_head:
-                world.cancel_head(t)
-            if decision.head is not None:
-                world.apply_head_goal(decision.head)
-            if decision.base is not None:
-                world.apply_base_command(decision.base, t)
+            world.apply_decision(decision, t)
             status = decision.status
             if result_s is None and status in (ModeStatus.SUCCESS, ModeStatus.FAILURE):
                 result_s = t

@@ -58,12 +58,7 @@ class Runner:
             joints, pose = world.joint_state(), world.robot_pose()
             percepts = Percepts(joints=joints, pose=pose, faces=self.faces, image=self.image)
             decision = self.controller.step(percepts, t)
-            if decision.cancel_head and decision.head is None:
-                world.cancel_head(t)
-            if decision.head is not None:
-                world.apply_head_goal(decision.head)
-            if decision.base is not None:
-                world.apply_base_command(decision.base, t)
+            world.apply_decision(decision, t)
             target = point() if callable(point) else point
             self.records.append((t, joints, pose, miss_deg(world, target) if target is not None else math.nan))
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence
 
 import numpy as np
 import pytest
@@ -25,7 +25,6 @@ from overt_attention.types import (
     Face,
     FaceFrame,
     HeadPose,
-    JointStateSample,
     ModeName,
     ModeStatus,
     Percepts,

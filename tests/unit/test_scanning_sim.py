@@ -86,12 +86,7 @@ def run() -> Run:
                         result.qualifying_label = face.label
             joints = world.joint_state()
             decision = controller.step(Percepts(joints=joints, pose=world.robot_pose(), image=image, faces=faces), now)
-            if decision.cancel_head:
-                world.cancel_head(now)
-            if decision.head is not None:
-                world.apply_head_goal(decision.head)
-            if decision.base is not None:
-                world.apply_base_command(decision.base, now)
+            world.apply_decision(decision, now)
             result.statuses.append((now, decision.status))
             result.joints.append((now, joints.pitch_rad, joints.yaw_rad))
             while shifts_seen < len(mode.shifts):

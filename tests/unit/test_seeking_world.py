@@ -48,12 +48,7 @@ def seek(scenario: str, *, settle_s: float = 2.0, max_s: float = 40.0):
                 frames.append(frame)
             decision = controller.step(Percepts(joints=world.joint_state(), pose=world.robot_pose(), faces=faces,
                                                 image=image), t)
-            if decision.cancel_head:
-                world.cancel_head(t)
-            if decision.head is not None:
-                world.apply_head_goal(decision.head)
-            if decision.base is not None:
-                world.apply_base_command(decision.base, t)
+            world.apply_decision(decision, t)
             statuses.append(decision.status)
             if result is None and decision.status in (ModeStatus.SUCCESS, ModeStatus.FAILURE):
                 result = (decision.status, t)

@@ -48,12 +48,7 @@ class WorldLoop:
         percepts = Percepts(joints=w.joint_state(), faces=self.faces, sound=self.sound, pose=w.robot_pose(),
                             image=self.image)
         decision = self.controller.step(percepts, t)
-        if decision.cancel_head and decision.head is None:
-            w.cancel_head(t)
-        if decision.head is not None:
-            w.apply_head_goal(decision.head)
-        if decision.base is not None:
-            w.apply_base_command(decision.base, t)
+        w.apply_decision(decision, t)
         self.log.append((t, decision, w.ground_truth(t)))
 
     def run(self, seconds: float):

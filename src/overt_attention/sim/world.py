@@ -35,7 +35,7 @@ import numpy as np
 import pybullet as pb
 
 from ..geometry import CAMERAS, CameraModel, CameraSpec
-from ..types import BaseRotation, CameraFrame, FaceFrame, HeadPose, HeadTrajectory, JointStateSample, RobotPose, SoundDirection
+from ..types import BaseRotation, CameraFrame, Decision, FaceFrame, HeadPose, HeadTrajectory, JointStateSample, RobotPose, SoundDirection
 from .people import PersonMotion, PersonState
 from .perception import (
     CameraPose, DeliveryQueue, FaceDetectorStandIn, FaceView, SoundLocaliserStandIn, view_faces,
@@ -235,6 +235,16 @@ class SimWorld:
         """Send a base command (displacement, velocity or stop) at ``now_s``."""
         self.step(now_s)
         self.base.command(cmd, now_s)
+
+    def apply_decision(self, decision: Decision, now_s: float) -> None:
+        """Do what the controller decided, as the ROS node does: cancel (when no new goal replaces
+        the running one), the new head goal, the base command."""
+        if decision.cancel_head and decision.head is None:
+            self.cancel_head(now_s)
+        if decision.head is not None:
+            self.apply_head_goal(decision.head)
+        if decision.base is not None:
+            self.apply_base_command(decision.base, now_s)
 
     def head_active(self, now_s: float) -> bool:
         return self.head.is_active(now_s)
