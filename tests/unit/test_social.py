@@ -15,7 +15,7 @@ from overt_attention.controller import AttentionController
 from overt_attention.geometry import CAMERAS
 from overt_attention.modes.base import CENTRE_POSE, ModeRequest
 from overt_attention.modes.disabled import DisabledMode
-from overt_attention.modes.social import TRACK_LEAD_S, TRACK_VELOCITY_GAIN, SocialMode
+from overt_attention.modes.social import TRACK_LEAD_S, TRACK_MAX_RATE_CHANGE_RAD_S2, TRACK_VELOCITY_GAIN, SocialMode
 from overt_attention.social_saliency import proximity_weight
 from overt_attention.targets import face_target
 from overt_attention.types import Face, FaceFrame, JointStateSample, ModeName, ModeStatus, Percepts, SoundDirection
@@ -310,6 +310,50 @@ def test_engaged_person_is_followed_by_label_at_every_face_message():
     for i in range(1, 10):
         rate += TRACK_VELOCITY_GAIN * (10.0 - rate)
         assert yaws[i] == pytest.approx(i + 1 + rate * TRACK_LEAD_S, abs=0.3)
+    assert d.engaged == ("face", "p")
+
+
+def walk(d, person_yaw_deg, messages, *, step_deg=1.0):
+    """``messages`` face messages of a person walking ``step_deg`` per message; the gaze requests sent."""
+    sent = []
+    for _ in range(messages):
+        person_yaw_deg += step_deg
+        d.faces = (face("p", person_yaw_deg, 1.5),)
+        for _ in range(FACE_PERIOD_TICKS):
+            decision = d.tick()
+            if decision.gaze is not None:
+                sent.append((person_yaw_deg, math.degrees(decision.gaze.pose.yaw_rad), decision.reason))
+    return person_yaw_deg, sent
+
+
+def test_a_jump_of_the_face_changes_the_rate_estimate_at_most_by_the_limit():
+    # A face box jumps when a person turns their head (profile to frontal): one message 3 deg
+    # ahead of the walk must not read as a burst of 40 deg/s.
+    d = Driver(minFixationTime=10.0)
+    d.faces = (face("p", 0.0, 1.5),)
+    d.run(0.1)
+    yaw, sent = walk(d, 0.0, 12)
+    rate = 0.0
+    for _ in range(12):
+        rate += TRACK_VELOCITY_GAIN * (10.0 - rate)
+    assert sent[-1][1] == pytest.approx(yaw + rate * TRACK_LEAD_S, abs=0.3)
+    yaw, sent = walk(d, yaw, 1, step_deg=4.0)  # 1 deg of walking and a 3 deg jump
+    most_deg_s = math.degrees(TRACK_MAX_RATE_CHANGE_RAD_S2) * FACE_PERIOD_TICKS * TICK_S  # 9 deg/s
+    assert TRACK_VELOCITY_GAIN * (40.0 - rate) > most_deg_s  # the limit is what bounds this one
+    assert sent[-1][1] == pytest.approx(yaw + (rate + most_deg_s) * TRACK_LEAD_S, abs=0.3)
+
+
+def test_a_new_decision_for_the_same_walker_keeps_aiming_ahead():
+    # When the fixation time is over and the same person wins again, the aim stays ahead of them
+    # (aiming at the face itself would pull the head back behind a walker at every re-decision).
+    d = Driver(minFixationTime=0.5)
+    d.faces = (face("p", 0.0, 1.5),)
+    d.run(0.1)
+    _, sent = walk(d, 0.0, 20)
+    stays = [(yaw, aim) for yaw, aim, reason in sent if "; stays" in reason]
+    assert len(stays) >= 2  # re-decided at least every 0.5 s over 2 s
+    for yaw, aim in stays:
+        assert aim - yaw == pytest.approx(10.0 * TRACK_LEAD_S, abs=0.4)  # 10 deg/s times the lead
     assert d.engaged == ("face", "p")
 
 

@@ -49,6 +49,10 @@ TRACK_LEAD_S = 0.25
 TRACK_VELOCITY_GAIN = 0.5
 #: Fastest angular motion of a person the prediction believes (rad/s).
 TRACK_MAX_RATE_RAD_S = math.radians(60.0)
+#: Fastest change of a person's angular rate the prediction believes (rad/s²): a walker starting,
+#: stopping or turning at 2 m changes by well under this, while a face box that jumps when a
+#: person turns their head (profile to frontal) would otherwise read as a burst of speed.
+TRACK_MAX_RATE_CHANGE_RAD_S2 = math.radians(90.0)
 #: How long a face seen is remembered, so a voice outside the view can be matched to that person.
 PERSON_MEMORY_S = 10.0
 #: Duration of the calm return to the neutral pose.
@@ -344,7 +348,9 @@ class SocialMode(Mode):
         if target.world_yaw_rad is not None and target.world_stamp_s is not None and stamp - target.world_stamp_s > 1e-3:
             rate = _wrap(world_yaw - target.world_yaw_rad) / (stamp - target.world_stamp_s)
             rate = max(-TRACK_MAX_RATE_RAD_S, min(TRACK_MAX_RATE_RAD_S, rate))
-            target.yaw_rate_rad_s += TRACK_VELOCITY_GAIN * (rate - target.yaw_rate_rad_s)
+            change = TRACK_VELOCITY_GAIN * (rate - target.yaw_rate_rad_s)
+            most = TRACK_MAX_RATE_CHANGE_RAD_S2 * (stamp - target.world_stamp_s)
+            target.yaw_rate_rad_s += max(-most, min(most, change))
         target.world_yaw_rad, target.world_stamp_s = world_yaw, stamp
         lead_s = (now_s - stamp) + TRACK_LEAD_S
         return HeadPose(found.pose.pitch_rad, found.pose.yaw_rad + target.yaw_rate_rad_s * lead_s)
@@ -447,7 +453,9 @@ class SocialMode(Mode):
     def _engage_face(self, chosen: Candidate, now_s: float, *, why: str) -> Tuple[GazeRequest, str]:
         same = self.target is not None and self.target.kind == "face" and self._match(self.target) is chosen
         if same:
-            self.target.pose = chosen.pose
+            # The same person again: keep aiming ahead of them as the following does (a re-decision
+            # that aimed at the raw face would pull the head back behind a walker every fixation).
+            self.target.pose = self._predict(self.target, chosen, now_s)
             self.target.last_seen_s = now_s
         else:
             self.target = Target("face", chosen.label, chosen.pose, since_s=now_s, last_seen_s=now_s,
@@ -460,7 +468,7 @@ class SocialMode(Mode):
             self.target.last_mutual_s = now_s
         self.target.seen_fresh = True
         self.fixation_until_s = now_s + self.min_fixation_s
-        return self._gaze(chosen.pose), f"{why} ({self._describe(chosen)}){'; stays' if same else ''}"
+        return self._gaze(self.target.pose), f"{why} ({self._describe(chosen)}){'; stays' if same else ''}"
 
     def _engage_voice(self, voice: Voice, now_s: float, *, searching: bool, why: str) -> Tuple[GazeRequest, str]:
         pitch = self._comfort_pitch(CENTRE_POSE.pitch_rad)
