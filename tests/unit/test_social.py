@@ -151,6 +151,31 @@ def test_voice_inside_the_view_beats_faces():
     assert "voice in view wins (salience 2.00)" in decisions[4].reason
 
 
+def test_a_voice_that_won_hands_over_to_the_face_found_toward_it():
+    # The voice's band (8 deg) misses the speaker's face at 12 deg (a noisy sound direction), so
+    # the voice wins; the next face message finds the face within twice the band: the speaker,
+    # engaged at once, long before the minimum fixation (1.5 s) is over.
+    d = Driver()
+    d.faces = (face("speaker", 12.0, 1.5), face("other", -30.0 + 2.0, 1.5))
+    d.sound_az_deg = 0.0
+    decisions = d.run(0.1)
+    assert "voice in view wins" in decisions[4].reason and d.engaged == ("voice", "")
+    decisions = d.run(0.1)
+    assert d.engaged == ("face", "speaker")
+    handover = decisions[4]
+    assert "the speaker's face found toward the voice" in handover.reason
+    assert handover.gaze.pose.yaw_rad == pytest.approx(d.target_of(d.faces[0]).pose.yaw_rad, abs=1e-9)
+
+
+def test_a_voice_that_won_keeps_the_gaze_when_no_face_is_toward_it():
+    d = Driver(minFixationTime=1.0)
+    d.faces = (face("a", 20.0, 1.0), face("b", -20.0, 1.0))  # 20 deg: beyond twice the band
+    d.sound_az_deg = 0.0
+    d.run(0.1)
+    d.run(0.8)
+    assert d.engaged == ("voice", "")
+
+
 def test_speaker_face_wins_even_when_farther():
     d = Driver()
     d.faces = (face("speaker", 12.0, 3.0), face("near", -12.0, 1.0))

@@ -320,6 +320,14 @@ class SocialMode(Mode):
                 self.fixation_until_s = -math.inf
                 return None, f"lost face {target.label or '?'} for more than {self.lost_timeout_s:g} s"
             return None, ""
+        # A voice that won stands for its speaker: a face in view toward it is the speaker, engaged
+        # at once (the minimum fixation is about moving on to another person, not about finding this
+        # one). A voice searched for ends in a decision instead (_decision_due).
+        if new_faces and not target.searching:
+            speaker = self._face_toward(target.pose.yaw_rad)
+            if speaker is not None:
+                return self._engage_face(speaker, now_s, why=(
+                    f"the speaker's face found toward the voice (yaw {math.degrees(target.pose.yaw_rad):.1f} deg)"))
         # A voice direction: follow new messages of it while it is the front hypothesis.
         if voice is not None and target.hypothesis == "front" and abs(_wrap(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
                 and voice.stamp_s != target.last_seen_s:
@@ -340,6 +348,11 @@ class SocialMode(Mode):
             self.target = None
             return None, "no face found toward the voice"
         return None, ""
+
+    def _face_toward(self, yaw_rad: float) -> Optional[Candidate]:
+        """The face in view nearest to a voice direction, if within twice the voice's band."""
+        near = [c for c in self._view if abs(_wrap(c.pose.yaw_rad - yaw_rad)) <= 2 * self.voice_tolerance_rad]
+        return min(near, key=lambda c: abs(_wrap(c.pose.yaw_rad - yaw_rad))) if near else None
 
     def _predict(self, target: Target, found: Candidate, now_s: float) -> HeadPose:
         """Aim a little ahead of a moving person: their angular rate times the message age and a lead."""
