@@ -202,22 +202,6 @@ def truth_at(truths: List[dict], t_s: float) -> dict:
     return before[-1] if before else truths[0]
 
 
-#: Over ROS the walker is still tracked a little worse than in-process. Two causes were found and
-#: fixed: the simulator's head action server started a pre-empting goal up to 0.2 s of simulation
-#: time late (actionlib's SimpleActionServer waits up to 0.1 s wall before its next goal), and the
-#: node could send a goal twice or an older one last (ticks from two threads). With both fixed the
-#: walker's median is 0.7-0.9 deg and its max 2.7-3.2 deg over 6 runs (one at 4.6 deg), the
-#: largest errors at the base turn of the reversal at y = 3 m, with the head goals within 0.5 deg of
-#: the base plan and the face targets within 1.4 deg of the truth: the rest is the dead zone and
-#: the lead of the tracking while the head counter-rotates.
-OVER_ROS_WALKER_GAP = pytest.mark.xfail(strict=False, reason=(
-    "issue 5, open: over ROS the walker's max error is 2.5-2.6 deg (bound 3 deg) on the runs since "
-    "the oscillation guard ignores tracking jitter, with little margin; 2.7-4.6 deg before"))
-OVER_ROS_BEHIND_GAP = pytest.mark.xfail(strict=False, reason=(
-    "issue 5, open: the person found behind is 0.9-3.7 deg off centre in the last second on most "
-    "runs, above the 5 deg bound on about one in eight"))
-
-
 @pytest.fixture(scope="module")
 def group(ros_client):
     return finished_run(ros_client, "group_of_three", "social", 4.0)
@@ -260,7 +244,6 @@ def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group
     assert max(stays) < 5.0, "the head left the speaker while they spoke"
 
 
-@OVER_ROS_WALKER_GAP
 def test_walker_stays_within_3_deg_of_the_image_centre(walker):
     visible_since = None
     errors = []
@@ -302,7 +285,6 @@ def test_voice_from_behind_turns_the_base_toward_it_and_then_finds_the_face(behi
     assert person(truths[-1], "amara")["face_visible"]
 
 
-@OVER_ROS_BEHIND_GAP
 def test_voice_from_behind_the_face_found_stays_centred(behind):
     end = [person(g, "amara")["angle_from_axis_deg"] for g in behind.truths() if g["stamp_s"] >= 8.0]
     print(f"person behind, last second: within {max(end):.2f} deg of the optical axis")
@@ -341,7 +323,10 @@ def test_no_face_switch_faster_than_min_fixation(quiet_group):
     print(f"quiet group: {len(switches)} switches {[(round(t, 2), n) for t, n in switches]}; "
           f"shortest fixation {min(gaps):.3f} s")
     assert len(switches) >= 5  # habituation keeps attention moving among the three
-    assert min(gaps) >= min_fixation_s - 1e-6
+    # A reason's rosout stamp is the clock when it was logged, after the tick's step: up to one
+    # control period later than the decision itself (the core's own test is exact).
+    log_lag_s = 1.0 / float(CONFIG.value("controlRate"))
+    assert min(gaps) >= min_fixation_s - log_lag_s
     labels = {p.name: p.label for p in quiet_group.scenario.people}
     assert {label for _, label in switches} == set(labels.values())
     # ... and the head really went to each of them (ground truth of the camera, not only the decisions).
