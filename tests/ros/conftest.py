@@ -51,6 +51,7 @@ def child_env(**extra: str) -> dict:
     env["PYTHONPATH"] = str(BUILD / "python") + (":" + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     env["ROS_PACKAGE_PATH"] = f"{REPO}:{BUILD / 'share'}"
     env["PATH"] = f"{VENV_BIN}:{env.get('PATH', '')}"
+    env["PYTHONUNBUFFERED"] = "1"  # a process killed after a timeout leaves its whole log
     env.update(extra)
     return env
 

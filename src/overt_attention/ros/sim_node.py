@@ -25,6 +25,7 @@ import argparse
 import json
 import logging
 import math
+import faulthandler
 import signal
 import threading
 import time
@@ -55,6 +56,8 @@ DEFAULT_STEP_S = 0.005
 #: When the loop falls this far behind its wall-clock schedule, it stops trying to catch up.
 MAX_LAG_S = 0.25
 IMAGE_ENCODINGS = ("rgb8", "bgr8")
+#: After a stop signal, how long the simulator may take to exit before it prints every thread's stack.
+STOP_STACKS_AFTER_S = 5.0
 
 
 def ground_truth_to_dict(truth: GroundTruth) -> dict:
@@ -261,7 +264,8 @@ class SimNode:
         if self._log is not None:
             self._log.close()
             self._log = None
-        self.world.close()
+        with self.lock:  # not while a callback uses the world
+            self.world.close()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -322,13 +326,19 @@ def run(argv: Optional[List[str]] = None, ros_args: Optional[List[str]] = None) 
         print(f"overt-attention sim: {error}", file=sys.stderr)
         return 1
     stop = threading.Event()
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+
+    def on_signal(*_) -> None:
+        stop.set()
+        # A shutdown that hangs says where: every thread's stack on stderr after this long.
+        faulthandler.dump_traceback_later(STOP_STACKS_AFTER_S, exit=False)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
     try:
         factor = node.run(stop, duration_s=args.duration_s)
         rospy.loginfo("%s: stopped at %.2f s of simulation time (%.2fx real time); published %s",
                       rospy.get_name(), world.now_s, factor, node.published)
     finally:
+        rospy.signal_shutdown("simulation stopped")  # first: the head action's thread ends its goal
         node.close()
-        rospy.signal_shutdown("simulation stopped")
     return 0
