@@ -22,10 +22,10 @@ runs at ``--real-time-factor`` times real time (0: as fast as the machine allows
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import json
 import logging
 import math
-import faulthandler
 import signal
 import threading
 import time
