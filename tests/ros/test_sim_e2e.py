@@ -76,8 +76,9 @@ def system(ros_client, tmp_path_factory):
 
     rospy.set_param("/use_sim_time", True)
     log = tmp_path_factory.mktemp("sim") / "ground_truth.jsonl"
+    # The node starts once the simulator is up here, so the simulator need not wait for it.
     sim = Process("sim", overt_attention("sim", "one_person", "--real-time-factor", REAL_TIME_FACTOR,
-                                         "--ground-truth-log", str(log)))
+                                         "--ground-truth-log", str(log), "--wait-for-subscribers", "0"))
     truth = TopicWatcher(rospy, "/overtAttention/sim/ground_truth", String)
     wait_until(lambda: truth.latest() is not None, 30, "the simulator published no ground truth")
     node = Process("node", overt_attention("node", "_platform:=simulator"))

@@ -140,9 +140,13 @@ class SimRun:
         return out
 
     def reasons(self) -> List[Tuple[float, str]]:
-        """The node's decision reasons (``verboseMode``) with the simulation time it logged them at."""
-        return [(m.header.stamp.to_sec(), m.msg) for _, m in self.rosout.all()
-                if m.name == "/overtAttention" and ": social: " in m.msg]
+        """The node's decision reasons (``verboseMode``) with the simulation time of their decision."""
+        out = []
+        for _, m in self.rosout.all():
+            if m.name == "/overtAttention" and ": social: " in m.msg:
+                text, _, when = m.msg.rpartition(" [decided at ")
+                out.append((float(when.rstrip("] s")), text))
+        return out
 
     def node_lag_s(self) -> List[float]:
         """How far the node's clock trailed the simulator's when each head goal arrived here."""
@@ -238,7 +242,8 @@ def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group
     assert reached, "the head never reached the speaker"
     print(f"speaker reached {reached[0] - onset_s:.2f} s after speech onset "
           f"(was {person(at_onset, 'kofi')['angle_from_axis_deg']:.1f} deg away)")
-    assert reached[0] - onset_s <= 1.0
+    decisions = [f"{t:.3f} {reason}" for t, reason in group.reasons() if t <= reached[0]]
+    assert reached[0] - onset_s <= 1.0, "the node's decisions up to the reach:\n" + "\n".join(decisions)
     stays = [person(g, "kofi")["angle_from_axis_deg"] for g in truths if reached[0] + 0.2 <= g["stamp_s"] <= onset_s + 3.0]
     assert len(stays) >= 0.9 * GROUND_TRUTH_RATE_HZ * (onset_s + 2.8 - reached[0])
     assert max(stays) < 5.0, "the head left the speaker while they spoke"
@@ -323,10 +328,7 @@ def test_no_face_switch_faster_than_min_fixation(quiet_group):
     print(f"quiet group: {len(switches)} switches {[(round(t, 2), n) for t, n in switches]}; "
           f"shortest fixation {min(gaps):.3f} s")
     assert len(switches) >= 5  # habituation keeps attention moving among the three
-    # A reason's rosout stamp is the clock when it was logged, after the tick's step: up to one
-    # control period later than the decision itself (the core's own test is exact).
-    log_lag_s = 1.0 / float(CONFIG.value("controlRate"))
-    assert min(gaps) >= min_fixation_s - log_lag_s
+    assert min(gaps) >= min_fixation_s - 1e-6
     labels = {p.name: p.label for p in quiet_group.scenario.people}
     assert {label for _, label in switches} == set(labels.values())
     # ... and the head really went to each of them (ground truth of the camera, not only the decisions).

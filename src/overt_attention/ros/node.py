@@ -193,16 +193,17 @@ class OvertAttentionNode:
                 self._last_idle_tick_s = now
                 decision = self.controller.step(self._snapshot(), now)
                 waiting = self.controller.active_mode.waiting_for
-            self._act(decision)
+            self._act(decision, now)
         if waiting and now - self._last_wait_log_s > WAIT_LOG_PERIOD_S:
             self._last_wait_log_s = now
             topics = ", ".join(self._topic_of_role.get(role, role) for role in waiting)
             rospy.logwarn("%s: %s mode is waiting for %s", rospy.get_name(), self.controller.mode.value, topics)
         self._publish_status()
 
-    def _act(self, decision: Decision) -> None:
+    def _act(self, decision: Decision, now_s: float) -> None:
         if decision.reason and self.config.verbose:
-            rospy.loginfo("%s: %s", rospy.get_name(), decision.reason)
+            # The tick's own time: the log record's stamp is taken later, after the step.
+            rospy.loginfo("%s: %s [decided at %.3f s]", rospy.get_name(), decision.reason, now_s)
         if decision.cancel_head and decision.head is None:
             self._pending_goal = None
             if self._head.gh is not None:

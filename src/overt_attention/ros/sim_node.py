@@ -58,6 +58,8 @@ MAX_LAG_S = 0.25
 IMAGE_ENCODINGS = ("rgb8", "bgr8")
 #: After a stop signal, how long the simulator may take to exit before it prints every thread's stack.
 STOP_STACKS_AFTER_S = 5.0
+#: How often the start-up wait for subscribers looks at the connections (wall seconds).
+SUBSCRIBER_POLL_S = 0.02
 
 
 def ground_truth_to_dict(truth: GroundTruth) -> dict:
@@ -194,6 +196,26 @@ class SimNode:
             self.world.apply_base_command(command, self.world.now_s)
 
     # -- the loop --------------------------------------------------------------------------------
+    def wait_for_subscribers(self, timeout_s: float, stop: threading.Event) -> List[str]:
+        """Wait (wall time) until the robot's sensor topics each have a subscriber; those still without one.
+
+        Messages published before a subscriber's connection is made are lost, and connections are
+        made in the background after both nodes registered: a scenario that started at once could
+        lose the first voice or joint states to a node that started a moment earlier.
+        """
+        publishers = [self._joint_pub, self._pose_pub, self._faces_pub, self._sound_pub]
+        deadline = time.monotonic() + timeout_s
+        said = False
+        while True:
+            missing = [pub.resolved_name for pub in publishers if pub.get_num_connections() == 0]
+            if not missing or stop.is_set() or rospy.is_shutdown() or time.monotonic() >= deadline:
+                return missing
+            if not said:
+                rospy.loginfo("%s: waiting up to %g s for subscribers to %s before the scenario starts",
+                              rospy.get_name(), timeout_s, ", ".join(missing))
+                said = True
+            stop.wait(SUBSCRIBER_POLL_S)
+
     def run(self, stop: threading.Event, *, duration_s: Optional[float] = None) -> float:
         """Step and publish until ``stop`` is set, ROS shuts down or ``duration_s`` of simulation time.
 
@@ -284,6 +306,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--ground-truth-log", type=Path, default=None, help="also write ground truth as JSON lines here")
     parser.add_argument("--duration-s", type=float, default=None,
                         help="stop after this much simulation time (default: run until stopped)")
+    parser.add_argument("--wait-for-subscribers", type=float, default=10.0, metavar="SECONDS",
+                        help="before the scenario starts, wait up to this long (wall time) until joint states, "
+                             "pose, faces and sound each have a subscriber, so a node started with the "
+                             "simulator misses nothing (default 10; 0 starts at once)")
     parser.add_argument("--cmd-vel-topic", default="/cmd_vel", help="velocity command topic (besides Wheels)")
     return parser
 
@@ -296,6 +322,10 @@ def run(argv: Optional[List[str]] = None, ros_args: Optional[List[str]] = None) 
     from ..sim.world import SimModelMissingError
 
     args = build_parser().parse_args(argv)
+    if not (math.isfinite(args.wait_for_subscribers) and args.wait_for_subscribers >= 0):
+        print(f"overt-attention sim: --wait-for-subscribers must be a finite number of seconds >= 0; "
+              f"got {args.wait_for_subscribers!r}", file=sys.stderr)
+        return 1
     try:
         scenario = load_scenario(args.scenario)
     except (ScenarioError, FileNotFoundError, KeyError, ValueError) as error:
@@ -335,6 +365,13 @@ def run(argv: Optional[List[str]] = None, ros_args: Optional[List[str]] = None) 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     try:
+        if args.wait_for_subscribers > 0:
+            missing = node.wait_for_subscribers(args.wait_for_subscribers, stop)
+            if missing:
+                rospy.logwarn("%s: no subscriber after %g s on %s; starting the scenario anyway", rospy.get_name(),
+                              args.wait_for_subscribers, ", ".join(missing))
+            else:
+                rospy.loginfo("%s: every sensor topic has a subscriber; starting the scenario", rospy.get_name())
         factor = node.run(stop, duration_s=args.duration_s)
         rospy.loginfo("%s: stopped at %.2f s of simulation time (%.2fx real time); published %s",
                       rospy.get_name(), world.now_s, factor, node.published)
