@@ -167,6 +167,10 @@ def test_disabled_centres_the_head_and_stays_still(system, ros_client):
         assert len(window) > 50
         assert max(abs(p - pitch) + abs(y - yaw) for p, y in window) < 1e-6
         assert len(goals.since(requested)) == 1, "disabled sends exactly one centring goal"
+        centring = goals.since(requested)[0]
+        planned_s, sent_s = centring.goal.trajectory.header.stamp.to_sec(), centring.header.stamp.to_sec()
+        assert planned_s > 0.0, "a goal starts when it was planned (headGoalStart planned)"
+        assert 0.0 <= sent_s - planned_s <= 0.1
         assert goals.since(start) == []
         states = {(m.state, m.value) for m in system.status.since(start)}
         assert states == {("disabled", 0)}

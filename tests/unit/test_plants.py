@@ -52,6 +52,30 @@ def test_new_goal_preempts_from_its_start_time():
     assert plant.step(1.2).yaw_rad == pytest.approx(0.0)
 
 
+def _late_replan_errors_deg(start_on_arrival: bool):
+    """A goal planned at 1.2 s (the running motion's own continuation) that arrives 60 ms later."""
+    running = MinJerkTrajectory.plan([-0.2, 0.0], [0, 0], [0, 0], [-0.2, 0.6], 0.6, start_s=1.0)
+    plant = HeadPlant(initial=HeadPose(-0.2, 0.0))
+    plant.step(1.0)
+    plant.set_trajectory(sample_head_trajectory(running, start_s=1.0, rate_hz=50.0))
+    plant.step(1.26)
+    replan = sample_head_trajectory(running, start_s=1.2, rate_hz=50.0)
+    if start_on_arrival:
+        replan = HeadTrajectory(1.26, replan.points)
+    plant.set_trajectory(replan)
+    times = np.linspace(1.27, 1.7, 44)
+    return [abs(plant.step(float(t)).yaw_rad - float(running.at(float(t))[0][1])) / DEG for t in times]
+
+
+def test_a_goal_stamped_before_its_arrival_joins_the_running_motion_without_a_step():
+    # Points before the arrival are dropped and the head goes on from where the running goal has
+    # it: the late goal's path is the running one to within a hundredth of a degree.
+    assert max(_late_replan_errors_deg(start_on_arrival=False)) < 0.01
+    # Started on its arrival instead, the same goal replays the 60 ms it missed: the head falls
+    # back by that much of its motion (about 6 degrees here, near the peak speed).
+    assert max(_late_replan_errors_deg(start_on_arrival=True)) > 5.0
+
+
 def test_cancel_holds_where_the_head_is():
     plant = HeadPlant(initial=HeadPose(0.0, 0.0))
     plant.step(0.0)

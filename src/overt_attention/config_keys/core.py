@@ -49,6 +49,10 @@ KEYS: Tuple[KeySpec, ...] = (
     KeySpec("baseInterface", "base_interface", choice(("moveto", "velocity")), "moveto",
             "moveto, velocity",
             "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)"),
+    KeySpec("headGoalStart", None, choice(("planned", "arrival")), "planned", "planned, arrival",
+            "when a head goal starts: at the time it was planned (its header stamp, as a joint trajectory "
+            "controller on the node's clock honours it) or on its arrival (stamp zero, for a controller "
+            "whose clock is not the node's)"),
     KeySpec("statusRate", "status_rate_hz", number(1.0, 100.0, unit="Hz"), "10", "[1, 100] Hz",
             "rate of /overtAttention/mode"),
     KeySpec("controlRate", "control_rate_hz", number(5.0, 200.0, unit="Hz"), "50", "[5, 200] Hz",

@@ -195,10 +195,17 @@ def status_from_msg(msg: Status) -> tuple:
     return ModeName(msg.state), _STATUS_FROM_WIRE[int(msg.value)]
 
 
-def trajectory_goal_to_msg(trajectory: HeadTrajectory) -> FollowJointTrajectoryGoal:
-    """A FollowJointTrajectory goal; the header stamp is zero, meaning "start on arrival"."""
+def trajectory_goal_to_msg(trajectory: HeadTrajectory, *, stamped: bool = True) -> FollowJointTrajectoryGoal:
+    """A FollowJointTrajectory goal that starts at ``trajectory.start_s`` (its header stamp).
+
+    A trajectory controller starts a goal at its stamp, taking up a stamp in the past from where
+    the running goal is then, so a goal that took a few milliseconds to arrive still joins the
+    motion it replaces without a step. ``stamped=False`` sends stamp zero: "start on arrival".
+    """
     goal = FollowJointTrajectoryGoal()
     goal.trajectory = JointTrajectory()
+    if stamped and trajectory.start_s > 0.0:
+        goal.trajectory.header.stamp = rospy.Time.from_sec(trajectory.start_s)
     goal.trajectory.joint_names = list(HEAD_JOINT_NAMES)
     for point in trajectory.points:
         msg_point = JointTrajectoryPoint()
@@ -208,6 +215,12 @@ def trajectory_goal_to_msg(trajectory: HeadTrajectory) -> FollowJointTrajectoryG
         msg_point.time_from_start = rospy.Duration.from_sec(point.time_from_start_s)
         goal.trajectory.points.append(msg_point)
     return goal
+
+
+def goal_start_s(goal: FollowJointTrajectoryGoal, now_s: float) -> float:
+    """When a goal starts: its header stamp, or ``now_s`` for stamp zero ("start on arrival")."""
+    stamp_s = goal.trajectory.header.stamp.to_sec()
+    return stamp_s if stamp_s > 0.0 else now_s
 
 
 def trajectory_from_goal_msg(goal: FollowJointTrajectoryGoal, start_s: float) -> HeadTrajectory:

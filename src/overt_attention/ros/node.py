@@ -37,6 +37,10 @@ HEARTBEAT_PERIOD_S = 10.0
 WAIT_LOG_PERIOD_S = 5.0
 IMAGE_BUFF_SIZE = 2**24
 SHUTDOWN_CENTRE_TIMEOUT_S = 2.5
+#: A stamped head goal kept longer than this while no action server was there is sent to start on
+#: arrival: its planned start has passed. (A goal sent in the tick that planned it keeps its stamp
+#: however late the tick runs: the controller takes it up from where the running goal is.)
+PENDING_GOAL_MAX_AGE_S = 0.1
 #: When the active mode has nothing to do, the loop runs at this rate only.
 IDLE_RATE_HZ = 5.0
 
@@ -61,6 +65,8 @@ class OvertAttentionNode:
         self._first_received: Dict[str, float] = {}
         self._last_published: Optional[tuple] = None
         self._pending_goal = None
+        self._pending_goal_kept = False  # kept over ticks: no action server when it was planned
+        self._stamp_goals = config.value("headGoalStart") == "planned"
         self._last_wait_log_s = -1e9
         self._last_idle_tick_s = -1e9
         self._stopping = False
@@ -209,7 +215,8 @@ class OvertAttentionNode:
             if self._head.gh is not None:
                 self._head.cancel_goal()
         if decision.head is not None:
-            self._pending_goal = conv.trajectory_goal_to_msg(decision.head)
+            self._pending_goal = conv.trajectory_goal_to_msg(decision.head, stamped=self._stamp_goals)
+            self._pending_goal_kept = False
         if decision.base is not None:
             self._publish_base(conv.base_to_twist(decision.base))
         self._send_pending_goal()
@@ -222,8 +229,14 @@ class OvertAttentionNode:
                 rospy.loginfo("%s: head action server %s connected", rospy.get_name(), self.config.topics.head)
             else:
                 rospy.logwarn("%s: head action server %s lost", rospy.get_name(), self.config.topics.head)
-        if self._pending_goal is None or not connected:
+        if self._pending_goal is None:
+            return
+        if not connected:
+            self._pending_goal_kept = True
             return  # a goal is kept until the server is there (the heartbeat reports it)
+        stamp = self._pending_goal.trajectory.header.stamp
+        if self._pending_goal_kept and not stamp.is_zero() and rospy.get_time() - stamp.to_sec() > PENDING_GOAL_MAX_AGE_S:
+            stamp.secs, stamp.nsecs = 0, 0
         self._head.send_goal(self._pending_goal)
         self._pending_goal = None
 
@@ -291,7 +304,7 @@ class OvertAttentionNode:
             joints = self._latest.get("JointStates")
         if self._head_server_connected():
             goal = self.controller.envelope.enforce_head(plan_head_move(CENTRE_POSE, rospy.get_time(), joints))
-            self._head.send_goal(conv.trajectory_goal_to_msg(goal))
+            self._head.send_goal(conv.trajectory_goal_to_msg(goal, stamped=self._stamp_goals))
             deadline = time.monotonic() + SHUTDOWN_CENTRE_TIMEOUT_S
             while time.monotonic() < deadline:
                 state = self._head.get_state()

@@ -52,8 +52,9 @@ class HeadDriver(Protocol):
 class HeadActionServer:
     """``FollowJointTrajectory`` over a :class:`HeadDriver`, in ROS time (wall or ``/clock``).
 
-    A goal starts on arrival (the node sends header stamp zero) and succeeds once its last point's
-    time plus :data:`GOAL_SETTLE_S` has passed; feedback goes out at ``feedback_rate_hz``. A cancel
+    A goal starts at its header stamp (zero: on arrival; a stamp in the past is taken up from
+    where the running goal is then, as a joint trajectory controller does) and succeeds once its
+    last point's time plus :data:`GOAL_SETTLE_S` has passed; feedback goes out at ``feedback_rate_hz``. A cancel
     without a new goal holds the head where it is. A new goal pre-empts the running one at once, as
     a trajectory controller does it:
 
@@ -83,7 +84,7 @@ class HeadActionServer:
 
     def _follow(self, goal):
         """Follow one goal; returns the goal that pre-empted it (accepted), else None."""
-        start = rospy.get_time()
+        start = conv.goal_start_s(goal, rospy.get_time())
         try:
             trajectory = conv.trajectory_from_goal_msg(goal, start)
         except ValueError as error:
