@@ -7,8 +7,14 @@ truth (at 50 Hz) says where the head looked, the status and the head goals are s
 simulation clock. The thresholds are those of the in-process version (``tests/unit/test_social_world.py``).
 
 Social mode reads no camera image, so the node's camera topic is remapped to an unused name and
-``faceImageSize`` gives the face node's image size: the simulator then renders nothing and keeps a
-real-time factor of 2 on two loaded cores (the camera path is checked in ``test_sim_e2e.py``).
+``faceImageSize`` gives the face node's image size: the simulator then renders nothing (the camera
+path is checked in ``test_sim_e2e.py``).
+
+The world runs in real time, as it does around the robot. The node computes in wall time, so a
+faster world would shrink its budget per simulated second: at twice real time, with one core
+kept busy by another process, the walker's largest error went above 3 degrees in 3 of 12 runs
+(a node late by 0.2 s is 0.4 s of the person's walk); in real time it stayed below 1.9 degrees
+in 7 of 7.
 """
 
 from __future__ import annotations
@@ -31,8 +37,8 @@ from conftest import Process, overt_attention, wait_until
 
 pytestmark = pytest.mark.ros
 
-#: Simulation seconds per wall second; judged in simulation time, so a slower machine only takes longer.
-REAL_TIME_FACTOR = 2.0
+#: Simulation seconds per wall second: real time, the node's CPU budget on the robot.
+REAL_TIME_FACTOR = 1.0
 GROUND_TRUTH_RATE_HZ = 50.0
 CONFIG = load_config(overrides={"platform": "simulator"})
 TOPICS = CONFIG.topics
