@@ -1,6 +1,6 @@
 """Seeking over a real master: the node process and the simulator node, judged on the ground truth.
 
-The same harness as ``test_social_ros.py`` (node first, then the simulator, at twice real time,
+The same harness as ``test_social_ros.py`` (node first, then the simulator, in real time,
 no camera rendering; every time is simulation time): a person behind-left found after the first
 base turn and centred; an empty room reported as failure within 30 s, back at the start heading,
 after a first search pre-empted by ``set_mode`` during its base turn; a face turned away, and a
