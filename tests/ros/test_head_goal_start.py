@@ -75,7 +75,7 @@ def ramp_goal(rospy, stamp_s: float, yaw_start_rad: float, yaw_end_rad: float):
 
 def run_ramp(rospy, client, joints, stamp_age_s):
     """Send a ramp from the head's yaw to YAW_END_RAD stamped ``stamp_age_s`` ago (None: stamp zero);
-    returns (seconds until the result, yaw 0.1 s after sending)."""
+    returns (seconds until the result, how far the yaw moved in the first 0.1 s)."""
     wait_until(lambda: settled(joints), 10, "the head did not come to rest")
     _, yaw_now = head_of(joints.latest())
     target = YAW_END_RAD if yaw_now < YAW_END_RAD / 2 else 0.0
@@ -106,3 +106,4 @@ def test_a_goal_with_stamp_zero_starts_on_arrival(ros_client, head):
     print(f"stamp zero: done after {elapsed:.2f} s, yaw moved {moved:.3f} rad in the first 0.1 s")
     assert elapsed >= RAMP_S
     assert moved <= YAW_END_RAD * (0.1 + 0.05) / RAMP_S  # the ramp runs from its first point
+
