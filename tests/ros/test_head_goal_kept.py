@@ -12,11 +12,13 @@ import time
 
 import pytest
 
+from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+
 from conftest import Process, overt_attention, wait_until
 
 pytestmark = pytest.mark.ros
 
-HEAD_ACTION = "/pepper_dcm/Head_controller/follow_joint_trajectory"
+HEAD_ACTION = load_config(DEFAULT_CONFIG_PATH).topics.head
 
 
 def test_a_goal_kept_for_a_late_action_server_is_sent_to_start_on_arrival(ros_client):

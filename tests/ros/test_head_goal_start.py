@@ -13,11 +13,15 @@ import time
 
 import pytest
 
+from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.ros import conversions as conv
+from overt_attention.types import HeadTrajectory, TrajectoryPoint
+
 from conftest import Process, TopicWatcher, head_of, overt_attention, settled, wait_until
 
 pytestmark = pytest.mark.ros
 
-HEAD_ACTION = "/pepper_dcm/Head_controller/follow_joint_trajectory"
+HEAD_ACTION = load_config(DEFAULT_CONFIG_PATH).topics.head
 RAMP_S = 1.0
 YAW_END_RAD = 0.5
 STAMP_AGE_S = 0.5
@@ -25,9 +29,6 @@ STAMP_AGE_S = 0.5
 
 def test_conversions_stamp_the_planned_start():
     import rospy
-
-    from overt_attention.ros import conversions as conv
-    from overt_attention.types import HeadTrajectory, TrajectoryPoint
 
     trajectory = HeadTrajectory(12.25, (TrajectoryPoint(0.0, -0.2, 0.0), TrajectoryPoint(0.4, -0.2, 0.3)))
     stamped = conv.trajectory_goal_to_msg(trajectory)
@@ -60,17 +61,9 @@ def head(ros_client):
         robot.stop()
 
 
-def ramp_goal(rospy, stamp_s: float, yaw_start_rad: float, yaw_end_rad: float):
-    """A linear ramp of the yaw over RAMP_S (position-only points) from ``stamp_s`` (0: on arrival)."""
-    from control_msgs.msg import FollowJointTrajectoryGoal
-    from trajectory_msgs.msg import JointTrajectoryPoint
-
-    goal = FollowJointTrajectoryGoal()
-    goal.trajectory.header.stamp = rospy.Time.from_sec(stamp_s) if stamp_s > 0 else rospy.Time(0)
-    goal.trajectory.joint_names = ["HeadPitch", "HeadYaw"]
-    for t, yaw in ((0.0, yaw_start_rad), (RAMP_S, yaw_end_rad)):
-        goal.trajectory.points.append(JointTrajectoryPoint(positions=[-0.2, yaw], time_from_start=rospy.Duration(t)))
-    return goal
+def ramp(start_s: float, yaw_start_rad: float, yaw_end_rad: float) -> HeadTrajectory:
+    """A linear ramp of the yaw over RAMP_S (position-only points) from ``start_s``."""
+    return HeadTrajectory(start_s, (TrajectoryPoint(0.0, -0.2, yaw_start_rad), TrajectoryPoint(RAMP_S, -0.2, yaw_end_rad)))
 
 
 def run_ramp(rospy, client, joints, stamp_age_s):
@@ -79,9 +72,10 @@ def run_ramp(rospy, client, joints, stamp_age_s):
     wait_until(lambda: settled(joints), 10, "the head did not come to rest")
     _, yaw_now = head_of(joints.latest())
     target = YAW_END_RAD if yaw_now < YAW_END_RAD / 2 else 0.0
-    stamp_s = 0.0 if stamp_age_s is None else rospy.get_time() - stamp_age_s
+    now_s = rospy.get_time()
+    trajectory = ramp(now_s - (stamp_age_s or 0.0), yaw_now, target)
     sent = time.monotonic()
-    client.send_goal(ramp_goal(rospy, stamp_s, yaw_now, target))
+    client.send_goal(conv.trajectory_goal_to_msg(trajectory, stamped=stamp_age_s is not None))
     time.sleep(0.1)
     _, yaw_early = head_of(joints.latest())
     assert client.wait_for_result(rospy.Duration(5.0))
@@ -98,6 +92,7 @@ def test_a_goal_stamped_in_the_past_starts_at_its_stamp(ros_client, head):
     # The ramp's first half lies in the past: the head covers the second half's distance
     # (from where it is) in the remaining RAMP_S - STAMP_AGE_S, and the goal ends that much sooner.
     assert RAMP_S - STAMP_AGE_S - 0.05 <= elapsed <= RAMP_S - 0.2
+    assert moved >= YAW_END_RAD * (0.1 - 0.03) / (RAMP_S - STAMP_AGE_S)  # twice the on-arrival pace
 
 
 def test_a_goal_with_stamp_zero_starts_on_arrival(ros_client, head):
