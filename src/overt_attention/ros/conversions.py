@@ -8,7 +8,7 @@ exist only in this module.
 from __future__ import annotations
 
 import math
-from typing import Dict, Optional
+from typing import Optional
 
 import numpy as np
 from geometry_msgs.msg import Point, Pose2D, Twist
@@ -18,6 +18,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 import rospy
 
+from ..status_wire import STATUS_FROM_WIRE, STATUS_WIRE_VALUES
 from ..types import (
     BaseRotation,
     CameraFrame,
@@ -35,16 +36,6 @@ from .messages import FollowJointTrajectoryGoal, Status, face_detection_msg_file
 
 #: Joint order of head goals (the original node's order; the controller accepts any order).
 HEAD_JOINT_NAMES = ("HeadPitch", "HeadYaw")
-
-STATUS_WIRE_VALUES: Dict[ModeStatus, int] = {
-    ModeStatus.IDLE: 0,
-    ModeStatus.DEFAULT: -1,
-    ModeStatus.WORKING: 1,
-    ModeStatus.SUCCESS: 2,
-    ModeStatus.FAILURE: 3,
-}
-_STATUS_FROM_WIRE = {value: status for status, value in STATUS_WIRE_VALUES.items()}
-
 
 # -- inputs ----------------------------------------------------------------------------------------
 
@@ -192,7 +183,7 @@ def status_to_msg(mode: ModeName, status: ModeStatus) -> Status:
 
 
 def status_from_msg(msg: Status) -> tuple:
-    return ModeName(msg.state), _STATUS_FROM_WIRE[int(msg.value)]
+    return ModeName(msg.state), STATUS_FROM_WIRE[int(msg.value)]
 
 
 def trajectory_goal_to_msg(trajectory: HeadTrajectory, *, stamped: bool = True) -> FollowJointTrajectoryGoal:
