@@ -337,6 +337,12 @@ def angle_interpolation_args(trajectory: HeadTrajectory, now_s: float) -> Option
     return (list(HEAD_JOINTS), [[p.pitch_rad for p in points], [p.yaw_rad for p in points]], [times, list(times)], True)
 
 
+def _joint_names(names) -> List[str]:
+    """Joint names as ALMotion takes them: one name, a list, or the chain ``Head`` (HeadYaw, HeadPitch)."""
+    names = [names] if isinstance(names, str) else list(names)
+    return ["HeadYaw", "HeadPitch"] if names == ["Head"] else names
+
+
 def trajectory_from_angle_interpolation(names: Sequence[str], angles: Sequence, times: Sequence, is_absolute: bool,
                                         start_s: float, current: HeadPose) -> HeadTrajectory:
     """What an ``angleInterpolation`` call asks of the head, as a trajectory starting at ``start_s``.
@@ -345,7 +351,7 @@ def trajectory_from_angle_interpolation(names: Sequence[str], angles: Sequence, 
     value or a list per joint, relative angles; joints not named hold where they are. ValueError
     for what ALMotion would refuse (unknown names, lengths that differ, times not increasing).
     """
-    names = ["HeadYaw", "HeadPitch"] if list(names) == ["Head"] else list(names)
+    names = _joint_names(names)
     if not names or any(n not in HEAD_JOINTS for n in names) or len(set(names)) != len(names):
         raise ValueError(f"head joint names must be HeadYaw and/or HeadPitch; got {list(names)}")
     if len(names) == 1 and not isinstance(angles[0], (list, tuple)):
@@ -390,7 +396,7 @@ def set_angles_args(pose: HeadPose, fraction_max_speed: float) -> Tuple[List[str
 
 def pose_from_set_angles(names: Sequence[str], angles: Sequence[float], current: HeadPose) -> HeadPose:
     """The head target of a ``setAngles`` call (joints not named keep their current angle)."""
-    names = ["HeadYaw", "HeadPitch"] if list(names) == ["Head"] else list(names)
+    names = _joint_names(names)
     if isinstance(angles, (int, float)):
         angles = [angles]
     if len(names) != len(angles) or any(n not in HEAD_JOINTS for n in names):
