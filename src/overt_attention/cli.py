@@ -1,4 +1,4 @@
-"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``sim``, ``demo``."""
+"""The ``overt-attention`` command: ``node``, ``naoqi``, ``check-config``, ``standin-robot``, ``standin-naoqi``, ``sim``, ``demo``."""
 
 from __future__ import annotations
 
@@ -52,6 +52,40 @@ def _sim(rest: List[str]) -> int:
     return sim_node.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
 
 
+def _naoqi(args: argparse.Namespace) -> int:
+    from .naoqi import QiMissingError, require_qi
+
+    try:
+        require_qi()
+    except QiMissingError as error:
+        print(f"overt-attention naoqi: {error}", file=sys.stderr)
+        return 1
+    from .naoqi.robot import NaoqiSettings
+    from .naoqi import shell
+
+    width, _, height = args.resolution.partition("x")
+    try:
+        size = (int(width), int(height))
+    except ValueError:
+        print(f"overt-attention naoqi: --resolution must be WxH (e.g. 320x240); got {args.resolution!r}", file=sys.stderr)
+        return 1
+    settings = NaoqiSettings(url=args.url, width_px=size[0], height_px=size[1], head_command=args.head_command)
+    return shell.main(args.config, settings)
+
+
+def _standin_naoqi(rest: List[str]) -> int:
+    from .naoqi import QiMissingError, require_qi
+
+    try:
+        require_qi()
+    except QiMissingError as error:
+        print(f"overt-attention standin-naoqi: {error}", file=sys.stderr)
+        return 1
+    from .naoqi import standin_naoqi
+
+    return standin_naoqi.main(rest)
+
+
 def _demo(args: argparse.Namespace) -> int:
     from . import demo
 
@@ -64,6 +98,16 @@ def main(argv: Optional[List[str]] = None) -> int:
 
     p_node = sub.add_parser("node", help="run the overtAttention ROS node")
     p_node.add_argument("--config", help="configuration file (default: the package's config/overtAttentionConfiguration.ini)")
+
+    p_naoqi = sub.add_parser("naoqi", help="run overt attention on a NAOqi robot, without ROS (needs qi)")
+    p_naoqi.add_argument("--url", default="tcp://127.0.0.1:9559", help="the robot's NAOqi endpoint, tcp://ROBOT:9559")
+    p_naoqi.add_argument("--config", help="configuration file (default: the package's config/overtAttentionConfiguration.ini)")
+    p_naoqi.add_argument("--resolution", default="320x240", help="top camera resolution WxH (an ALVideoDevice size)")
+    p_naoqi.add_argument("--head-command", default="interpolation", choices=("interpolation", "stream"),
+                         help="head trajectories as ALMotion.angleInterpolation calls, or streamed with setAngles")
+
+    sub.add_parser("standin-naoqi", help="run a stand-in NAOqi robot driven by the simulator (for tests)",
+                   add_help=False)
 
     p_check = sub.add_parser("check-config", help="validate a configuration file without ROS")
     p_check.add_argument("file")
@@ -87,10 +131,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _standin_robot(args, rest)
     if args.command == "sim":
         return _sim(rest)
+    if args.command == "standin-naoqi":
+        return _standin_naoqi(rest)
     if rest:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     if args.command == "check-config":
         return _check_config(args)
+    if args.command == "naoqi":
+        return _naoqi(args)
     return _demo(args)
 
 

@@ -45,7 +45,7 @@ def make_service(set_mode: SetMode, get_mode: GetMode):
             self._lock = threading.Lock()
             self._last: Optional[Tuple[str, int]] = None
 
-        @qi.bind(qi.Int32, [qi.String, qi.Float, qi.Float, qi.Float])
+        @qi.bind(qi.Int32, [qi.String, qi.Double, qi.Double, qi.Double])
         def setMode(self, state, x, y, z):  # noqa: N802 (NAOqi's naming)
             try:
                 location = (float(x), float(y), float(z))

@@ -101,6 +101,13 @@ class ALMotion:
         end_s = built.start_s + built.duration_s
         self._world.wait(lambda: self._head_task != task or self._world.sim_now() >= end_s, MAX_BLOCK_S)
 
+    @qi.bind(qi.Void, [qi.List(qi.String)])
+    def killTasksUsingResources(self, resourceNames):  # noqa: N802
+        self._rec.add("ALMotion", "killTasksUsingResources", resourceNames)
+        if any(name in ("HeadYaw", "HeadPitch", "Head") for name in resourceNames):
+            self.take_head()
+            self._world.stop_head()
+
     @qi.bind(qi.Void, [qi.Dynamic, qi.Dynamic, qi.Float])
     def setAngles(self, names, angles, fractionMaxSpeed):  # noqa: N802
         self._rec.add("ALMotion", "setAngles", names, angles, fractionMaxSpeed)

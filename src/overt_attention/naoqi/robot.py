@@ -1,0 +1,319 @@
+"""The robot side of the NAOqi shell: its services read into the core's types, and commands sent.
+
+Why a reader thread: every NAOqi read is a round trip, so none happens in the control tick.
+Reader threads poll the head, odometry and ALMemory's perception keys (one ``getListData`` call)
+at the input rate and the camera at the image rate, convert through :mod:`.conversions` and keep
+the latest value of each input; the tick only takes a snapshot. Commands are sent asynchronously
+(``angleInterpolation`` and ``moveTo`` block on the robot until their motion ends), so nothing the
+robot does can stop the loop.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional, Tuple
+
+from ..geometry import CAMERAS, CameraModel
+from ..types import BaseRotation, CameraFrame, Decision, FaceFrame, HeadPose, HeadTrajectory, Percepts, SoundDirection
+from . import conversions as conv
+
+LOGGER = logging.getLogger(__name__)
+
+SUBSCRIBER = "OvertAttention"
+CLOCK_PROBE_KEY = "OvertAttention/ClockProbe"
+#: A robot stamp mapped further than this from its arrival is not trusted (another clock).
+MAX_STAMP_GAP_S = 2.0
+HEAD_ROLES = ("joints", "pose")
+CENTRE_TIMEOUT_S = 3.0
+
+
+@dataclass(frozen=True)
+class NaoqiSettings:
+    """What the NAOqi shell needs beyond the core's configuration."""
+
+    url: str
+    width_px: int = 320
+    height_px: int = 240
+    camera_fps: int = 15
+    input_rate_hz: float = 50.0
+    image_rate_hz: float = 10.0
+    head_command: str = "interpolation"  # interpolation (angleInterpolation) or stream (setAngles)
+    stream_speed_fraction: float = 1.0
+    min_sound_confidence: float = 0.3
+    extractor_period_ms: int = 100
+    fallback_face_latency_s: float = 0.1
+    fallback_sound_latency_s: float = 0.05
+
+    def problems(self) -> List[str]:
+        found = []
+        try:
+            conv.resolution_index(self.width_px, self.height_px)
+        except ValueError as error:
+            found.append(str(error))
+        if self.head_command not in ("interpolation", "stream"):
+            found.append(f"head command must be interpolation or stream; got {self.head_command!r}")
+        for name in ("input_rate_hz", "image_rate_hz"):
+            if not 0.5 <= getattr(self, name) <= 200.0:
+                found.append(f"{name} must be in [0.5, 200]; got {getattr(self, name)}")
+        if not 0.0 < self.stream_speed_fraction <= 1.0:
+            found.append(f"stream speed fraction must be in (0, 1]; got {self.stream_speed_fraction}")
+        return found
+
+
+class ClockMap:
+    """Robot-clock stamps onto the shell's clock: ``local = robot + offset_s``.
+
+    Measured with ALMemory: a key is inserted and its insertion time read back with
+    ``getTimestamp``; the insertion happened between the call's send and its answer, so the
+    probe with the shortest round trip bounds the offset best (± half that round trip).
+    """
+
+    def __init__(self, clock: Callable[[], float]) -> None:
+        self._clock = clock
+        self.offset_s: Optional[float] = None
+        self.uncertainty_s = math.inf
+
+    def measure(self, memory, probes: int = 5) -> None:
+        best: Optional[Tuple[float, float]] = None
+        for n in range(probes):
+            sent = self._clock()
+            memory.insertData(CLOCK_PROBE_KEY, n)
+            _value, seconds, micro = memory.getTimestamp(CLOCK_PROBE_KEY)
+            back = self._clock()
+            offset = 0.5 * (sent + back) - conv.stamp_from_naoqi([seconds, micro])
+            if best is None or back - sent < best[1]:
+                best = (offset, back - sent)
+        assert best is not None
+        self.offset_s, self.uncertainty_s = best[0], 0.5 * best[1]
+
+
+def _guard(name: str, body: Callable[[], None], period_s: float, stop: threading.Event, errors: Dict[str, int]) -> None:
+    """Run ``body`` every ``period_s`` until ``stop``; an exception is logged and counted, never fatal."""
+    next_s = time.monotonic()
+    while not stop.is_set():
+        try:
+            body()
+        except Exception as error:  # noqa: BLE001 - a reader must survive anything the robot sends
+            errors[name] = errors.get(name, 0) + 1
+            if errors[name] in (1, 10, 100) or errors[name] % 1000 == 0:
+                LOGGER.error("%s failed (%d times so far): %s", name, errors[name], error)
+        next_s = max(next_s + period_s, time.monotonic())
+        stop.wait(max(0.0, next_s - time.monotonic()))
+
+
+class NaoqiRobot:
+    """Reads the robot into the latest percepts and sends the core's decisions to ALMotion."""
+
+    def __init__(self, session, settings: NaoqiSettings, *, camera: str, projection: str,
+                 clock: Callable[[], float] = time.monotonic, on_percept: Optional[Callable[[], None]] = None) -> None:
+        self.settings = settings
+        self.clock = clock
+        self.model = CameraModel.for_camera(CAMERAS[camera], settings.width_px, settings.height_px, projection=projection)
+        self.motion = session.service("ALMotion")
+        self.memory = session.service("ALMemory")
+        self.video = session.service("ALVideoDevice")
+        self.extractors = {name: session.service(name) for name in
+                           ("ALFaceDetection", "ALPeoplePerception", "ALGazeAnalysis", "ALSoundLocalization")}
+        self.awareness = session.service("ALBasicAwareness")
+        self.clock_map = ClockMap(clock)
+        self.errors: Dict[str, int] = {}
+        self.received_s: Dict[str, float] = {}
+        self._latest: Dict[str, object] = {}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._threads: List[threading.Thread] = []
+        self._on_percept = on_percept
+        self._camera_handle: Optional[str] = None
+        self._awareness_paused_by_us = False
+        self._stamp_warned = False
+        self._stream: Optional[HeadTrajectory] = None
+        self._raw_sound_stamp = math.nan
+
+    # -- start and stop ------------------------------------------------------------------------------
+    def start(self) -> None:
+        """Pause ALBasicAwareness, subscribe the extractors and the camera, measure the clock, read."""
+        self._pause_awareness()
+        s = self.settings
+        for name, extractor in self.extractors.items():
+            if name == "ALSoundLocalization":
+                extractor.subscribe(SUBSCRIBER)
+            else:
+                extractor.subscribe(SUBSCRIBER, s.extractor_period_ms, 0.0)
+        self._camera_handle = self.video.subscribeCamera(
+            SUBSCRIBER, 0, conv.resolution_index(s.width_px, s.height_px), conv.RGB_COLOUR_SPACE, s.camera_fps)
+        self.clock_map.measure(self.memory)
+        LOGGER.info("robot clock offset %.6f s (+/- %.1f ms)", self.clock_map.offset_s, 1e3 * self.clock_map.uncertainty_s)
+        if not self.motion.robotIsWakeUp():
+            LOGGER.error("the robot is resting (stiffness off): it will not move until woken up (ALMotion.wakeUp)")
+        for name, body, rate in (("robot-inputs", self.poll_inputs, s.input_rate_hz),
+                                 ("robot-camera", self.poll_camera, s.image_rate_hz)):
+            thread = threading.Thread(target=_guard, args=(name, body, 1.0 / rate, self._stop, self.errors),
+                                      name=name, daemon=True)
+            thread.start()
+            self._threads.append(thread)
+
+    def _pause_awareness(self) -> None:
+        if self.awareness.isEnabled() and not self.awareness.isAwarenessPaused():
+            self.awareness.pauseAwareness()
+            self._awareness_paused_by_us = True
+            LOGGER.info("ALBasicAwareness paused while overt attention drives the head")
+
+    def stop(self, centre: Optional[HeadTrajectory]) -> None:
+        """Stop reading, stop the base, centre the head (waits at most a few seconds), restore awareness."""
+        self._stop.set()
+        for thread in self._threads:
+            thread.join(timeout=2.0)
+        steps: List[Tuple[str, Callable[[], object]]] = [("stop the base", self.motion.stopMove)]
+        if centre is not None:
+            steps.append(("centre the head", lambda: self._centre(centre)))
+        steps += [(f"unsubscribe {name}", lambda e=extractor: e.unsubscribe(SUBSCRIBER)) for name, extractor in self.extractors.items()]
+        if self._camera_handle is not None:
+            steps.append(("unsubscribe the camera", lambda: self.video.unsubscribe(self._camera_handle)))
+        if self._awareness_paused_by_us:
+            steps.append(("resume ALBasicAwareness", self.awareness.resumeAwareness))
+        for what, step in steps:
+            try:
+                step()
+            except Exception as error:  # noqa: BLE001 - every step is tried, whatever failed before
+                LOGGER.error("on exit, could not %s: %s", what, error)
+
+    def _centre(self, centre: HeadTrajectory) -> None:
+        """Centre with one ``angleInterpolation`` (whatever the head command), waiting for it a while."""
+        args = conv.angle_interpolation_args(centre, self.clock())
+        if args is not None:
+            self.motion.angleInterpolation(*args, _async=True).value(int(CENTRE_TIMEOUT_S * 1000))
+
+    # -- inputs ----------------------------------------------------------------------------------------
+    def _store(self, role: str, value: object, arrival_s: float) -> None:
+        if value is None:
+            return
+        with self._lock:
+            self._latest[role] = value
+            self.received_s[role] = arrival_s
+
+    def poll_inputs(self) -> None:
+        """One round of the head, odometry and perception keys."""
+        sent = self.clock()
+        angles = self.motion.getAngles(conv.HEAD_JOINTS, True)
+        stamp = 0.5 * (sent + self.clock())
+        self._store("joints", conv.joints_from_angles(angles, stamp), stamp)
+        sent = self.clock()
+        position = self.motion.getRobotPosition(True)
+        stamp = 0.5 * (sent + self.clock())
+        self._store("pose", conv.pose_from_robot_position(position, stamp), stamp)
+        self._poll_perception()
+
+    def _poll_perception(self) -> None:
+        faces_value, people_value, sound_value = self.memory.getListData(
+            [conv.FACE_DETECTED_KEY, conv.PEOPLE_DETECTED_KEY, conv.SOUND_LOCATED_KEY])
+        arrival = self.clock()
+        new = False
+        previous_faces = self.latest("faces")
+        people = conv.people_from_people_detected(people_value)
+        if people:
+            gaze = self.memory.getListData([conv.looking_at_robot_key(p.person_id) for p in people])
+            people = tuple(conv.PersonSighting(p.person_id, p.distance_m, p.pitch_rad, p.yaw_rad, bool(g))
+                           for p, g in zip(people, gaze))
+        faces = conv.faces_from_face_detected(faces_value, self.model, offset_s=self._offset(), people=people)
+        if faces is not None and (previous_faces is None or faces.stamp_s != previous_faces.stamp_s):
+            faces = FaceFrame(self._trusted(faces.stamp_s, arrival, self.settings.fallback_face_latency_s), faces.faces)
+            self._store("faces", faces, arrival)
+            new = True
+        sound = conv.sound_from_sound_located(sound_value, offset_s=self._offset(),
+                                              min_confidence=self.settings.min_sound_confidence)
+        previous_sound = self._raw_sound_stamp
+        if sound is not None and sound.stamp_s != previous_sound:
+            self._raw_sound_stamp = sound.stamp_s
+            trusted = self._trusted(sound.stamp_s, arrival, self.settings.fallback_sound_latency_s)
+            self._store("sound", SoundDirection(trusted, sound.azimuth_rad), arrival)
+            new = True
+        if new and self._on_percept is not None:
+            self._on_percept()
+
+    def _offset(self) -> float:
+        return self.clock_map.offset_s or 0.0
+
+    def _trusted(self, stamp_s: float, arrival_s: float, latency_s: float) -> float:
+        """The mapped capture time, or arrival minus the configured latency when the robot's clock disagrees."""
+        if arrival_s - MAX_STAMP_GAP_S <= stamp_s <= arrival_s + 0.05:
+            return stamp_s
+        if not self._stamp_warned:
+            self._stamp_warned = True
+            LOGGER.warning("a robot stamp maps %.3f s from its arrival: percepts are dated by arrival minus "
+                           "their latency instead", stamp_s - arrival_s)
+        return arrival_s - latency_s
+
+    def poll_camera(self) -> None:
+        container = self.video.getImageRemote(self._camera_handle)
+        arrival = self.clock()
+        frame = conv.image_from_container(container, offset_s=self._offset())
+        previous = self.latest("image")
+        if previous is None or frame.stamp_s != previous.stamp_s:
+            self._store("image", CameraFrame(self._trusted(frame.stamp_s, arrival, 0.0), frame.pixels), arrival)
+
+    def latest(self, role: str):
+        with self._lock:
+            return self._latest.get(role)
+
+    def snapshot(self) -> Percepts:
+        with self._lock:
+            latest = dict(self._latest)
+        return Percepts(joints=latest.get("joints"), faces=latest.get("faces"), sound=latest.get("sound"),
+                        pose=latest.get("pose"), image=latest.get("image"))
+
+    # -- commands --------------------------------------------------------------------------------------
+    def act(self, decision: Decision, now_s: float) -> None:
+        """Send what the tick decided: cancel, the head goal, the base command (never waits)."""
+        if decision.cancel_head and decision.head is None:
+            self._stream = None
+            self.motion.killTasksUsingResources(conv.HEAD_JOINTS, _async=True)
+        if decision.head is not None:
+            self._send_head(decision.head, self.clock())
+        elif self._stream is not None:
+            self._stream_step(self.clock())
+        if decision.base is not None:
+            method, args = conv.base_call(decision.base)
+            getattr(self.motion, method)(*args, _async=True)
+
+    def _send_head(self, trajectory: HeadTrajectory, now_s: float):
+        if self.settings.head_command == "stream":
+            self._stream = trajectory
+            return self._stream_step(now_s)
+        args = conv.angle_interpolation_args(trajectory, now_s)
+        if args is None:
+            return None
+        return self.motion.angleInterpolation(*args, _async=True)
+
+    def _stream_step(self, now_s: float):
+        """``setAngles`` towards where the trajectory will be one input period from now."""
+        trajectory = self._stream
+        if trajectory is None:
+            return None
+        t = now_s + 1.0 / self.settings.input_rate_hz - trajectory.start_s
+        if t >= trajectory.duration_s:
+            self._stream = None
+        pose = _pose_at(trajectory, t)
+        names, angles, fraction = conv.set_angles_args(pose, self.settings.stream_speed_fraction)
+        return self.motion.setAngles(names, angles, fraction, _async=True)
+
+
+def _pose_at(trajectory: HeadTrajectory, t_s: float) -> HeadPose:
+    """The trajectory's pose ``t_s`` after its start, linear between its points (held after the end)."""
+    points = trajectory.points
+    if t_s >= points[-1].time_from_start_s:
+        return trajectory.final
+    previous = None
+    for point in points:
+        if point.time_from_start_s >= t_s:
+            if previous is None:
+                return HeadPose(point.pitch_rad, point.yaw_rad)
+            span = point.time_from_start_s - previous.time_from_start_s
+            w = (t_s - previous.time_from_start_s) / span if span > 0 else 1.0
+            return HeadPose(previous.pitch_rad + w * (point.pitch_rad - previous.pitch_rad),
+                            previous.yaw_rad + w * (point.yaw_rad - previous.yaw_rad))
+        previous = point
+    return trajectory.final
