@@ -1,0 +1,102 @@
+"""Social and seeking modes through the NAOqi shell over the real protocol, judged on the ground truth.
+
+Faces reach the shell as ALFaceDetection's ``FaceDetected`` angles (distance and mutual gaze from
+ALPeoplePerception and ALGazeAnalysis), voices as ``SoundLocated``; the world runs in real time
+from the moment the mode is set. Thresholds are the ROS tests' (``tests/ros/test_social_ros.py``,
+``tests/ros/test_seeking_ros.py``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from naoqi_harness import NaoqiRun, person, wait_until
+
+
+def run_scenario(scenario: str, mode: str, until_s: float) -> NaoqiRun:
+    run = NaoqiRun(scenario)
+    try:
+        assert run.oa.setMode(mode, 0.0, 0.0, 0.0) == 1
+        run.start_world()
+        run.wait_sim(until_s)
+    except BaseException:
+        run.close()
+        raise
+    return run
+
+
+@pytest.fixture(scope="module")
+def one_person():
+    run = run_scenario("one_person", "social", 6.0)
+    yield run
+    run.close()
+
+
+def test_social_attends_a_face_and_mutual_gaze_gives_success(one_person):
+    truths = one_person.truths
+    centred = [t["stamp_s"] for t in truths if person(t, "amara")["angle_from_axis_rad"] < math.radians(3.0)]
+    assert centred, "the face was never within 3 deg of the optical axis\n" + one_person.logs()
+    last_second = [math.degrees(person(t, "amara")["angle_from_axis_rad"]) for t in truths if t["stamp_s"] >= 5.0]
+    print(f"one person: face within 3 deg from {centred[0]:.2f} s; last second within {max(last_second):.2f} deg")
+    assert centred[0] < 3.0 and max(last_second) < 3.0
+    assert one_person.mode() == ("social", 2)
+    gaze = [c for c in one_person.calls("ALMemory") if c["method"] == "getListData"
+            and any("IsLookingAtRobot" in k for k in c["args"][0])]
+    assert gaze, "mutual gaze was not read from ALGazeAnalysis's IsLookingAtRobot"
+
+
+@pytest.fixture(scope="module")
+def behind():
+    run = run_scenario("person_behind", "social", 12.0)
+    yield run
+    run.close()
+
+
+def test_social_turns_to_a_voice_from_behind_then_finds_and_centres_the_face(behind):
+    onset_s = 3.0  # person_behind.yaml: amara speaks from 3 s on
+    truths = behind.truths
+    assert not any(person(t, "amara")["face_visible"] for t in truths if t["stamp_s"] <= onset_s)
+    turns = [c for c in behind.calls("ALMotion") if c["method"] in ("moveTo", "move")]
+    assert turns, "no base command was sent\n" + behind.logs()
+    heading_deg = max(math.degrees(t["base_heading_unwrapped_rad"]) for t in truths)
+    end = [math.degrees(person(t, "amara")["angle_from_axis_rad"]) for t in truths if t["stamp_s"] >= 10.0]
+    print(f"person behind: {len(turns)} base calls (first {turns[0]['method']}{tuple(turns[0]['args'])}), "
+          f"heading up to {heading_deg:.1f} deg; after 10 s the face within {max(end):.2f} deg")
+    assert heading_deg >= 60.0
+    assert end and max(end) < 5.0, behind.logs()
+
+
+def seeking_result(run: NaoqiRun, limit_s: float):
+    wait_until(lambda: run.mode()[1] in (2, 3), limit_s, f"no seeking result; mode {run.mode()}\n" + run.logs(), 0.1)
+    return run.mode(), run.sim_now()
+
+
+def test_seeking_finds_a_person_behind():
+    run = NaoqiRun("person_behind")
+    try:
+        assert run.oa.setMode("seeking", 0.0, 0.0, 0.0) == 1
+        run.start_world()
+        (state, value), at_s = seeking_result(run, 40.0)
+        amara = person(run.truth(), "amara")
+        print(f"seeking, person behind: ({state}, {value}) at {at_s:.2f} s, face {math.degrees(amara['angle_from_axis_rad']):.2f} deg "
+              f"from the axis")
+        assert (state, value) == ("seeking", 2)
+        assert amara["face_visible"]
+    finally:
+        run.close()
+
+
+def test_seeking_fails_in_an_empty_room():
+    run = NaoqiRun("empty_room")
+    try:
+        assert run.oa.setMode("seek", 0.0, 0.0, 0.0) == 1
+        run.start_world()
+        (state, value), at_s = seeking_result(run, 45.0)
+        heading_deg = math.degrees(run.truth()["base_heading_unwrapped_rad"])
+        print(f"seeking, empty room: ({state}, {value}) at {at_s:.2f} s; base turned {heading_deg:.1f} deg in all")
+        assert (state, value) == ("seeking", 3)
+        assert abs(heading_deg) >= 270.0  # it looked all round
+    finally:
+        run.close()
