@@ -69,7 +69,7 @@ def _naoqi(args: argparse.Namespace) -> int:
     except ValueError:
         print(f"overt-attention naoqi: --resolution must be WxH (e.g. 320x240); got {args.resolution!r}", file=sys.stderr)
         return 1
-    settings = NaoqiSettings(url=args.url, width_px=size[0], height_px=size[1], head_command=args.head_command)
+    settings = NaoqiSettings(url=args.url, listen=args.listen, width_px=size[0], height_px=size[1], head_command=args.head_command)
     return shell.main(args.config, settings)
 
 
@@ -102,6 +102,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     p_naoqi = sub.add_parser("naoqi", help="run overt attention on a NAOqi robot, without ROS (needs qi)")
     p_naoqi.add_argument("--url", default="tcp://127.0.0.1:9559", help="the robot's NAOqi endpoint, tcp://ROBOT:9559")
     p_naoqi.add_argument("--config", help="configuration file (default: the package's config/overtAttentionConfiguration.ini)")
+    p_naoqi.add_argument("--listen", default="tcp://127.0.0.1:0",
+                         help="where this process serves OvertAttention to the robot's clients: the default when it "
+                              "runs on the robot; tcp://ADDRESS:0 with an address the robot reaches when it runs elsewhere")
     p_naoqi.add_argument("--resolution", default="320x240", help="top camera resolution WxH (an ALVideoDevice size)")
     p_naoqi.add_argument("--head-command", default="interpolation", choices=("interpolation", "stream"),
                          help="head trajectories as ALMotion.angleInterpolation calls, or streamed with setAngles")

@@ -139,3 +139,21 @@ def test_on_exit_the_base_stops_the_head_centres_and_awareness_resumes(run):
         methods = [c["method"] for c in run.calls(service)]
         assert "unsubscribe" in methods, f"{service} was not unsubscribed: {methods}"
     assert "OvertAttention" not in [s["name"] for s in run.session.services()]
+
+
+def test_location_with_the_head_streamed_by_set_angles():
+    run = NaoqiRun("one_person", "--head-command", "stream")
+    try:
+        run.start_world()
+        face = tuple(person(run.truth(), "amara")["face_centre_m"])
+        misses = []
+        for point in (GREEN_BOX_M, face):
+            assert run.oa.setMode("location", *point) == 1
+            misses.append(axis_miss_deg(settle(run), point))
+        methods = [c["method"] for c in run.calls("ALMotion")]
+        print(f"streamed: misses {[round(m, 3) for m in misses]} deg; {methods.count('setAngles')} setAngles calls, "
+              f"{methods.count('angleInterpolation')} angleInterpolation")
+        assert max(misses) < 0.5, run.logs()
+        assert methods.count("setAngles") >= 10 and methods.count("angleInterpolation") == 0
+    finally:
+        run.close()

@@ -36,6 +36,7 @@ class NaoqiSettings:
     """What the NAOqi shell needs beyond the core's configuration."""
 
     url: str
+    listen: str = "tcp://127.0.0.1:0"
     width_px: int = 320
     height_px: int = 240
     camera_fps: int = 15
@@ -132,6 +133,7 @@ class NaoqiRobot:
         self._stamp_warned = False
         self._stream: Optional[HeadTrajectory] = None
         self._raw_sound_stamp = math.nan
+        self._fov_checked = False
 
     # -- start and stop ------------------------------------------------------------------------------
     def start(self) -> None:
@@ -251,9 +253,23 @@ class NaoqiRobot:
         container = self.video.getImageRemote(self._camera_handle)
         arrival = self.clock()
         frame = conv.image_from_container(container, offset_s=self._offset())
+        if not self._fov_checked:
+            self._fov_checked = True
+            self._check_field_of_view(container)
         previous = self.latest("image")
         if previous is None or frame.stamp_s != previous.stamp_s:
             self._store("image", CameraFrame(self._trusted(frame.stamp_s, arrival, 0.0), frame.pixels), arrival)
+
+    def _check_field_of_view(self, container) -> None:
+        """Warn once when the camera reports another field of view than the configured camera's."""
+        if len(container) < 12:
+            return
+        hfov_deg = abs(math.degrees(float(container[8]) - float(container[10])))
+        vfov_deg = abs(math.degrees(float(container[11]) - float(container[9])))
+        expected = (math.degrees(self.model.hfov_rad), math.degrees(self.model.vfov_rad))
+        if abs(hfov_deg - expected[0]) > 1.0 or abs(vfov_deg - expected[1]) > 1.0:
+            LOGGER.warning("the camera reports a %.1f x %.1f deg field of view; the configured camera has %.1f x %.1f deg: "
+                           "faces and images are converted with the configured one", hfov_deg, vfov_deg, *expected)
 
     def latest(self, role: str):
         with self._lock:

@@ -57,6 +57,8 @@ class NaoqiShell:
 
     def start(self) -> None:
         self.robot.start()
+        # The service is served from this process: robot-side clients connect to this endpoint.
+        self._session.listen(self.robot.settings.listen)
         self._service_id = self._session.registerService(SERVICE_NAME, self.service)
         LOGGER.info("serving %s (setMode, getMode, modeChanged); mode disabled", SERVICE_NAME)
         self.service.publish()
