@@ -8,30 +8,32 @@ from the moment the mode is set. Thresholds are the ROS tests' (``tests/ros/test
 
 from __future__ import annotations
 
+import contextlib
 import math
+from typing import Iterator
 
 import pytest
 
 from naoqi_harness import NaoqiRun, person, wait_until
 
 
-def run_scenario(scenario: str, mode: str, until_s: float) -> NaoqiRun:
+@contextlib.contextmanager
+def scenario_run(scenario: str, mode: str, until_s: float) -> Iterator[NaoqiRun]:
+    """The scenario started with ``mode`` set, run until ``until_s`` of simulation time."""
     run = NaoqiRun(scenario)
     try:
         assert run.oa.setMode(mode, 0.0, 0.0, 0.0) == 1
         run.start_world()
         run.wait_sim(until_s)
-    except BaseException:
+        yield run
+    finally:
         run.close()
-        raise
-    return run
 
 
 @pytest.fixture(scope="module")
 def one_person():
-    run = run_scenario("one_person", "social", 6.0)
-    yield run
-    run.close()
+    with scenario_run("one_person", "social", 6.0) as run:
+        yield run
 
 
 def test_social_attends_a_face_and_mutual_gaze_gives_success(one_person):
@@ -49,9 +51,8 @@ def test_social_attends_a_face_and_mutual_gaze_gives_success(one_person):
 
 @pytest.fixture(scope="module")
 def behind():
-    run = run_scenario("person_behind", "social", 12.0)
-    yield run
-    run.close()
+    with scenario_run("person_behind", "social", 12.0) as run:
+        yield run
 
 
 def test_social_turns_to_a_voice_from_behind_then_finds_and_centres_the_face(behind):
@@ -68,35 +69,30 @@ def test_social_turns_to_a_voice_from_behind_then_finds_and_centres_the_face(beh
     assert end and max(end) < 5.0, behind.logs()
 
 
-def seeking_result(run: NaoqiRun, limit_s: float):
-    wait_until(lambda: run.mode()[1] in (2, 3), limit_s, f"no seeking result; mode {run.mode()}\n" + run.logs(), 0.1)
-    return run.mode(), run.sim_now()
+def seek(scenario: str, request: str, limit_s: float):
+    """Seek in a scenario started with the request: ((state, value), simulation time, final truth)."""
+    run = NaoqiRun(scenario)
+    try:
+        assert run.oa.setMode(request, 0.0, 0.0, 0.0) == 1
+        run.start_world()
+        wait_until(lambda: run.mode()[1] in (2, 3), limit_s, f"no seeking result; mode {run.mode()}\n" + run.logs(), 0.1)
+        return run.mode(), run.sim_now(), run.truth()
+    finally:
+        run.close()
 
 
 def test_seeking_finds_a_person_behind():
-    run = NaoqiRun("person_behind")
-    try:
-        assert run.oa.setMode("seeking", 0.0, 0.0, 0.0) == 1
-        run.start_world()
-        (state, value), at_s = seeking_result(run, 40.0)
-        amara = person(run.truth(), "amara")
-        print(f"seeking, person behind: ({state}, {value}) at {at_s:.2f} s, face {math.degrees(amara['angle_from_axis_rad']):.2f} deg "
-              f"from the axis")
-        assert (state, value) == ("seeking", 2)
-        assert amara["face_visible"]
-    finally:
-        run.close()
+    (state, value), at_s, truth = seek("person_behind", "seeking", 40.0)
+    amara = person(truth, "amara")
+    print(f"seeking, person behind: ({state}, {value}) at {at_s:.2f} s, face {math.degrees(amara['angle_from_axis_rad']):.2f} deg "
+          f"from the axis")
+    assert (state, value) == ("seeking", 2)
+    assert amara["face_visible"]
 
 
 def test_seeking_fails_in_an_empty_room():
-    run = NaoqiRun("empty_room")
-    try:
-        assert run.oa.setMode("seek", 0.0, 0.0, 0.0) == 1
-        run.start_world()
-        (state, value), at_s = seeking_result(run, 45.0)
-        heading_deg = math.degrees(run.truth()["base_heading_unwrapped_rad"])
-        print(f"seeking, empty room: ({state}, {value}) at {at_s:.2f} s; base turned {heading_deg:.1f} deg in all")
-        assert (state, value) == ("seeking", 3)
-        assert abs(heading_deg) >= 270.0  # it looked all round
-    finally:
-        run.close()
+    (state, value), at_s, truth = seek("empty_room", "seek", 45.0)
+    heading_deg = math.degrees(truth["base_heading_unwrapped_rad"])
+    print(f"seeking, empty room: ({state}, {value}) at {at_s:.2f} s; base turned {heading_deg:.1f} deg in all")
+    assert (state, value) == ("seeking", 3)
+    assert abs(heading_deg) >= 270.0  # it looked all round

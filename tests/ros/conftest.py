@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import socket
-import subprocess
 import sys
 import tempfile
 import threading
 import time
 import xmlrpc.client
 from pathlib import Path
-from typing import Callable, List, Optional
+from typing import List
 
 import pytest
 
@@ -43,6 +41,9 @@ os.environ.update(
 )
 os.environ.pop("ROS_IP", None)
 sys.path.insert(0, str(BUILD / "python"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from processes import LoggedProcess, wait_until  # noqa: E402  (the tests folder, just put on the path)
 
 
 def child_env(**extra: str) -> dict:
@@ -56,46 +57,11 @@ def child_env(**extra: str) -> dict:
     return env
 
 
-class Process:
-    """A node under test, its output in a log file that is printed when a test fails."""
+class Process(LoggedProcess):
+    """A node under test (see :class:`processes.LoggedProcess`), with the loopback master's environment."""
 
     def __init__(self, name: str, args: List[str], **env: str) -> None:
-        self.name = name
-        self.log_path = _TMP / f"{name}-{time.monotonic_ns()}.log"
-        self._log = open(self.log_path, "w")
-        self.popen = subprocess.Popen(
-            args, stdout=self._log, stderr=subprocess.STDOUT, env=child_env(**env), cwd=str(REPO),
-            start_new_session=True,
-        )
-
-    def log(self) -> str:
-        if not self._log.closed:
-            self._log.flush()
-        return self.log_path.read_text()
-
-    def stop(self, sig: int = signal.SIGTERM, timeout_s: float = 15.0) -> Optional[int]:
-        if self.popen.poll() is None:
-            self.popen.send_signal(sig)
-            try:
-                self.popen.wait(timeout_s)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.popen.pid, signal.SIGKILL)
-                self.popen.wait(5)
-        self._log.close()
-        return self.popen.returncode
-
-    @property
-    def pid(self) -> int:
-        return self.popen.pid
-
-
-def wait_until(predicate: Callable[[], bool], timeout_s: float, message: str, period_s: float = 0.02) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return
-        time.sleep(period_s)
-    raise AssertionError(f"timed out after {timeout_s:.1f} s: {message}")
+        super().__init__(name, args, child_env(**env), _TMP, REPO)
 
 
 @pytest.fixture(scope="session")
