@@ -62,10 +62,13 @@ def test_extractors_write_only_while_subscribed_and_faces_clear_when_lost(robot)
     motion = client.service("ALMotion")
     motion.setAngles(conv.HEAD_JOINTS, [-0.2, 0.15], 1.0)  # amara in view
     time.sleep(0.5)
-    assert memory.getData(conv.FACE_DETECTED_KEY) == []
+    with pytest.raises(RuntimeError, match="does not exist"):  # nothing written while unsubscribed
+        memory.getData(conv.FACE_DETECTED_KEY)
+    with pytest.raises(RuntimeError, match="does not exist"):
+        memory.getListData([conv.FACE_DETECTED_KEY, conv.SOUND_LOCATED_KEY])
     face = client.service("ALFaceDetection")
     face.subscribe("test", 100, 0.0)
-    wait_until(lambda: memory.getData(conv.FACE_DETECTED_KEY) != [], 2.0, "no FaceDetected while subscribed")
+    wait_until(lambda: conv.FACE_DETECTED_KEY in memory.getDataListName(), 2.0, "no FaceDetected while subscribed")
     value = memory.getData(conv.FACE_DETECTED_KEY)
     assert len(value) == 5 and len(value[0]) == 2 and value[1][0][0][0] == 0
     motion.setAngles(["HeadYaw"], [1.5], 1.0)  # look away: the face is lost

@@ -210,14 +210,14 @@ class NaoqiRobot:
         self._poll_perception()
 
     def _poll_perception(self) -> None:
-        faces_value, people_value, sound_value = self.memory.getListData(
+        faces_value, people_value, sound_value = self._read_keys(
             [conv.FACE_DETECTED_KEY, conv.PEOPLE_DETECTED_KEY, conv.SOUND_LOCATED_KEY])
         arrival = self.clock()
         new = False
         previous_faces = self.latest("faces")
         people = conv.people_from_people_detected(people_value)
         if people:
-            gaze = self.memory.getListData([conv.looking_at_robot_key(p.person_id) for p in people])
+            gaze = self._read_keys([conv.looking_at_robot_key(p.person_id) for p in people])
             people = tuple(conv.PersonSighting(p.person_id, p.distance_m, p.pitch_rad, p.yaw_rad, bool(g))
                            for p, g in zip(people, gaze))
         faces = conv.faces_from_face_detected(faces_value, self.model, offset_s=self._offset(), people=people)
@@ -235,6 +235,23 @@ class NaoqiRobot:
             new = True
         if new and self._on_percept is not None:
             self._on_percept()
+
+    def _read_keys(self, keys: List[str]) -> list:
+        """ALMemory values in one call; a key not (yet) there reads as None, not as a failed round.
+
+        ``getListData`` refuses the whole list when one key is missing (an extractor that has not
+        written yet), so then each key is read on its own.
+        """
+        try:
+            return list(self.memory.getListData(keys))
+        except RuntimeError:
+            values = []
+            for key in keys:
+                try:
+                    values.append(self.memory.getData(key))
+                except RuntimeError:
+                    values.append(None)
+            return values
 
     def _offset(self) -> float:
         return self.clock_map.offset_s or 0.0

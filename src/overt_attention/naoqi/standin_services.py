@@ -174,13 +174,7 @@ class ALMemory:
     @qi.bind(qi.List(qi.Dynamic), [qi.List(qi.String)])
     def getListData(self, keys):  # noqa: N802
         self._rec.add("ALMemory", "getListData", keys)
-        values = []
-        for key in keys:
-            try:
-                values.append(self._world.memory.get(key))
-            except KeyError:
-                values.append(None)  # ALMemory answers an invalid value for a key it does not have
-        return values
+        return [self._world.memory.get(key) for key in keys]  # a missing key fails the call, as getData
 
     @qi.bind(qi.Void, [qi.String, qi.Dynamic])
     def insertData(self, key, value):  # noqa: N802

@@ -85,9 +85,7 @@ class StandInWorld:
         self._image_cache: Optional[Tuple[int, CameraFrame]] = None
         self._tick_hooks: List[Callable[[float], None]] = []
         self.errors: List[str] = []
-        for key in (conv.FACE_DETECTED_KEY, conv.PEOPLE_DETECTED_KEY, conv.SOUND_LOCATED_KEY):
-            self.memory.insert(key, [])
-        self.memory.insert("PeoplePerception/VisiblePeopleList", [])
+        # No perception key exists before its extractor first writes it (a reader must cope).
         self._thread = threading.Thread(target=self._run, name="standin-world", daemon=True)
         self._thread.start()
         if start:
