@@ -110,3 +110,21 @@ def test_a_bad_resolution_is_refused():
     result = subprocess.run(overt_attention("naoqi", "--url", "tcp://127.0.0.1:9", "--resolution", "300x200"),
                             capture_output=True, text=True, env=child_env(), cwd=str(REPO), timeout=60)
     assert result.returncode == 1 and "no 300x200 resolution" in result.stdout
+
+
+def test_a_lost_robot_ends_the_shell_with_its_own_exit_code():
+    from naoqi_harness import NaoqiRun
+
+    run = NaoqiRun("empty_room")
+    try:
+        run.start_world()
+        assert run.oa.setMode("seeking", 0.0, 0.0, 0.0) == 1
+        time.sleep(1.0)
+        run.robot.popen.kill()
+        start = time.monotonic()
+        code = run.shell.popen.wait(20)
+        print(f"the shell exited with {code} {time.monotonic() - start:.2f} s after the robot went away")
+        assert code == 2 and time.monotonic() - start < 10.0
+        assert "the connection to NAOqi is lost" in run.shell.log()
+    finally:
+        run.close()

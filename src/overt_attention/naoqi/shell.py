@@ -26,6 +26,8 @@ from .service import SERVICE_NAME, make_service
 LOGGER = logging.getLogger("overt_attention.naoqi")
 
 IDLE_RATE_HZ = 5.0
+#: The exit code when the robot's session went away (a supervisor may start the shell again).
+EXIT_CONNECTION_LOST = 2
 HEARTBEAT_PERIOD_S = 10.0
 
 
@@ -102,8 +104,12 @@ class NaoqiShell:
             line += "; nothing yet from " + ", ".join(silent)
         LOGGER.info(line)
 
-    def shutdown(self) -> None:
+    def shutdown(self, connected: bool = True) -> None:
         """Unregister the service, stop the base, centre the head, restore ALBasicAwareness."""
+        if not connected:
+            LOGGER.error("the connection to NAOqi is lost: the base, the head and ALBasicAwareness could not be "
+                         "made safe or restored from here")
+            return
         if self._service_id is not None:
             try:
                 self._session.unregisterService(self._service_id)
@@ -125,10 +131,15 @@ def run(config: Config, settings: NaoqiSettings) -> int:
         LOGGER.error("cannot connect to NAOqi at %s: %s", settings.url, error)
         return 1
     shell = NaoqiShell(config, settings, session)
-    stop = threading.Event()
+    stop, lost = threading.Event(), threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
-    session.disconnected.connect(lambda *_: stop.set())
+
+    def on_disconnected(*_args) -> None:
+        lost.set()
+        stop.set()
+
+    session.disconnected.connect(on_disconnected)
     try:
         shell.start()
         loop = threading.Thread(target=shell.run, args=(stop,), name="control-loop", daemon=True)
@@ -140,9 +151,9 @@ def run(config: Config, settings: NaoqiSettings) -> int:
         stop.set()
         loop.join(timeout=2.0)
     finally:
-        shell.shutdown()
+        shell.shutdown(connected=not lost.is_set())
         session.close()
-    return 0
+    return EXIT_CONNECTION_LOST if lost.is_set() else 0
 
 
 def main(config_path: Optional[str], settings: NaoqiSettings) -> int:
