@@ -151,9 +151,10 @@ def run(config: Config, settings: NaoqiSettings) -> int:
         stop.set()
         loop.join(timeout=2.0)
     finally:
-        shell.shutdown(connected=not lost.is_set())
+        code = EXIT_CONNECTION_LOST if lost.is_set() else 0  # closing the session below raises disconnected
+        shell.shutdown(connected=code == 0)
         session.close()
-    return EXIT_CONNECTION_LOST if lost.is_set() else 0
+    return code
 
 
 def main(config_path: Optional[str], settings: NaoqiSettings) -> int:
