@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""Benchmark of the NAOqi shell against the stand-in NAOqi: setMode latency and idle CPU.
+
+Baseline, measured in the same run: a qi service in its own process whose ``setMode`` does
+nothing, registered in the same session and called the same way. The shell's latency is printed
+next to it as a ratio; the target is a ``setMode`` answer in ≤ 20 ms (median and 95th
+percentile). A missed target is reported, not fatal. It also reports the shell's CPU in disabled
+mode: its reader threads poll the robot at 50 Hz and the camera at 10 Hz whatever the mode.
+
+Run: ``.venv/bin/python bench/bench_naoqi.py``
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import qi
+
+REPO = Path(__file__).resolve().parents[1]
+VENV_BIN = REPO / ".venv" / "bin"
+CALLS = 200
+TARGET_MS = 20.0
+IDLE_SECONDS = 5.0
+
+BASELINE = textwrap.dedent(
+    """
+    import sys, time, qi
+
+    class Baseline:
+        @qi.bind(qi.Int32, [qi.String, qi.Double, qi.Double, qi.Double])
+        def setMode(self, state, x, y, z):
+            return 1
+
+    session = qi.Session()
+    session.connect(sys.argv[1])
+    session.listen("tcp://127.0.0.1:0")
+    session.registerService("Baseline", Baseline())
+    print("registered", flush=True)
+    while True:
+        time.sleep(1)
+    """
+)
+
+
+def cpu_seconds(pid: int) -> float:
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def start(args, log_dir: Path, name: str) -> subprocess.Popen:
+    log = open(log_dir / f"{name}.log", "w")
+    env = dict(os.environ, PYTHONUNBUFFERED="1", PATH=f"{VENV_BIN}:{os.environ.get('PATH', '')}")
+    return subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=str(REPO), start_new_session=True)
+
+
+def wait_for(predicate, timeout_s: float, what: str) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(0.05)
+    raise RuntimeError(f"timed out waiting for {what}")
+
+
+def latencies_ms(service, requests) -> np.ndarray:
+    out = []
+    for request in requests:
+        start_s = time.perf_counter()
+        answer = service.setMode(*request)
+        out.append((time.perf_counter() - start_s) * 1e3)
+        assert answer in (0, 1)
+    return np.array(out)
+
+
+def main() -> int:
+    log_dir = Path(tempfile.mkdtemp(prefix="bench-naoqi-"))
+    processes = []
+    session = qi.Session()
+    try:
+        robot = start([str(VENV_BIN / "overt-attention"), "standin-naoqi", "empty_room"], log_dir, "standin")
+        processes.append(robot)
+        wait_for(lambda: "listening on" in (log_dir / "standin.log").read_text(), 60, "the stand-in")
+        url = re.search(r"listening on (\S+)", (log_dir / "standin.log").read_text()).group(1)
+        shell = start([str(VENV_BIN / "overt-attention"), "naoqi", "--url", url], log_dir, "shell")
+        processes.append(shell)
+        processes.append(start([str(VENV_BIN / "python"), "-c", BASELINE, url], log_dir, "baseline"))
+        session.connect(url)
+        wait_for(lambda: {"OvertAttention", "Baseline"} <= {s["name"] for s in session.services()}, 60, "the services")
+        time.sleep(2.0)
+        cpu0, wall0 = cpu_seconds(shell.pid), time.monotonic()
+        time.sleep(IDLE_SECONDS)
+        idle_percent = 100.0 * (cpu_seconds(shell.pid) - cpu0) / (time.monotonic() - wall0)
+        requests = [("disabled", 0.0, 0.0, 0.0), ("location", 2.0, 0.5, 1.2), ("nonsense", 0.0, 0.0, 0.0)] * (CALLS // 3)
+        baseline = latencies_ms(session.service("Baseline"), requests)
+        node = latencies_ms(session.service("OvertAttention"), requests)
+    finally:
+        session.close()
+        for process in reversed(processes):
+            if process.poll() is None:
+                process.send_signal(signal.SIGTERM)
+                try:
+                    process.wait(15)
+                except subprocess.TimeoutExpired:
+                    os.killpg(process.pid, signal.SIGKILL)
+    missed = []
+    for name, values in (("baseline", baseline), ("OvertAttention", node)):
+        print(f"setMode {name:15s} median {np.median(values):6.2f} ms, p95 {np.percentile(values, 95):6.2f} ms, "
+              f"max {values.max():6.2f} ms ({len(values)} calls)")
+    ratio = np.median(node) / np.median(baseline)
+    print(f"setMode median ratio shell / baseline: {ratio:.2f}")
+    print(f"disabled mode CPU of the shell: {idle_percent:.1f} % of one core over {IDLE_SECONDS:.0f} s")
+    if np.median(node) > TARGET_MS or np.percentile(node, 95) > TARGET_MS:
+        missed.append(f"setMode above {TARGET_MS} ms")
+    print("targets met" if not missed else "MISSED: " + "; ".join(missed))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
