@@ -130,6 +130,7 @@ class NaoqiRobot:
         self._on_percept = on_percept
         self._camera_handle: Optional[str] = None
         self._awareness_paused_by_us = False
+        self._face_tracking_was_on = False
         self._stamp_warned = False
         self._stream: Optional[HeadTrajectory] = None
         self._raw_sound_stamp = math.nan
@@ -159,10 +160,16 @@ class NaoqiRobot:
             self._threads.append(thread)
 
     def _pause_awareness(self) -> None:
+        """Nobody else drives the head: ALBasicAwareness paused, ALFaceDetection's own tracking off."""
         if self.awareness.isEnabled() and not self.awareness.isAwarenessPaused():
             self.awareness.pauseAwareness()
             self._awareness_paused_by_us = True
             LOGGER.info("ALBasicAwareness paused while overt attention drives the head")
+        faces = self.extractors["ALFaceDetection"]
+        if faces.isTrackingEnabled():
+            faces.setTrackingEnabled(False)
+            self._face_tracking_was_on = True
+            LOGGER.info("ALFaceDetection's head tracking turned off while overt attention drives the head")
 
     def stop(self, centre: Optional[HeadTrajectory]) -> None:
         """Stop reading, stop the base, centre the head (waits at most a few seconds), restore awareness."""
@@ -175,6 +182,9 @@ class NaoqiRobot:
         steps += [(f"unsubscribe {name}", lambda e=extractor: e.unsubscribe(SUBSCRIBER)) for name, extractor in self.extractors.items()]
         if self._camera_handle is not None:
             steps.append(("unsubscribe the camera", lambda: self.video.unsubscribe(self._camera_handle)))
+        if self._face_tracking_was_on:
+            steps.append(("turn ALFaceDetection's tracking on again",
+                          lambda: self.extractors["ALFaceDetection"].setTrackingEnabled(True)))
         if self._awareness_paused_by_us:
             steps.append(("resume ALBasicAwareness", self.awareness.resumeAwareness))
         for what, step in steps:

@@ -270,7 +270,23 @@ def _extractor(service_name: str):
     return Extractor
 
 
-ALFaceDetection = _extractor("ALFaceDetection")
+@qi.multiThreaded()
+class ALFaceDetection(_extractor("ALFaceDetection")):
+    """Face detection; its own head tracking (which would fight for the head) starts off, as on the robot."""
+
+    def __init__(self, world: StandInWorld, recorder: Recorder) -> None:
+        super().__init__(world, recorder)
+        self._tracking = False
+
+    @qi.bind(qi.Bool, [])
+    def isTrackingEnabled(self):  # noqa: N802
+        self._rec.add("ALFaceDetection", "isTrackingEnabled")
+        return self._tracking
+
+    @qi.bind(qi.Void, [qi.Bool])
+    def setTrackingEnabled(self, enabled):  # noqa: N802
+        self._rec.add("ALFaceDetection", "setTrackingEnabled", enabled)
+        self._tracking = bool(enabled)
 ALPeoplePerception = _extractor("ALPeoplePerception")
 ALGazeAnalysis = _extractor("ALGazeAnalysis")
 
