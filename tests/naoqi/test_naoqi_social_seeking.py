@@ -96,3 +96,15 @@ def test_seeking_fails_in_an_empty_room():
     print(f"seeking, empty room: ({state}, {value}) at {at_s:.2f} s; base turned {heading_deg:.1f} deg in all")
     assert (state, value) == ("seeking", 3)
     assert abs(heading_deg) >= 270.0  # it looked all round
+
+
+def test_scanning_shifts_gaze_over_the_camera_images_and_reports_a_visitor():
+    """Scanning reads ALVideoDevice's images: the head moves between salient places; amara looks at the robot."""
+    with scenario_run("one_person", "scanning", 8.0) as run:
+        heads = {(round(t["head"]["pitch_rad"], 2), round(t["head"]["yaw_rad"], 2)) for t in run.truths}
+        images = [c for c in run.calls("ALVideoDevice") if c["method"] == "getImageRemote"]
+        moves = [c for c in run.calls("ALMotion") if c["method"] == "angleInterpolation"]
+        state = run.mode()
+        print(f"scanning: {len(images)} images read, {len(moves)} head goals, {len(heads)} distinct head poses; {state}")
+        assert len(images) >= 30 and len(moves) >= 2 and len(heads) >= 10
+        assert state == ("scanning", 2)
