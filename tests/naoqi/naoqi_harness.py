@@ -68,9 +68,10 @@ def person(truth: dict, name: str) -> dict:
 class NaoqiRun:
     """The stand-in robot, the shell and a client session for one scenario."""
 
-    def __init__(self, scenario: str, *shell_args: str, seed: int = 0) -> None:
+    def __init__(self, scenario: str, *shell_args: str, seed: int = 0, without: str = "") -> None:
         self.scenario = scenario
-        self.robot = Process(f"standin-{scenario}", overt_attention("standin-naoqi", scenario, "--hold", "--seed", str(seed)))
+        self.robot = Process(f"standin-{scenario}", overt_attention("standin-naoqi", scenario, "--hold", "--seed", str(seed),
+                                                                    "--without", without))
         self.shell: Optional[Process] = None
         self.session: Optional[qi.Session] = None
         self.truths: List[dict] = []

@@ -128,3 +128,23 @@ def test_a_lost_robot_ends_the_shell_with_its_own_exit_code():
         assert "the connection to NAOqi is lost" in run.shell.log()
     finally:
         run.close()
+
+
+def test_a_robot_without_gaze_analysis_sound_or_awareness_still_serves_location():
+    from naoqi_harness import NaoqiRun, axis_miss_deg
+
+    run = NaoqiRun("one_person", without="ALGazeAnalysis,ALSoundLocalization,ALBasicAwareness")
+    try:
+        run.start_world()
+        point = (3.0, -0.5, 1.0)
+        assert run.oa.setMode("location", *point) == 1
+        time.sleep(3.0)
+        miss = axis_miss_deg(run.truth(), point)
+        print(f"without three services: location miss {miss:.3f} deg")
+        assert miss < 0.5
+        log = run.shell.log()
+        for name in ("ALGazeAnalysis", "ALSoundLocalization", "ALBasicAwareness"):
+            assert f"{name} is not available" in log
+        assert run.stop_shell() == 0
+    finally:
+        run.close()

@@ -106,6 +106,22 @@ def _guard(name: str, body: Callable[[], None], period_s: float, stop: threading
         stop.wait(max(0.0, next_s - time.monotonic()))
 
 
+#: The services the shell can do without, and what is missing then.
+OPTIONAL_EXTRACTORS = {
+    "ALFaceDetection": "no faces", "ALPeoplePerception": "faces without distance",
+    "ALGazeAnalysis": "faces without mutual gaze", "ALSoundLocalization": "no voices",
+}
+
+
+def _optional_service(session, name: str, without: str):
+    """The service, or None with a warning saying what is missing without it."""
+    try:
+        return session.service(name)
+    except RuntimeError as error:
+        LOGGER.warning("%s is not available (%s): %s", name, error, without)
+        return None
+
+
 class NaoqiRobot:
     """Reads the robot into the latest percepts and sends the core's decisions to ALMotion."""
 
@@ -116,10 +132,10 @@ class NaoqiRobot:
         self.model = CameraModel.for_camera(CAMERAS[camera], settings.width_px, settings.height_px, projection=projection)
         self.motion = session.service("ALMotion")
         self.memory = session.service("ALMemory")
-        self.video = session.service("ALVideoDevice")
-        self.extractors = {name: session.service(name) for name in
-                           ("ALFaceDetection", "ALPeoplePerception", "ALGazeAnalysis", "ALSoundLocalization")}
-        self.awareness = session.service("ALBasicAwareness")
+        self.video = _optional_service(session, "ALVideoDevice", "no camera images (scanning waits for them)")
+        found = {name: _optional_service(session, name, why) for name, why in OPTIONAL_EXTRACTORS.items()}
+        self.extractors = {name: service for name, service in found.items() if service is not None}
+        self.awareness = _optional_service(session, "ALBasicAwareness", "nothing to pause")
         self.clock_map = ClockMap(clock)
         self.errors: Dict[str, int] = {}
         self.received_s: Dict[str, float] = {}
@@ -146,14 +162,17 @@ class NaoqiRobot:
                 extractor.subscribe(SUBSCRIBER)
             else:
                 extractor.subscribe(SUBSCRIBER, s.extractor_period_ms, 0.0)
-        self._camera_handle = self.video.subscribeCamera(
-            SUBSCRIBER, 0, conv.resolution_index(s.width_px, s.height_px), conv.RGB_COLOUR_SPACE, s.camera_fps)
+        if self.video is not None:
+            self._camera_handle = self.video.subscribeCamera(
+                SUBSCRIBER, 0, conv.resolution_index(s.width_px, s.height_px), conv.RGB_COLOUR_SPACE, s.camera_fps)
         self.clock_map.measure(self.memory)
         LOGGER.info("robot clock offset %.6f s (+/- %.1f ms)", self.clock_map.offset_s, 1e3 * self.clock_map.uncertainty_s)
         if not self.motion.robotIsWakeUp():
             LOGGER.error("the robot is resting (stiffness off): it will not move until woken up (ALMotion.wakeUp)")
-        for name, body, rate in (("robot-inputs", self.poll_inputs, s.input_rate_hz),
-                                 ("robot-camera", self.poll_camera, s.image_rate_hz)):
+        readers = [("robot-inputs", self.poll_inputs, s.input_rate_hz)]
+        if self.video is not None:
+            readers.append(("robot-camera", self.poll_camera, s.image_rate_hz))
+        for name, body, rate in readers:
             thread = threading.Thread(target=_guard, args=(name, body, 1.0 / rate, self._stop, self.errors),
                                       name=name, daemon=True)
             thread.start()
@@ -161,12 +180,12 @@ class NaoqiRobot:
 
     def _pause_awareness(self) -> None:
         """Nobody else drives the head: ALBasicAwareness paused, ALFaceDetection's own tracking off."""
-        if self.awareness.isEnabled() and not self.awareness.isAwarenessPaused():
+        if self.awareness is not None and self.awareness.isEnabled() and not self.awareness.isAwarenessPaused():
             self.awareness.pauseAwareness()
             self._awareness_paused_by_us = True
             LOGGER.info("ALBasicAwareness paused while overt attention drives the head")
-        faces = self.extractors["ALFaceDetection"]
-        if faces.isTrackingEnabled():
+        faces = self.extractors.get("ALFaceDetection")
+        if faces is not None and faces.isTrackingEnabled():
             faces.setTrackingEnabled(False)
             self._face_tracking_was_on = True
             LOGGER.info("ALFaceDetection's head tracking turned off while overt attention drives the head")
@@ -180,12 +199,12 @@ class NaoqiRobot:
         if centre is not None:
             steps.append(("centre the head", lambda: self._centre(centre)))
         steps += [(f"unsubscribe {name}", lambda e=extractor: e.unsubscribe(SUBSCRIBER)) for name, extractor in self.extractors.items()]
-        if self._camera_handle is not None:
+        if self.video is not None and self._camera_handle is not None:
             steps.append(("unsubscribe the camera", lambda: self.video.unsubscribe(self._camera_handle)))
         if self._face_tracking_was_on:
             steps.append(("turn ALFaceDetection's tracking on again",
                           lambda: self.extractors["ALFaceDetection"].setTrackingEnabled(True)))
-        if self._awareness_paused_by_us:
+        if self.awareness is not None and self._awareness_paused_by_us:
             steps.append(("resume ALBasicAwareness", self.awareness.resumeAwareness))
         for what, step in steps:
             try:

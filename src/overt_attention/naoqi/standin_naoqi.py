@@ -14,7 +14,7 @@ import math
 import signal
 import sys
 import threading
-from typing import List, Optional
+from typing import List, Optional, Sequence
 
 from ..types import HeadPose
 from . import require_qi
@@ -140,7 +140,12 @@ class StandInWorldService:
         self._world.start()
 
 
-def serve(scenario: str, listen: str, *, seed: int = 0, hold: bool = False):
+#: Services a robot may lack (an older NAOqi, a module switched off); ALMotion and ALMemory it always has.
+REMOVABLE = ("ALVideoDevice", "ALFaceDetection", "ALPeoplePerception", "ALGazeAnalysis", "ALSoundLocalization",
+             "ALBasicAwareness")
+
+
+def serve(scenario: str, listen: str, *, seed: int = 0, hold: bool = False, without: Sequence[str] = ()):
     """Build the world and the session; returns (session, world, url). The caller closes both."""
     from ..sim.world import SimWorld
 
@@ -157,8 +162,12 @@ def serve(scenario: str, listen: str, *, seed: int = 0, hold: bool = False):
         "ALGazeAnalysis": ALGazeAnalysis(world, recorder), "ALSoundLocalization": ALSoundLocalization(world, recorder),
         "ALBasicAwareness": awareness, "StandInWorld": StandInWorldService(world, recorder, awareness),
     }
+    unknown = [name for name in without if name not in REMOVABLE]
+    if unknown:
+        raise ValueError(f"--without takes {', '.join(REMOVABLE)}; got {', '.join(unknown)}")
     for name, service in services.items():
-        session.registerService(name, service)
+        if name not in without:
+            session.registerService(name, service)
     session._standin_services = services  # keeps the objects alive as long as the session
     return session, world, session.endpoints()[0]
 
@@ -170,9 +179,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--listen", default="tcp://127.0.0.1:0", help="endpoint to listen on (loopback)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--hold", action="store_true", help="keep the world at t = 0 until StandInWorld.start()")
+    parser.add_argument("--without", default="", help="comma-separated services this robot lacks, e.g. ALGazeAnalysis")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="[standin-naoqi] %(levelname)s %(message)s")
-    session, world, url = serve(args.scenario, args.listen, seed=args.seed, hold=args.hold)
+    without = [name for name in args.without.split(",") if name]
+    session, world, url = serve(args.scenario, args.listen, seed=args.seed, hold=args.hold, without=without)
     stop = threading.Event()
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
