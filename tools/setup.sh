@@ -8,7 +8,8 @@ APT_PACKAGES=(
   python3-rospy python3-rosmaster python3-roslaunch python3-rostopic python3-rosservice
   python3-rosnode python3-rosparam python3-rosmsg python3-genpy python3-genmsg
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs
-  python3-trajectory-msgs python3-actionlib python3-actionlib-msgs python3-venv python3-yaml
+  python3-trajectory-msgs python3-actionlib python3-actionlib-msgs python3-diagnostic-msgs
+  python3-venv python3-yaml
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs
 )
 
@@ -26,7 +27,7 @@ if [ ${#missing[@]} -gt 0 ]; then
     SUDO=sudo
   fi
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -o DPkg::Lock::Timeout=300 -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 else
   step "Debian ROS1 packages present"
 fi

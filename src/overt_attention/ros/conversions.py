@@ -47,23 +47,40 @@ _STATUS_FROM_WIRE = {value: status for status, value in STATUS_WIRE_VALUES.items
 
 
 # -- inputs ----------------------------------------------------------------------------------------
+#
+# Policy for every input conversion: a message that cannot be read (a missing head joint, arrays of
+# different lengths, a non-finite number, a value beyond its range, an image whose size, step and
+# data do not agree) raises :class:`InvalidMessage` naming the problem; the node then warns
+# (throttled) and keeps the last good value. A valid message that carries nothing (an empty face
+# list: nobody in view) returns ``None``: nothing new is stored, so the last faces age out after
+# ``perceptMaxAge`` and are not acted on after that.
 
 
-def joint_state_from_msg(msg: JointState, stamp_s: float) -> Optional[JointStateSample]:
-    """Head joints from a JointState (names in any order); None when HeadYaw or HeadPitch is absent."""
-    try:
-        pitch_index = list(msg.name).index("HeadPitch")
-        yaw_index = list(msg.name).index("HeadYaw")
-    except ValueError:
-        return None
-    if max(pitch_index, yaw_index) >= len(msg.position):
-        return None
+class InvalidMessage(ValueError):
+    """A message that cannot be converted; the text says what is wrong with it."""
+
+
+def _finite(*values: float) -> bool:
+    return all(math.isfinite(float(v)) for v in values)
+
+
+def joint_state_from_msg(msg: JointState, stamp_s: float) -> JointStateSample:
+    """Head joints from a JointState (names in any order); velocities optional, stamp zero = ``stamp_s``."""
+    names = list(msg.name)
+    missing = [joint for joint in ("HeadPitch", "HeadYaw") if joint not in names]
+    if missing:
+        raise InvalidMessage(f"no {' or '.join(missing)} among the joint names")
+    if len(msg.position) != len(names):
+        raise InvalidMessage(f"{len(names)} joint names but {len(msg.position)} positions")
+    pitch_index, yaw_index = names.index("HeadPitch"), names.index("HeadYaw")
     pitch, yaw = float(msg.position[pitch_index]), float(msg.position[yaw_index])
-    if not (math.isfinite(pitch) and math.isfinite(yaw)):
-        return None
     velocities = list(msg.velocity)
-    pitch_vel = float(velocities[pitch_index]) if len(velocities) > max(pitch_index, yaw_index) else 0.0
-    yaw_vel = float(velocities[yaw_index]) if len(velocities) > max(pitch_index, yaw_index) else 0.0
+    if velocities and len(velocities) != len(names):
+        raise InvalidMessage(f"{len(names)} joint names but {len(velocities)} velocities")
+    pitch_vel = float(velocities[pitch_index]) if velocities else 0.0
+    yaw_vel = float(velocities[yaw_index]) if velocities else 0.0
+    if not _finite(pitch, yaw, pitch_vel, yaw_vel):
+        raise InvalidMessage("a head joint position or velocity is not finite")
     stamp = msg.header.stamp.to_sec() if msg.header.stamp and not msg.header.stamp.is_zero() else stamp_s
     return JointStateSample(stamp, pitch, yaw, pitch_vel, yaw_vel)
 
@@ -79,32 +96,37 @@ def joint_state_to_msg(sample: JointStateSample) -> JointState:
 
 
 def faces_from_msg(msg: face_detection_msg_file, stamp_s: float) -> Optional[FaceFrame]:
-    """Faces from the face detection message; None when the message is empty or inconsistent.
+    """Faces from the face detection message; ``None`` for an empty one (nobody in view).
 
-    The message has no header, so ``stamp_s`` (its receipt time) stands for the capture time.
-    Missing ``width``/``height``/``face_label_id`` entries are tolerated; centroids define the count.
+    The message has no header, so ``stamp_s`` (its receipt time) stands for the capture time. The
+    ``width``, ``height``, ``face_label_id`` and ``mutualGaze`` arrays are optional (empty), but one
+    that is given must have one entry per centroid. A depth that is not positive means unknown (0).
     """
     count = len(msg.centroids)
     if count == 0:
         return None
+    for name in ("face_label_id", "width", "height", "mutualGaze"):
+        length = len(getattr(msg, name))
+        if length not in (0, count):
+            raise InvalidMessage(f"{count} centroids but {length} entries in {name}")
     faces = []
     for i, centroid in enumerate(msg.centroids):
         x, y, depth = float(centroid.x), float(centroid.y), float(centroid.z)
-        if not (math.isfinite(x) and math.isfinite(y)):
-            continue
+        width = float(msg.width[i]) if msg.width else 0.0
+        height = float(msg.height[i]) if msg.height else 0.0
+        if not _finite(x, y, width, height):
+            raise InvalidMessage(f"face {i + 1}: a centroid or box value is not finite")
         faces.append(
             Face(
-                label=str(msg.face_label_id[i]) if i < len(msg.face_label_id) else str(i + 1),
+                label=str(msg.face_label_id[i]) if msg.face_label_id else str(i + 1),
                 x_px=x,
                 y_px=y,
                 depth_m=depth if math.isfinite(depth) and depth > 0.0 else 0.0,
-                width_px=float(msg.width[i]) if i < len(msg.width) else 0.0,
-                height_px=float(msg.height[i]) if i < len(msg.height) else 0.0,
-                mutual_gaze=bool(msg.mutualGaze[i]) if i < len(msg.mutualGaze) else False,
+                width_px=width,
+                height_px=height,
+                mutual_gaze=bool(msg.mutualGaze[i]) if msg.mutualGaze else False,
             )
         )
-    if not faces:
-        return None
     return FaceFrame(stamp_s, tuple(faces))
 
 
@@ -118,16 +140,18 @@ def faces_to_msg(frame: FaceFrame) -> face_detection_msg_file:
     return msg
 
 
-def sound_from_msg(msg: Float32, stamp_s: float, *, sign: float = -1.0) -> Optional[SoundDirection]:
+def sound_from_msg(msg: Float32, stamp_s: float, *, sign: float = -1.0) -> SoundDirection:
     """Sound direction from degrees on the wire to radians, positive to the robot's left.
 
     ``sign`` is +1 when a positive wire value means the left, −1 when it means the right (the
-    sound node's GCC-PHAT convention, the default). Non-finite values and values beyond ±90° are
-    rejected (the original accepted ±inf).
+    sound node's GCC-PHAT convention, the default). The sound node reports ±90°: a non-finite
+    value or one beyond ±90° is invalid (the original accepted ±inf).
     """
     degrees = float(msg.data)
-    if not math.isfinite(degrees) or abs(degrees) > 90.0:
-        return None
+    if not math.isfinite(degrees):
+        raise InvalidMessage(f"sound direction {degrees} is not finite")
+    if abs(degrees) > 90.0:
+        raise InvalidMessage(f"sound direction {degrees:.1f} deg is beyond +-90 deg")
     return SoundDirection(stamp_s, math.radians(sign * degrees))
 
 
@@ -135,11 +159,12 @@ def sound_to_msg(direction: SoundDirection, *, sign: float = -1.0) -> Float32:
     return Float32(math.degrees(direction.azimuth_rad) * sign)
 
 
-def pose_from_msg(msg: Pose2D, stamp_s: float) -> Optional[RobotPose]:
-    """Robot pose; theta arrives in degrees ([0, 360) or (−180, 180]) and becomes radians."""
-    values = (msg.x, msg.y, msg.theta)
-    if not all(math.isfinite(v) for v in values):
-        return None
+def pose_from_msg(msg: Pose2D, stamp_s: float) -> RobotPose:
+    """Robot pose; theta arrives in degrees, in [0, 360) or [−180, 180), and becomes radians."""
+    if not _finite(msg.x, msg.y, msg.theta):
+        raise InvalidMessage("a pose value is not finite")
+    if not -180.0 <= float(msg.theta) < 360.0:
+        raise InvalidMessage(f"theta {float(msg.theta):.1f} deg is outside [-180, 360) deg")
     return RobotPose(stamp_s, float(msg.x), float(msg.y), math.radians(float(msg.theta)))
 
 
@@ -148,19 +173,35 @@ def pose_to_msg(pose: RobotPose) -> Pose2D:
 
 
 ENCODINGS = ("rgb8", "bgr8", "mono8")
+#: The largest image read (Pepper's top camera at its highest resolution); larger ones are refused
+#: before their pixels are touched.
+MAX_IMAGE_PIXELS = 2560 * 1920
 
 
 def image_from_msg(msg: Image, stamp_s: float) -> CameraFrame:
-    """An RGB (or grey) array from an Image; raises ValueError for an encoding it cannot read."""
+    """An RGB (or grey) array from an Image; rows may be padded (``step`` beyond width x channels).
+
+    Raises :class:`InvalidMessage` for an unsupported encoding, a zero or oversized image, a
+    ``step`` shorter than a row, or data whose length is not ``step`` x ``height``.
+    """
     if msg.encoding not in ENCODINGS:
-        raise ValueError(f"image encoding {msg.encoding!r} is not supported; expected one of {', '.join(ENCODINGS)}")
+        raise InvalidMessage(f"image encoding {msg.encoding!r} is not supported; expected one of {', '.join(ENCODINGS)}")
+    width, height, step = int(msg.width), int(msg.height), int(msg.step)
+    if width <= 0 or height <= 0:
+        raise InvalidMessage(f"image of {width}x{height} px has no pixels")
+    if width * height > MAX_IMAGE_PIXELS:
+        raise InvalidMessage(f"image of {width}x{height} px is larger than {MAX_IMAGE_PIXELS} pixels")
     channels = 1 if msg.encoding == "mono8" else 3
-    row = msg.width * channels
-    buffer = np.frombuffer(msg.data, dtype=np.uint8)
-    if msg.step < row or buffer.size < msg.step * msg.height:
-        raise ValueError(f"image of {msg.width}x{msg.height} {msg.encoding} has {buffer.size} bytes, step {msg.step}")
-    pixels = buffer[: msg.step * msg.height].reshape(msg.height, msg.step)[:, :row]
-    pixels = pixels.reshape(msg.height, msg.width, channels) if channels == 3 else pixels.reshape(msg.height, msg.width)
+    row = width * channels
+    if step < row:
+        raise InvalidMessage(f"image step {step} is shorter than a row of {width} {msg.encoding} pixels ({row} bytes)")
+    if len(msg.data) != step * height:
+        raise InvalidMessage(f"image of {width}x{height} {msg.encoding}, step {step}, has {len(msg.data)} bytes; "
+                             f"expected {step * height}")
+    data = msg.data if isinstance(msg.data, (bytes, bytearray)) else bytes(msg.data)
+    buffer = np.frombuffer(data, dtype=np.uint8)
+    pixels = buffer.reshape(height, step)[:, :row]
+    pixels = pixels.reshape(height, width, channels) if channels == 3 else pixels.reshape(height, width)
     if msg.encoding == "bgr8":
         pixels = pixels[:, :, ::-1]
     stamp = msg.header.stamp.to_sec() if not msg.header.stamp.is_zero() else stamp_s
