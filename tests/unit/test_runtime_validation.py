@@ -40,6 +40,9 @@ def test_joint_time_going_backwards_is_refused_until_the_clock_itself_goes_back(
     refused = validator.joints(JointStateSample(9.0, 0.0, 0.0), 10.1)
     assert not refused.ok and "older than the previous" in refused.problem
     assert validator.joints(JointStateSample(1.0, 0.0, 0.0), 1.0).ok  # a restarted simulator's clock
+    ahead = validator.joints(JointStateSample(1e9, 0.0, 0.0), 1.1)
+    assert not ahead.ok and "ahead of the clock" in ahead.problem
+    assert validator.joints(JointStateSample(1.2, 0.0, 0.0), 1.2).ok
 
 
 @pytest.mark.parametrize("faces, problem", [

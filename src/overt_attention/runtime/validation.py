@@ -38,6 +38,8 @@ MAX_POSE_JUMP_FLOOR_M = 0.25
 CONFIRMATIONS = 3
 #: A stamp this much older than the previous one is time going backwards (jitter is tolerated).
 BACKWARDS_TOLERANCE_S = 1e-3
+#: A stamp this far ahead of the shell's clock is wrong (it would make every later one "backwards").
+MAX_FUTURE_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -100,6 +102,8 @@ class InputValidator:
             return refuse(f"HeadYaw {math.degrees(sample.yaw_rad):.1f} deg is outside the joint range")
         if not limits.pitch_min_rad - margin <= sample.pitch_rad <= limits.pitch_max_rad + margin:
             return refuse(f"HeadPitch {math.degrees(sample.pitch_rad):.1f} deg is outside the joint range")
+        if sample.stamp_s > now_s + MAX_FUTURE_S:
+            return refuse(f"stamp {sample.stamp_s:.3f} s is ahead of the clock ({now_s:.3f} s)")
         if sample.stamp_s < self._joint_stamp_s - BACKWARDS_TOLERANCE_S:
             return refuse(f"stamp {sample.stamp_s:.3f} s is older than the previous {self._joint_stamp_s:.3f} s")
         self._joint_stamp_s = sample.stamp_s
