@@ -4,8 +4,8 @@ The server may be absent at start-up and appear later, die in the middle of a go
 reject goals. None of this blocks the loop: a goal planned while the server is absent is kept and
 sent when it appears; a goal that ends ABORTED, REJECTED or LOST (the server vanished while it
 ran) asks the loop for a retry, which re-plans from the measured joints (the planner forgets the
-failed motion) after a delay that doubles with each failure in a row (0.25 s up to 8 s); a goal
-that succeeds ends the series.
+failed motion) after a delay that doubles with each failure in a row (0.25 s up to 8 s); until
+then no goal is sent (a newer one waits). A goal that succeeds ends the series.
 """
 
 from __future__ import annotations
@@ -97,6 +97,8 @@ class HeadGoals:
                     self._failed(GoalStatus.LOST, now_s)
         if self._pending is None:
             return
+        if self._retry_at_s is not None:
+            return  # backing off after a failure: the goal waits for the retry
         if not connected:
             self._pending_kept = True
             return
@@ -128,6 +130,6 @@ class HeadGoals:
             delay = min(FIRST_RETRY_DELAY_S * 2 ** (self._failures_in_row - 1), MAX_RETRY_DELAY_S)
             self._retry_at_s = now_s + delay
             count = self._failures_in_row
-        if count == 1 or count & (count - 1) == 0:  # 1, 2, 4, 8...: a throttled warning
+        if count <= 3 or count & (count - 1) == 0:  # 1, 2, 3, 4, 8, 16...: a throttled warning
             rospy.logwarn("%s: head goal %s by %s (%d in a row); re-planning in %.2f s", rospy.get_name(),
                           _FAILED_STATES[state], self.action, count, delay)
