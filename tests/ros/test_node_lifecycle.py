@@ -43,7 +43,21 @@ def test_node_alone_serves_at_once_and_says_what_it_waits_for(ros_client):
         assert set_mode("location", 3.0, 3.0, 1.0).mode_set_success == 1
         wait_until(lambda: "location mode is waiting for /robotLocalization/pose" in node.log(), 10,
                    "no waiting message for the pose")
-        assert "no message yet on /joint_states" in node.log() or "subscribed to /joint_states" in node.log()
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        diagnostics = TopicWatcher(ros_client, "/diagnostics", DiagnosticArray)
+        try:
+            wait_until(lambda: diagnostics.latest() is not None, 5, "no /diagnostics")
+            entries = {status.name: status for status in diagnostics.latest().status}
+        finally:
+            diagnostics.close()
+        joints = entries["overtAttention: input JointStates"]
+        assert (joints.level, joints.message) == (1, "no message yet")
+        assert dict((v.key, v.value) for v in joints.values)["topic"] == "/joint_states"
+        loop = entries["overtAttention: control loop"]
+        assert loop.level == 0 and loop.message == "running"
+        assert dict((v.key, v.value) for v in loop.values)["mode"] == "location"
+        assert entries["overtAttention: head action server"].message.startswith("NOT connected")
         assert set_mode("disabled", 0, 0, 0).mode_set_success == 1
         assert node.popen.poll() is None
     finally:

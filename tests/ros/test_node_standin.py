@@ -140,9 +140,13 @@ def test_unknown_state_answers_zero_and_keeps_the_mode(system):
 
 
 def test_seek_is_an_alias_of_seeking(system):
-    seek = system.set_mode(state="seek").mode_set_success
-    seeking = system.set_mode(state="seeking").mode_set_success
-    assert seek == seeking
+    for state in ("seek", "seeking"):
+        assert system.set_mode(state="disabled").mode_set_success == 1
+        requested = time.monotonic()
+        assert system.set_mode(state=state).mode_set_success == 1
+        wait_until(lambda: any(m.state == "seeking" for m in system.status.since(requested)), 2.0,
+                   f"{state!r} did not start seeking")
+    assert system.set_mode(state="disabled").mode_set_success == 1
 
 
 def test_disabled_centres_the_head_and_stays_still(system, ros_client):
