@@ -71,6 +71,71 @@ def fuzz_image(rng, Image, big):
     return Image(width=width, height=height, encoding=encoding, step=step, data=bytes(max(length, 0)))
 
 
+def fuzz_message(name: str, rng: random.Random, count: int, types: dict, big):
+    """One adversarial message for input ``name`` (a 4K frame for every 20th image)."""
+    import rospy
+
+    if name == "image":
+        return big if count % 20 == 7 else fuzz_image(rng, types["Image"], big)
+    if name == "joints":
+        return fuzz_joint_state(rng, types["JointState"], rospy)
+    if name == "faces":
+        return fuzz_faces(rng, types["FaceMsg"], types["Point"])
+    if name == "sound":
+        return types["Float32"](wild(rng, 90.0, f32=True))
+    return types["Pose2D"](wild(rng, 5.0), wild(rng, 5.0), wild(rng, 180.0))
+
+
+def storm(seed: int, stop: threading.Event, calls: dict) -> None:
+    """Mode requests with wild locations, at most 50 a second from this caller."""
+    import rospy
+
+    from overt_attention.ros.messages import setMode
+
+    storm_rng = random.Random(seed)
+    proxy = rospy.ServiceProxy("/overtAttention/set_mode", setMode, persistent=True)
+    while not stop.is_set():
+        state = storm_rng.choice(["social", "scanning", "seeking", "seek", "location", "disabled", "x", ""])
+        try:
+            proxy(state, *[wild(storm_rng, 3.0) for _ in range(3)])
+            calls["answered"] += 1
+        except rospy.ServiceException:
+            calls["failed"] += 1
+        time.sleep(0.02)
+    proxy.close()
+
+
+def fuzz_inputs(publishers: dict, types: dict, duration_s: float) -> dict:
+    """Publish adversarial messages at ten times each input's normal rate; returns the counts."""
+    # Normal rates: joints 30 Hz, pose 20 Hz, faces, sound and images 10 Hz.
+    period_s = {"joints": 1 / 300, "pose": 1 / 200, "faces": 1 / 100, "sound": 1 / 100, "image": 1 / 100}
+    big = types["Image"](width=3840, height=2160, encoding="rgb8", step=3840 * 3, data=bytes(3840 * 2160 * 3))
+    rng = random.Random(SEED)
+    tried = {name: 0 for name in publishers}
+    start = time.monotonic()
+    due = {name: start for name in publishers}
+    while time.monotonic() - start < duration_s:
+        now = time.monotonic()
+        for name, when in due.items():
+            if now >= when:
+                due[name] = when + period_s[name]
+                publishers[name].publish(fuzz_message(name, rng, tried[name], types, big))
+                tried[name] += 1
+        time.sleep(0.0005)
+    return tried
+
+
+def count_violations(goals, commands) -> tuple:
+    """(head goals outside the envelope, base commands beyond their bound or not a pure rotation)."""
+    from overt_attention.ros import conversions as conv
+
+    envelope = SafetyEnvelope()
+    head = sum(bool(envelope.violations(conv.trajectory_from_goal_msg(g.goal, 0.0))) for g in goals)
+    base = sum(abs(t.angular.z) > math.pi + 1e-9 or not math.isfinite(t.angular.z)
+               or any((t.linear.x, t.linear.y, t.linear.z)) for t in commands)
+    return head, base
+
+
 def test_fuzzed_inputs_and_mode_storm_leave_the_node_alive_safe_and_serving(ros_client):
     import rospy
     from control_msgs.msg import FollowJointTrajectoryActionGoal
@@ -79,81 +144,37 @@ def test_fuzzed_inputs_and_mode_storm_leave_the_node_alive_safe_and_serving(ros_
     from sensor_msgs.msg import Image, JointState
     from std_msgs.msg import Float32
 
-    from overt_attention.ros import conversions as conv
-    from overt_attention.ros.messages import Status, face_detection_msg_file, setMode
+    from overt_attention.ros.messages import Status, face_detection_msg_file
 
+    types = {"Image": Image, "JointState": JointState, "FaceMsg": face_detection_msg_file, "Point": Point,
+             "Float32": Float32, "Pose2D": Pose2D}
     robot = Process("fuzz-standin", overt_attention("standin-robot"))
     node = Process("fuzz-node", overt_attention("node"))
-    joints = TopicWatcher(rospy, "/joint_states", JointState)
-    poses = TopicWatcher(rospy, TOPICS.robot_pose, Pose2D)
+    system = _System(TopicWatcher(rospy, "/joint_states", JointState), TopicWatcher(rospy, TOPICS.robot_pose, Pose2D))
     status = TopicWatcher(rospy, "/overtAttention/mode", Status)
     goals = TopicWatcher(rospy, TOPICS.head + "/goal", FollowJointTrajectoryActionGoal)
     base = TopicWatcher(rospy, TOPICS.wheels, Twist)
     diagnostics = TopicWatcher(rospy, "/diagnostics", DiagnosticArray)
-    publishers = {
-        "joints": rospy.Publisher(TOPICS.joint_states, JointState, queue_size=100),
-        "faces": rospy.Publisher(TOPICS.face_detection, face_detection_msg_file, queue_size=100),
-        "sound": rospy.Publisher(TOPICS.sound_localization, Float32, queue_size=100),
-        "pose": rospy.Publisher(TOPICS.robot_pose, Pose2D, queue_size=100),
-        "image": rospy.Publisher(TOPICS.camera, Image, queue_size=5),
-    }
-    # Normal rates: joints 30 Hz, pose 20 Hz, faces, sound and images 10 Hz; ten times that here.
-    period_s = {"joints": 1 / 300, "pose": 1 / 200, "faces": 1 / 100, "sound": 1 / 100, "image": 1 / 100}
-    big = Image(width=3840, height=2160, encoding="rgb8", step=3840 * 3, data=bytes(3840 * 2160 * 3))
-    rng = random.Random(SEED)
-    tried = {name: 0 for name in publishers}
+    publishers = {name: rospy.Publisher(topic, kind, queue_size=5 if name == "image" else 100) for name, topic, kind in (
+        ("joints", TOPICS.joint_states, JointState), ("faces", TOPICS.face_detection, face_detection_msg_file),
+        ("sound", TOPICS.sound_localization, Float32), ("pose", TOPICS.robot_pose, Pose2D),
+        ("image", TOPICS.camera, Image))}
     calls = {"answered": 0, "failed": 0}
     try:
-        rospy.wait_for_service("/overtAttention/set_mode", timeout=30)
-        set_mode = rospy.ServiceProxy("/overtAttention/set_mode", setMode, persistent=True)
-        wait_until(lambda: diagnostics.latest() is not None and joints.latest() is not None, 20, "node not up")
+        set_mode = set_mode_proxy(rospy)
+        wait_until(lambda: diagnostics.latest() is not None and system.joints.latest() is not None, 20, "node not up")
         stop = threading.Event()
-
-        def storm(seed: int) -> None:
-            storm_rng = random.Random(seed)
-            proxy = rospy.ServiceProxy("/overtAttention/set_mode", setMode, persistent=True)
-            while not stop.is_set():
-                state = storm_rng.choice(["social", "scanning", "seeking", "seek", "location", "disabled", "x", ""])
-                location = [wild(storm_rng, 3.0) for _ in range(3)]
-                try:
-                    proxy(state, *location)
-                    calls["answered"] += 1
-                except rospy.ServiceException:
-                    calls["failed"] += 1
-                time.sleep(0.02)  # two callers: at most 100 requests a second
-            proxy.close()
-
-        stormers = [threading.Thread(target=storm, args=(SEED + i,), daemon=True) for i in (1, 2)]
+        stormers = [threading.Thread(target=storm, args=(SEED + i, stop, calls), daemon=True) for i in (1, 2)]
         start = time.monotonic()
         ticks_before = diagnostics_ticks(diagnostics.latest())
         for stormer in stormers:
             stormer.start()
-        due = {name: start for name in publishers}
-        while time.monotonic() - start < FUZZ_S:
-            now = time.monotonic()
-            for name, when in due.items():
-                if now < when:
-                    continue
-                due[name] = when + period_s[name]
-                if name == "image" and tried[name] % 20 != 7:
-                    msg = fuzz_image(rng, Image, None) or fuzz_image(rng, Image, None)
-                    msg = msg if msg is not None else Image()
-                else:
-                    msg = {
-                        "joints": lambda: fuzz_joint_state(rng, JointState, rospy),
-                        "faces": lambda: fuzz_faces(rng, face_detection_msg_file, Point),
-                        "sound": lambda: Float32(wild(rng, 90.0, f32=True)),
-                        "pose": lambda: Pose2D(wild(rng, 5.0), wild(rng, 5.0), wild(rng, 180.0)),
-                        "image": lambda: big,
-                    }[name]()
-                publishers[name].publish(msg)
-                tried[name] += 1
-            time.sleep(0.0005)
+        tried = fuzz_inputs(publishers, types, FUZZ_S)
         stop.set()
         for stormer in stormers:
             stormer.join(5)
         fuzz_end = time.monotonic()
-        print(f"\nfuzz: inputs tried {tried} (total {sum(tried.values())}); service calls {calls}")
+        print(f"\nfuzz: inputs tried {tried} (total {sum(tried.values())}) in {FUZZ_S:.0f} s; service calls {calls}")
 
         # Alive, ticking, publishing, serving.
         assert node.popen.poll() is None, node.log()
@@ -162,40 +183,46 @@ def test_fuzzed_inputs_and_mode_storm_leave_the_node_alive_safe_and_serving(ros_
         assert len(status.since(fuzz_end)) >= 10
         assert calls["failed"] == 0 and calls["answered"] > 100
         stalls = node.log().count("STALLED")
-        # The envelope: every head goal and base command the node sent during the whole run.
-        envelope = SafetyEnvelope()
-        sent = goals.since(start)
-        violations = sum(bool(envelope.violations(conv.trajectory_from_goal_msg(g.goal, 0.0))) for g in sent)
-        commands = base.since(start)
-        base_over = sum(abs(t.angular.z) > math.pi + 1e-9 or not math.isfinite(t.angular.z)
-                        or any((t.linear.x, t.linear.y, t.linear.z)) for t in commands)
-        print(f"fuzz: head goals {len(sent)}, envelope violations {violations}; base commands {len(commands)}, "
-              f"over the bound {base_over}; loop stalls {stalls}; crashes 0")
-        assert violations == 0 and base_over == 0 and stalls == 0
-
-        # Afterwards: disabled leaves the base still; a location request is served.
-        assert set_mode("disabled", 0, 0, 0).mode_set_success == 1
-        time.sleep(0.3)
-        wait_settled(_System(joints, poses))
-        still_start = time.monotonic()
-        time.sleep(1.0)
-        thetas = [m.theta for m in poses.since(still_start)]
-        assert len(thetas) > 5 and max(thetas) - min(thetas) < 1e-6, "base left moving"
-        target = (3.0, 0.2, 1.2)
-        assert set_mode("location", *target).mode_set_success == 1
-        time.sleep(0.3)
-        wait_settled(_System(joints, poses))
-        assert miss_deg(_System(joints, poses), target) < 0.5
+        head_over, base_over = count_violations(goals.since(start), base.since(start))
+        print(f"fuzz: head goals {len(goals.since(start))}, envelope violations {head_over}; base commands "
+              f"{len(base.since(start))}, over the bound {base_over}; loop stalls {stalls}; crashes 0")
+        assert head_over == 0 and base_over == 0 and stalls == 0
         assert "refused" in node.log() and "image of 0x0 px has no pixels" in node.log()
+        after_the_fuzz_disabled_is_still_and_location_is_served(set_mode, system)
         set_mode.close()
     finally:
-        for watcher in (joints, poses, status, goals, base, diagnostics):
+        for watcher in (system.joints, system.poses, status, goals, base, diagnostics):
             watcher.close()
         for publisher in publishers.values():
             publisher.unregister()
         node_code = node.stop()
         robot.stop()
     assert node_code == 0, node.log()[-5000:]
+
+
+def after_the_fuzz_disabled_is_still_and_location_is_served(set_mode, system) -> None:
+    assert set_mode("disabled", 0, 0, 0).mode_set_success == 1
+    time.sleep(0.3)
+    wait_settled(system)
+    still_start = time.monotonic()
+    time.sleep(1.0)
+    thetas = [m.theta for m in system.poses.since(still_start)]
+    assert len(thetas) > 5 and max(thetas) - min(thetas) < 1e-6, "base left moving"
+    target = (3.0, 0.2, 1.2)
+    assert set_mode("location", *target).mode_set_success == 1
+    time.sleep(0.3)
+    wait_settled(system)
+    miss = miss_deg(system, target)
+    print(f"fuzz: base still after disabled (theta spread {max(thetas) - min(thetas):.2e} deg); "
+          f"location served to {miss:.3f} deg")
+    assert miss < 0.5
+
+
+def set_mode_proxy(rospy):
+    from overt_attention.ros.messages import setMode
+
+    rospy.wait_for_service("/overtAttention/set_mode", timeout=30)
+    return rospy.ServiceProxy("/overtAttention/set_mode", setMode, persistent=True)
 
 
 class _System:
