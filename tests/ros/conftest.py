@@ -98,11 +98,10 @@ def wait_until(predicate: Callable[[], bool], timeout_s: float, message: str, pe
     raise AssertionError(f"timed out after {timeout_s:.1f} s: {message}")
 
 
-@pytest.fixture(scope="session")
-def ros_master():
-    """A bare rosmaster on a free port (with /run_id set, so roslaunch works without --wait)."""
-    master = Process("rosmaster", ["rosmaster", "--core", "-p", str(PORT)])
-    proxy = xmlrpc.client.ServerProxy(os.environ["ROS_MASTER_URI"])
+def start_master(name: str, port: int) -> Process:
+    """A bare rosmaster on ``port``, once it answers."""
+    master = Process(name, ["rosmaster", "--core", "-p", str(port)])
+    proxy = xmlrpc.client.ServerProxy(f"http://127.0.0.1:{port}")
 
     def up() -> bool:
         try:
@@ -112,7 +111,14 @@ def ros_master():
             return False
 
     wait_until(up, 20.0, "the ROS master did not come up")
-    proxy.setParam("/test", "/run_id", "overt-attention-tests")
+    return master
+
+
+@pytest.fixture(scope="session")
+def ros_master():
+    """A bare rosmaster on a free port (with /run_id set, so roslaunch works without --wait)."""
+    master = start_master("rosmaster", PORT)
+    xmlrpc.client.ServerProxy(os.environ["ROS_MASTER_URI"]).setParam("/test", "/run_id", "overt-attention-tests")
     yield os.environ["ROS_MASTER_URI"]
     master.stop()
 

@@ -19,7 +19,7 @@ from std_msgs.msg import Float32
 
 from overt_attention.ros import conversions as conv
 from overt_attention.ros.conversions import InvalidMessage
-from overt_attention.ros.messages import Status, face_detection_msg_file
+from overt_attention.ros.messages import face_detection_msg_file
 from overt_attention.types import (
     BaseRotation, CameraFrame, HeadTrajectory, JointStateSample, ModeName, ModeStatus, RobotPose, TrajectoryPoint,
 )

@@ -18,7 +18,9 @@ import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 
-from conftest import REPO, VENV_BIN, Process, TopicWatcher, _free_port, child_env, overt_attention, wait_until
+from conftest import (
+    REPO, VENV_BIN, Process, TopicWatcher, _free_port, child_env, overt_attention, start_master, wait_until,
+)
 
 pytestmark = pytest.mark.ros
 
@@ -141,25 +143,10 @@ def test_stale_inputs_are_not_acted_on_and_reported_stale(ros_client):
     assert code == 0, node.log()
 
 
-def own_master(name: str, port: int) -> Process:
-    master = Process(name, ["rosmaster", "--core", "-p", str(port)])
-    proxy = xmlrpc.client.ServerProxy(f"http://127.0.0.1:{port}")
-
-    def up() -> bool:
-        try:
-            proxy.getSystemState("/test")
-            return True
-        except OSError:
-            return False
-
-    wait_until(up, 20, "the master did not come up")
-    return master
-
-
 def test_a_restarted_master_makes_the_node_exit_3_for_roslaunch_to_respawn_it():
     port = _free_port()
     uri = f"http://127.0.0.1:{port}"
-    master = own_master("master-restart-1", port)
+    master = start_master("master-restart-1", port)
     node = Process("node-master-restart", overt_attention("node"), ROS_MASTER_URI=uri)
     second = None
     try:
@@ -167,7 +154,7 @@ def test_a_restarted_master_makes_the_node_exit_3_for_roslaunch_to_respawn_it():
         time.sleep(1.5)  # the node has seen the first master's pid
         master.stop()
         time.sleep(1.0)
-        second = own_master("master-restart-2", port)
+        second = start_master("master-restart-2", port)
         node.popen.wait(20)
     finally:
         code = node.stop()
@@ -204,7 +191,7 @@ def diagnostics_ticks(env) -> int:
 def test_clock_going_back_the_node_resumes_and_says_so():
     port = _free_port()
     uri = f"http://127.0.0.1:{port}"
-    master = own_master("master-clock", port)
+    master = start_master("master-clock", port)
     xmlrpc.client.ServerProxy(uri).setParam("/test", "/use_sim_time", True)
     clock = Process("clock", [sys.executable, "-c", CLOCK_SCRIPT], ROS_MASTER_URI=uri)
     node = Process("node-clock", overt_attention("node"), ROS_MASTER_URI=uri)

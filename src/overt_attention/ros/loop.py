@@ -21,7 +21,6 @@ import rospy
 
 from ..runtime.health import summary_line
 from ..runtime.throttle import Throttle, with_count
-from .diagnostics import diagnostics_msg
 
 if TYPE_CHECKING:
     from .node import OvertAttentionNode
