@@ -1,13 +1,14 @@
 """A ROS-level fuzz of the running node with the stand-in robot (guarantees 1-4 over the wire).
 
-For a few seconds every input topic gets adversarial messages scheduled at ten times its normal
-rate (one Python thread publishes them all: measured about 10x for faces, sound and images, 4-6x
-for joint states and pose) (NaN, inf, wrong lengths, missing joints, 0x0 and 4K images, a wrong ``step``, 1,000 faces,
-labels changing every message, stamps far in the future) while two threads switch modes (at most 100
-requests a second; the service's round trip gives about 25-45). Asserted: the node stays alive, its loop keeps ticking (``/diagnostics``),
-its status keeps coming, the service answers every call, no head goal leaves the envelope, no
-base command exceeds its bound, the base is still after ``disabled``, and a location request
-afterwards is served to within 0.5 deg. The figures are printed for the closing note.
+For a few seconds every input topic gets adversarial messages scheduled at ten times its normal rate
+(one Python thread publishes them all: measured about 10x for faces, sound and images, 4-6x for
+joint states and pose) (NaN, inf, wrong lengths, missing joints, 0x0 and 4K images, a wrong
+``step``, 1,000 faces, labels changing every message, stamps far in the future) while two threads
+switch modes (at most 100 requests a second; the service's round trip gives about 25-45). Asserted:
+the node stays alive, its loop keeps ticking (``/diagnostics``), its status keeps coming, the
+service answers every call, no head goal leaves the envelope, no base command exceeds its bound, the
+base is still after ``disabled``, and a location request afterwards is served to within 0.5 deg. The
+figures are printed for the closing note.
 """
 
 from __future__ import annotations
