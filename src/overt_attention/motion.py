@@ -41,6 +41,9 @@ from .types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample, Tra
 
 LOGGER = logging.getLogger(__name__)
 
+#: How many base-turn start times the planner keeps (for tests and the log; bounded in a long run).
+TURN_STARTS_KEPT = 64
+
 #: Index of each joint in the ``[pitch, yaw]`` arrays of this module.
 PITCH = 0
 YAW = 1
@@ -737,7 +740,8 @@ class GazeMotionPlanner:
         self._base_sent = False
         self._base_stop_pending = False
         self._moves: Deque[Tuple[float, int, int]] = deque(maxlen=64)
-        self.turn_starts_s: List[float] = []
+        self.turn_starts_s: Deque[float] = deque(maxlen=TURN_STARTS_KEPT)
+        """When the latest base turns started (the last ``TURN_STARTS_KEPT``; memory stays bounded)."""
         """Start time of every base turn planned (for tests and the verbose log)."""
         self.last_reason = ""
         """Why the last :meth:`retarget` did what it did."""

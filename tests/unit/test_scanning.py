@@ -181,13 +181,23 @@ def test_scan_range_is_never_left():
     assert 3 in targets and 4 in targets
 
 
+def _inside_custom_range(pose: HeadPose) -> bool:
+    return abs(pose.yaw_rad) <= math.radians(10) + 1e-6 and math.radians(-8) - 1e-6 <= pose.pitch_rad <= 1e-6
+
+
 def test_custom_scan_range():
     rig = Rig(FIVE_PLUS, scanYawRange="-10 10", scanPitchRange="-8 0")
     rig.run(6.0)
     assert rig.mode.settings.yaw_range_rad == pytest.approx((math.radians(-10), math.radians(10)))
-    for focus in rig.mode.shifts:
-        assert abs(focus.goal.yaw_rad) <= math.radians(10) + 1e-9
-        assert math.radians(-8) - 1e-9 <= focus.goal.pitch_rad <= 1e-9
+    assert rig.mode.settings.pitch_range_rad == pytest.approx((math.radians(-8), 0.0))
+    assert len(rig.mode.shifts) >= 5  # the scan went on inside the narrow range
+    assert all(_inside_custom_range(focus.goal) for focus in rig.mode.shifts)
+    finals = [d.head.final for d in rig.decisions if d.head is not None]  # (the head starts outside the range)
+    assert len(finals) >= 5 and all(_inside_custom_range(pose) for pose in finals)
+    # The same scene under the default range does leave the narrow one: the setting is what kept it in.
+    default = Rig(FIVE_PLUS)
+    default.run(6.0)
+    assert any(not _inside_custom_range(focus.goal) for focus in default.mode.shifts)
 
 
 def test_inhibited_places_stay_inhibited_after_a_base_turn_and_back():
@@ -210,7 +220,7 @@ def test_inhibited_places_stay_inhibited_after_a_base_turn_and_back():
         penalty, blocked = memory.state_of(math.radians(item.yaw_deg), math.radians(item.pitch_deg))
         assert blocked or penalty >= 1.0, (k, penalty, blocked)  # a map in [0, 1] plus no face: gone
     rig.run(2.0)
-    later = [rig.scene.item_at(f.yaw_world_rad, f.pitch_rad) for f in rig.mode.shifts[shifts_before:]]
+    later = [rig.scene.item_at(f.yaw_world_rad, f.pitch_rad) for f in list(rig.mode.shifts)[shifts_before:]]
     assert len(later) >= 2
     assert not set(later[:2]) & set(inhibited)
     assert set(later[:2]) <= set(range(len(items))) - set(inhibited)
@@ -319,7 +329,7 @@ def test_time_going_backwards_restarts_the_scan():
     assert len(rig.mode.memory) > 0
     mode = rig.mode
     mode.step(Percepts(joints=rig.joints), 0.5)
-    assert len(mode.memory) == 0 and mode.shifts == []
+    assert len(mode.memory) == 0 and len(mode.shifts) == 0
 
 
 def test_motion_channel_is_silent_while_the_head_moves():

@@ -131,7 +131,7 @@ def test_empty_room_visits_the_yaws_turns_four_times_and_fails_back_at_the_start
     # Expect: 4 sweeps of -40, 0, 40, 0 deg, then the head centres during the last turn.
     yaws = [round(math.degrees(v[3]), 6) for v in rig.mode.visits]
     assert yaws == [-40.0, 0.0, 40.0, 0.0] * 4 + [0.0]
-    assert [v[1] for v in rig.mode.visits[:16]] == [s for s in range(4) for _ in range(4)]
+    assert [v[1] for v in list(rig.mode.visits)[:16]] == [s for s in range(4) for _ in range(4)]
     assert rig.mode.turns_started == 4
     if interface == "moveto":
         assert rig.turns_deg() == pytest.approx([90.0] * 4, abs=1e-6)

@@ -12,13 +12,12 @@ import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
-from overt_attention.geometry import CAMERAS
+from overt_attention.geometry import CAMERAS, camera_pose_in_base
 from overt_attention.modes.base import CENTRE_POSE, ModeRequest
 from overt_attention.modes.disabled import DisabledMode
 from overt_attention.modes.social import TRACK_LEAD_S, TRACK_MAX_RATE_CHANGE_RAD_S2, TRACK_VELOCITY_GAIN, SocialMode
 from overt_attention.social_saliency import proximity_weight
-from overt_attention.targets import face_target
-from overt_attention.types import Face, FaceFrame, JointStateSample, ModeName, ModeStatus, Percepts, SoundDirection
+from overt_attention.types import Face, FaceFrame, HeadPose, JointStateSample, ModeName, ModeStatus, Percepts, SoundDirection
 
 SPEC = CAMERAS["FrontCamera"]
 WIDTH, HEIGHT = SPEC.nominal_width_px, SPEC.nominal_height_px
@@ -71,14 +70,62 @@ class Driver:
     def run(self, seconds: float):
         return [self.tick() for _ in range(int(round(seconds / TICK_S)))]
 
-    def target_of(self, face: Face):
-        """The gaze target the mode should use for ``face`` (independently from targets.py)."""
-        return face_target(face, self.now_s, self.context, self.percepts)
+    def expected_gaze(self, face: Face) -> HeadPose:
+        """The gaze the mode should use for ``face``, worked out here without ``targets``."""
+        head = HeadPose(CENTRE_POSE.pitch_rad, self.head_yaw_rad)
+        pose = expected_gaze(face, head)
+        return HeadPose(pose.pitch_rad - math.radians(self.config.y_offset_to_head_pitch_deg),
+                        pose.yaw_rad - math.radians(self.config.x_offset_to_head_yaw_deg))
 
     @property
     def engaged(self):
         target = self.mode.target
         return None if target is None else (target.kind, target.label)
+
+
+def _camera_frame_point(point_base_m: np.ndarray, head: HeadPose) -> np.ndarray:
+    position, rotation = camera_pose_in_base(head, SPEC)
+    return rotation.T @ (point_base_m - position)
+
+
+def expected_gaze(face: Face, head: HeadPose) -> HeadPose:
+    """Head angles that put the face on the optical axis, from first principles.
+
+    The face's point is rebuilt from its pixel with a pinhole of the camera's field of view and its
+    depth along the optical axis (camera frame: x forward, y left, z up), placed in the base frame
+    by the forward kinematics, and the head angles that centre it are found by Newton's method on
+    the forward kinematics alone (``targets`` inverts the projection in closed form instead).
+    """
+    fy = (HEIGHT / 2) / math.tan(math.radians(SPEC.vfov_deg) / 2)
+    d = face.depth_m
+    in_camera = np.array([d, -(face.x_px - WIDTH / 2) / FX * d, -(face.y_px - HEIGHT / 2) / fy * d])
+    position, rotation = camera_pose_in_base(head, SPEC)
+    point = position + rotation @ in_camera
+
+    def residual(q: np.ndarray) -> np.ndarray:
+        p = _camera_frame_point(point, HeadPose(float(q[0]), float(q[1])))
+        return np.array([-p[2] / p[0], p[1] / p[0]])  # both zero on the axis
+
+    q = np.array([head.pitch_rad, head.yaw_rad])
+    for _ in range(50):
+        r = residual(q)
+        if np.max(np.abs(r)) < 1e-13:
+            break
+        step = 1e-7
+        jacobian = np.column_stack([(residual(q + step * e) - r) / step for e in np.eye(2)])
+        q = q - np.linalg.solve(jacobian, r)
+    assert np.max(np.abs(residual(q))) < 1e-11
+    return HeadPose(float(q[0]), float(q[1]))
+
+
+def test_the_expected_gaze_centres_a_known_point():
+    # A face on the optical axis is already centred; one 20 deg left of the camera needs about 20 deg.
+    head = HeadPose(CENTRE_POSE.pitch_rad, 0.0)
+    pose = expected_gaze(Face("a", x_for_yaw(0.0), HEIGHT / 2, 2.0), head)
+    assert pose.yaw_rad == pytest.approx(0.0, abs=1e-12)
+    assert pose.pitch_rad == pytest.approx(head.pitch_rad, abs=1e-9)  # already on the axis
+    left = expected_gaze(Face("b", x_for_yaw(20.0), HEIGHT / 2, 2.0), head)
+    assert math.radians(19.0) < left.yaw_rad < math.radians(21.0)  # near 20 deg; the camera sits ahead of the axis
 
 
 def face(label, yaw_deg, depth_m, *, mutual=False, width_px=0.0, y_px=HEIGHT / 2):
@@ -95,7 +142,7 @@ def test_nearer_face_beats_farther():
     assert all(dec.gaze is None for dec in decisions[:4])
     assert d.engaged == ("face", "near")
     gaze = decisions[4].gaze
-    assert gaze.pose.yaw_rad == pytest.approx(d.target_of(d.faces[1]).pose.yaw_rad, abs=1e-9)
+    assert gaze.pose.yaw_rad == pytest.approx(d.expected_gaze(d.faces[1]).yaw_rad, abs=1e-9)
     assert gaze.pose.yaw_rad == pytest.approx(math.radians(-12.0), abs=math.radians(0.5))
     assert "face near wins with 0.83" in decisions[4].reason  # 1 / 1.2
 
@@ -164,7 +211,7 @@ def test_a_voice_that_won_hands_over_to_the_face_found_toward_it():
     assert d.engaged == ("face", "speaker")
     handover = decisions[4]
     assert "the speaker's face found toward the voice" in handover.reason
-    assert handover.gaze.pose.yaw_rad == pytest.approx(d.target_of(d.faces[0]).pose.yaw_rad, abs=1e-9)
+    assert handover.gaze.pose.yaw_rad == pytest.approx(d.expected_gaze(d.faces[0]).yaw_rad, abs=1e-9)
 
 
 def test_a_voice_that_won_keeps_the_gaze_when_no_face_is_toward_it():
@@ -462,7 +509,7 @@ def test_pitch_is_not_capped_at_the_originals_minus_0_2():
     d.faces = (face("low", 0.0, 1.5, y_px=300.0),)  # a bit below the image centre
     decisions = d.run(0.1)
     pitch = decisions[4].gaze.pose.pitch_rad
-    assert pitch == pytest.approx(d.target_of(d.faces[0]).pose.pitch_rad, abs=1e-9)
+    assert pitch == pytest.approx(d.expected_gaze(d.faces[0]).pitch_rad, abs=1e-9)
     assert pitch > -0.2  # the original clamped every pitch to <= -0.2 (D30)
 
 
@@ -533,7 +580,7 @@ def test_voice_outside_the_view_from_a_person_seen_before_turns_to_them():
     d.faces = (face("left", 20.0, 1.0), face("right", -20.0, 2.0))
     d.run(0.1)
     assert d.engaged == ("face", "left")
-    right_yaw = d.target_of(d.faces[1]).pose.yaw_rad
+    right_yaw = d.expected_gaze(d.faces[1]).yaw_rad
     d.head_yaw_rad = math.radians(30.0)  # the head turned left: "right" is out of view now
     d.faces = (face("left", -10.0, 1.0),)
     d.run(0.4)

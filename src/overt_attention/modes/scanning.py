@@ -18,8 +18,9 @@ from __future__ import annotations
 
 import logging
 import math
+from collections import deque
 from dataclasses import dataclass
-from typing import List, Optional, Tuple
+from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
@@ -37,6 +38,9 @@ from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, 
 from .base import Mode, ModeRequest
 
 LOGGER = logging.getLogger(__name__)
+
+#: How many of the latest shifts the mode keeps (for tests and the log; bounded in a long run).
+SHIFTS_KEPT = 256
 
 #: An image older than this (by its stamp) counts as no image: the camera has stopped.
 IMAGE_MAX_AGE_S = 1.0
@@ -171,7 +175,7 @@ class ScanningMode(Mode):
         self.state = "waiting"
         self.visitor_found_s: Optional[float] = None
         self.visitor_label = ""
-        self.shifts: List[ScanFocus] = []
+        self.shifts: Deque[ScanFocus] = deque(maxlen=SHIFTS_KEPT)
         """Every gaze shift since entry, in order."""
         self.last_map: Optional[np.ndarray] = None
         """The final map of the last processed image (after boost, memory and range), for debugging."""

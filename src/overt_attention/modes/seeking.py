@@ -18,8 +18,9 @@ from __future__ import annotations
 
 import logging
 import math
+from collections import deque
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Tuple
+from typing import Deque, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -50,6 +51,9 @@ from ..types import (
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 
 LOGGER = logging.getLogger(__name__)
+
+#: How many of the latest planned shifts the mode keeps in :attr:`SeekingMode.visits` (bounded memory).
+VISITS_KEPT = 256
 
 #: Heading error at which a base turn counts as done.
 TURN_DONE_TOLERANCE_RAD = math.radians(3.0)
@@ -164,9 +168,9 @@ class SeekingMode(Mode):
         self._last_face_stamp_s: Optional[float] = None
         self._runs: Dict[str, Tuple[float, float]] = {}
         self._found_label: Optional[str] = None
-        self.visits: List[Tuple[float, int, int, float]] = []
+        self.visits: Deque[Tuple[float, int, int, float]] = deque(maxlen=VISITS_KEPT)
         """(time, sweep, yaw index, head yaw goal) of every shift planned (for tests and the log)."""
-        self.arrivals: List[float] = []
+        self.arrivals: Deque[float] = deque(maxlen=VISITS_KEPT)
         """When the gaze of each shift in :attr:`visits` arrives (its fixation starts)."""
         self.result_s: Optional[float] = None
         """When SUCCESS or FAILURE was decided."""

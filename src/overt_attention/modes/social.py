@@ -55,6 +55,8 @@ TRACK_MAX_RATE_RAD_S = math.radians(60.0)
 TRACK_MAX_RATE_CHANGE_RAD_S2 = math.radians(90.0)
 #: How long a face seen is remembered, so a voice outside the view can be matched to that person.
 PERSON_MEMORY_S = 10.0
+#: Most people remembered at once (the oldest forgotten first): memory stays bounded however many pass.
+PERSON_MEMORY_MAX = 64
 #: Duration of the calm return to the neutral pose.
 NEUTRAL_MOVE_S = 1.5
 STRATEGIES = ("saliency", "random")
@@ -262,8 +264,19 @@ class SocialMode(Mode):
             out.append(Candidate(face.label, pose, target.depth_m, target.depth_estimated, face.mutual_gaze,
                                  face.x_px, face.y_px, face.width_px, face.height_px, target.distance_m))
             if face.label:
+                self._memory.pop(face.label, None)  # re-inserted last: the dict stays in order of sighting
                 self._memory[face.label] = (pose, self._heading_now(now_s), now_s)
+        self._forget_people(now_s)
         return out
+
+    def _forget_people(self, now_s: float) -> None:
+        """Drop people not seen for ``PERSON_MEMORY_S`` and the oldest beyond ``PERSON_MEMORY_MAX``."""
+        stale = [label for label, (_, _, seen_s) in self._memory.items()
+                 if now_s - seen_s > PERSON_MEMORY_S or seen_s > now_s]
+        for label in stale:
+            del self._memory[label]
+        while len(self._memory) > PERSON_MEMORY_MAX:
+            del self._memory[next(iter(self._memory))]
 
     def _heading_now(self, now_s: float) -> float:
         """The base heading at ``now_s`` (this tick's), 0 without localisation."""
