@@ -1,0 +1,160 @@
+"""The amplitude law of a gaze shift (duration, speed cap) and sampling a planned motion into head goals."""
+
+from __future__ import annotations
+
+import logging
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+
+from ..safety import PEPPER_HEAD_LIMITS, HeadLimits
+from ..types import HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
+from .settings import MotionConfig
+from .trajectory import MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory
+
+LOGGER = logging.getLogger(__name__)
+
+
+def speed_caps_rad_s(config: MotionConfig, limits: HeadLimits) -> np.ndarray:
+    """Peak speed allowed per joint ``[pitch, yaw]`` (rad/s)."""
+    return config.speed_fraction * np.array([limits.pitch_vel_max_rad_s, limits.yaw_vel_max_rad_s])
+
+
+def shift_duration_s(
+    start_pos: ArrayLike,
+    goal_pos: ArrayLike,
+    *,
+    config: MotionConfig,
+    limits: HeadLimits = PEPPER_HEAD_LIMITS,
+    start_vel: Optional[ArrayLike] = None,
+    start_acc: Optional[ArrayLike] = None,
+) -> float:
+    """Duration of a head shift ``[pitch, yaw]``: the amplitude law, lengthened by the speed cap.
+
+    T = ``base_duration_s`` + ``duration_per_deg_s`` · max |Δ| in degrees. From rest the quintic's
+    peak speed is 1.875·Δ/T, so T ≥ 1.875·Δ / cap. From a moving start the peak is computed
+    exactly and T grows by 5 % steps until it fits (a start already faster than the cap can only
+    be held to its own speed, which is the bound used then); when no T up to ten times the law's
+    fits (a large start acceleration), the T with the lowest peak is used and the safety envelope
+    remains the bound on speed.
+    """
+    start = np.atleast_1d(np.asarray(start_pos, dtype=float))
+    goal = np.atleast_1d(np.asarray(goal_pos, dtype=float))
+    if start.shape != goal.shape or start.size not in (1, 2):
+        raise ValueError(f"`start_pos` and `goal_pos` must both be [pitch, yaw] or both scalars; got {start.shape}, {goal.shape}")
+    delta = np.abs(goal - start)
+    duration = config.base_duration_s + config.duration_per_deg_s * math.degrees(float(np.max(delta)))
+    # A single joint is taken to be yaw, the slower of the two.
+    caps = speed_caps_rad_s(config, limits) if start.size == 2 else speed_caps_rad_s(config, limits)[YAW:]
+    duration = max(duration, float(np.max(MIN_JERK_PEAK_SPEED_FACTOR * delta / caps)))
+    vel = np.zeros_like(start) if start_vel is None else np.atleast_1d(np.asarray(start_vel, dtype=float))
+    acc = np.zeros_like(start) if start_acc is None else np.atleast_1d(np.asarray(start_acc, dtype=float))
+    if np.all(vel == 0.0) and np.all(acc == 0.0):
+        return duration
+    bound = np.maximum(caps, np.abs(vel))
+    # The peak is not monotonic in T: a longer move lets a start acceleration build more speed.
+    # Take the shortest T on a 5 % grid up to 10x that fits, else the T with the lowest peak.
+    best_duration, best_excess = duration, math.inf
+    for k in range(48):
+        candidate = duration * 1.05**k
+        peak = MinJerkTrajectory.plan(start, vel, acc, goal, candidate).peak_speed()
+        excess = float(np.max(peak / bound))
+        if excess <= 1.0 + 1e-9:
+            return candidate
+        if excess < best_excess:
+            best_duration, best_excess = candidate, excess
+    LOGGER.debug("no duration keeps the peak speed under the cap from this start; using %.2f s (%.0f %% of the cap)",
+                 best_duration, 100.0 * best_excess)
+    return best_duration
+
+
+class _Motion:
+    """Anything with ``at(t) -> (q, qd, qdd)`` over ``[pitch, yaw]`` and an ``end_s``."""
+
+    start_s: float
+    end_s: float
+
+    def at(self, t_s: ArrayLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover - protocol
+        raise NotImplementedError
+
+
+def clamp_head_states(
+    q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, limits: HeadLimits
+) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Saturate states (m, 2) into the head envelope the way :class:`SafetyEnvelope` does.
+
+    A saturated joint rests at the bound (velocity and acceleration zero). The planner plans inside
+    the envelope; this only bites where a curved path grazes the yaw-dependent pitch limits.
+    """
+    q, qd, qdd = np.array(q, dtype=float), np.array(qd, dtype=float), np.array(qdd, dtype=float)
+    for i in range(q.shape[0]):
+        pose = limits.clamp(HeadPose(float(q[i, PITCH]), float(q[i, YAW])))
+        for j, value in ((PITCH, pose.pitch_rad), (YAW, pose.yaw_rad)):
+            if value != q[i, j]:
+                q[i, j] = value
+                qd[i, j] = 0.0
+                qdd[i, j] = 0.0
+    return q, qd, qdd
+
+
+def sample_head_trajectory(
+    motion: _Motion,
+    *,
+    start_s: float,
+    rate_hz: float = 50.0,
+    limits: HeadLimits = PEPPER_HEAD_LIMITS,
+    end_s: Optional[float] = None,
+) -> HeadTrajectory:
+    """Sample ``motion`` from ``start_s`` to its end into a :class:`HeadTrajectory`.
+
+    Points are evenly spaced, at most ``1 / rate_hz`` apart, the first at ``start_s`` (the state
+    the head is in) and the last at the end (at rest), each with positions, velocities and
+    accelerations so the joint controller interpolates quintically between them.
+    """
+    end = motion.end_s if end_s is None else end_s
+    duration = max(end - start_s, 0.0)
+    count = max(1, int(math.ceil(duration * rate_hz - 1e-9)))
+    times = np.linspace(0.0, duration, count + 1)
+    q, qd, qdd = clamp_head_states(*motion.at(start_s + times), limits)
+    points = tuple(
+        TrajectoryPoint(
+            time_from_start_s=float(times[i]),
+            pitch_rad=float(q[i, PITCH]),
+            yaw_rad=float(q[i, YAW]),
+            pitch_vel_rad_s=float(qd[i, PITCH]),
+            yaw_vel_rad_s=float(qd[i, YAW]),
+            pitch_acc_rad_s2=float(qdd[i, PITCH]),
+            yaw_acc_rad_s2=float(qdd[i, YAW]),
+        )
+        for i in range(times.size)
+    )
+    return HeadTrajectory(start_s=float(start_s), points=points)
+
+
+def plan_head_move(
+    goal: HeadPose,
+    now_s: float,
+    joints: Optional[JointStateSample],
+    *,
+    config: MotionConfig = MotionConfig(),
+    limits: HeadLimits = PEPPER_HEAD_LIMITS,
+) -> HeadTrajectory:
+    """A one-shot minimum-jerk move from the measured joints to ``goal`` (no dead zone, no memory).
+
+    For a caller outside the control loop, such as the node centring the head at shut-down. The
+    goal is clamped into the envelope first. Without a measurement the head's position is unknown,
+    so a single position-only point at the amplitude law's largest duration is sent and the joint
+    controller ramps to it.
+    """
+    safe = limits.clamp(goal)
+    target = np.array([safe.pitch_rad, safe.yaw_rad])
+    if joints is None:
+        # Unknown start: allow for the largest shift the yaw range permits.
+        largest_deg = math.degrees(limits.yaw_max_rad - limits.yaw_min_rad)
+        duration = config.base_duration_s + config.duration_per_deg_s * largest_deg
+        return HeadTrajectory(float(now_s), (TrajectoryPoint(duration, safe.pitch_rad, safe.yaw_rad),))
+    start = np.array([joints.pitch_rad, joints.yaw_rad])
+    duration = shift_duration_s(start, target, config=config, limits=limits)
+    trajectory = MinJerkTrajectory.plan(start, np.zeros(2), np.zeros(2), target, duration, start_s=now_s)
+    return sample_head_trajectory(trajectory, start_s=now_s, rate_hz=config.sample_rate_hz, limits=limits)

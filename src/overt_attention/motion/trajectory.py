@@ -1,0 +1,162 @@
+"""Minimum-jerk quintics: planned from any (position, velocity, acceleration) state, sampled by time.
+
+A new target in the middle of a movement continues without a jump in commanded velocity or
+acceleration (C²). Joint arrays are ``[pitch, yaw]``; radians and seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence, Tuple, Union
+
+import numpy as np
+
+#: Index of each joint in the ``[pitch, yaw]`` arrays of this package.
+PITCH = 0
+YAW = 1
+
+#: Peak speed of a rest-to-rest minimum-jerk move, in units of amplitude / duration.
+MIN_JERK_PEAK_SPEED_FACTOR = 1.875
+
+ArrayLike = Union[float, Sequence[float], np.ndarray]
+
+
+def quintic_coefficients(
+    p0: ArrayLike, v0: ArrayLike, a0: ArrayLike, p1: ArrayLike, v1: ArrayLike, a1: ArrayLike, duration_s: float
+) -> np.ndarray:
+    """Coefficients of the quintic joining state (p0, v0, a0) to (p1, v1, a1) in ``duration_s``.
+
+    Returned in *normalised* time τ = t / duration_s (better conditioned than powers of t):
+    ``q(τ) = Σ c[k] τ^k``, an ndarray of shape (6, n) for n joints (n = 1 for scalars). With
+    v1 = a1 = 0 and v0 = a0 = 0 this is the minimum-jerk profile 10τ³ − 15τ⁴ + 6τ⁵.
+    """
+    if not duration_s > 0.0:
+        raise ValueError(f"`duration_s` must be > 0; got {duration_s!r}")
+    p0, v0, a0, p1, v1, a1 = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p0, v0, a0, p1, v1, a1))
+    h = p1 - p0
+    vs, ve = v0 * duration_s, v1 * duration_s
+    as_, ae = a0 * duration_s**2, a1 * duration_s**2
+    return np.stack(
+        [
+            p0,
+            vs,
+            0.5 * as_,
+            10.0 * h - 6.0 * vs - 4.0 * ve - 1.5 * as_ + 0.5 * ae,
+            -15.0 * h + 8.0 * vs + 7.0 * ve + 1.5 * as_ - ae,
+            6.0 * h - 3.0 * vs - 3.0 * ve - 0.5 * as_ + 0.5 * ae,
+        ]
+    )
+
+
+def evaluate_quintic(coefficients: np.ndarray, duration_s: float, tau: np.ndarray) -> Tuple[np.ndarray, ...]:
+    """(q, qd, qdd) of normalised quintic ``coefficients`` (6, n) at normalised times ``tau`` (m,).
+
+    Each result has shape (m, n); derivatives are with respect to real time (rad/s, rad/s²).
+    """
+    c = coefficients
+    tau = np.asarray(tau, dtype=float)[:, None]
+    q = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))))
+    dq = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
+    ddq = 2 * c[2] + tau * (6 * c[3] + tau * (12 * c[4] + tau * 20 * c[5]))
+    return q, dq / duration_s, ddq / duration_s**2
+
+
+def _peak_abs_velocity(coefficients: np.ndarray, duration_s: float) -> np.ndarray:
+    """Exact max |q'(t)| over the segment, per joint: velocity extrema sit at the ends or where q'' = 0."""
+    peaks = np.zeros(coefficients.shape[1])
+    for j in range(coefficients.shape[1]):
+        c = coefficients[:, j]
+        # q''(τ) = 2c2 + 6c3 τ + 12c4 τ² + 20c5 τ³ (np.roots wants the highest power first).
+        acc_poly = [20.0 * c[5], 12.0 * c[4], 6.0 * c[3], 2.0 * c[2]]
+        candidates = [0.0, 1.0]
+        if any(abs(x) > 0.0 for x in acc_poly):
+            roots = np.roots(np.trim_zeros(np.asarray(acc_poly), "f"))
+            candidates += [float(r.real) for r in roots if abs(r.imag) < 1e-9 and 0.0 <= r.real <= 1.0]
+        tau = np.asarray(candidates)
+        vel = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
+        peaks[j] = float(np.max(np.abs(vel))) / duration_s
+    return peaks
+
+
+class MinJerkTrajectory:
+    """A quintic per joint from an arbitrary (pos, vel, acc) state to rest at a goal.
+
+    Plan once, sample by time (ruckig's ``at_time``): ``plan`` solves the boundary conditions,
+    ``at(t)`` gives (q, qd, qdd) for a scalar or an array of times. Because the start may carry
+    velocity and acceleration, a trajectory re-planned from the state of the previous one at the
+    retarget instant joins it without a jump in velocity or acceleration.
+
+    Times given to :meth:`at` are on the same clock as ``start_s`` (0 by default, so ``at(t)`` is
+    then time since the start); they are clamped to [start_s, end_s]: before the start the start
+    state is returned, after the end the goal at rest.
+    """
+
+    def __init__(self, coefficients: np.ndarray, duration_s: float, *, start_s: float = 0.0, scalar: bool = False):
+        self._c = np.asarray(coefficients, dtype=float)
+        self.duration_s = float(duration_s)
+        self.start_s = float(start_s)
+        self._scalar = scalar
+
+    @classmethod
+    def plan(
+        cls,
+        start_pos: ArrayLike,
+        start_vel: ArrayLike,
+        start_acc: ArrayLike,
+        goal_pos: ArrayLike,
+        duration_s: float,
+        *,
+        start_s: float = 0.0,
+    ) -> "MinJerkTrajectory":
+        """Solve the quintic from (start_pos, start_vel, start_acc) to rest at ``goal_pos``.
+
+        Args:
+            start_pos, start_vel, start_acc: start state per joint (rad, rad/s, rad/s²), scalars
+                or arrays of equal shape (n,).
+            goal_pos: goal per joint (rad); velocity and acceleration there are zero.
+            duration_s: duration of the move, > 0.
+            start_s: clock time at which the move starts.
+        """
+        values = [np.asarray(x, dtype=float) for x in (start_pos, start_vel, start_acc, goal_pos)]
+        if not all(np.all(np.isfinite(v)) for v in values):
+            raise ValueError(f"start and goal must be finite; got {[v.tolist() for v in values]}")
+        if not (math.isfinite(duration_s) and duration_s > 0.0):
+            raise ValueError(f"`duration_s` must be a finite number > 0; got {duration_s!r}")
+        scalar = all(v.ndim == 0 for v in values)
+        shapes = {np.atleast_1d(v).shape for v in values}
+        if len(shapes) != 1 or len(next(iter(shapes))) != 1:
+            raise ValueError(f"start and goal must be scalars or arrays of one shape (n,); got shapes {sorted(shapes)}")
+        zeros = np.zeros_like(np.atleast_1d(values[3]))
+        coefficients = quintic_coefficients(values[0], values[1], values[2], values[3], zeros, zeros, duration_s)
+        return cls(coefficients, duration_s, start_s=start_s, scalar=scalar)
+
+    @property
+    def end_s(self) -> float:
+        return self.start_s + self.duration_s
+
+    @property
+    def goal(self):
+        """Goal position per joint (ndarray (n,), or a float for a scalar plan)."""
+        goal = self._c.sum(axis=0)
+        return float(goal[0]) if self._scalar else goal
+
+    def at(self, t_s: ArrayLike):
+        """(q, qd, qdd) at time(s) ``t_s``: shape (n,) for a scalar time, (m, n) for m times.
+
+        A trajectory planned from scalars drops the joint axis (a float, or shape (m,)).
+        """
+        t = np.asarray(t_s, dtype=float)
+        tau = np.clip((np.atleast_1d(t) - self.start_s) / self.duration_s, 0.0, 1.0)
+        q, qd, qdd = evaluate_quintic(self._c, self.duration_s, tau)
+        if self._scalar:
+            q, qd, qdd = q[:, 0], qd[:, 0], qdd[:, 0]
+        if t.ndim == 0:
+            q, qd, qdd = q[0], qd[0], qdd[0]
+            if self._scalar:
+                return float(q), float(qd), float(qdd)
+        return q, qd, qdd
+
+    def peak_speed(self):
+        """Exact peak |velocity| per joint over the move (rad/s)."""
+        peaks = _peak_abs_velocity(self._c, self.duration_s)
+        return float(peaks[0]) if self._scalar else peaks
