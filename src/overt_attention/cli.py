@@ -53,7 +53,7 @@ def _sim(rest: List[str]) -> int:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    from . import demo
+    from .ros import demo
 
     return demo.main(output_dir=args.output)
 

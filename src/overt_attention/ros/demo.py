@@ -31,7 +31,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 BUILD = REPO / "build"
 VENV_BIN = REPO / ".venv" / "bin"
 
@@ -187,9 +187,9 @@ class Recorder:
         from sensor_msgs.msg import Image, JointState
         from std_msgs.msg import String
 
-        from .config import load_config
-        from .ros.messages import Status, face_detection_msg_file
-        from .sim.scenario import load_scenario
+        from ..config import load_config
+        from .messages import Status, face_detection_msg_file
+        from ..sim.scenario import load_scenario
 
         scenario = load_scenario(scenario_name)
         config = load_config(overrides={"platform": "simulator", "camera": scenario.camera.name})
@@ -227,7 +227,7 @@ class Recorder:
         return rospy.get_time()
 
     def _on_image(self, msg) -> None:
-        from .ros import conversions as conv
+        from . import conversions as conv
 
         if self._listening:
             try:
@@ -427,7 +427,7 @@ def _progress_line(joint, heading, truth) -> str:
 def _drive(recorder: Recorder, log_dir: Path) -> int:
     import rospy
 
-    from .ros.messages import setMode
+    from .messages import setMode
 
     try:
         rospy.wait_for_service("/overtAttention/set_mode", timeout=60)
