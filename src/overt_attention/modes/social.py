@@ -26,17 +26,19 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
-from dataclasses import dataclass
 from typing import Deque, Dict, List, Optional, Tuple
 
 import numpy as np
 
+from ..geometry import wrap_angle_rad
 from ..social_saliency import (
     VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all,
 )
 from ..targets import base_turn_since, face_camera_model, face_target, heading_now_rad, sound_target
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
+from .social_aversion import AversionAction, AversionSettings, GazeAversion
+from .social_people import Candidate, Target, Voice, Win, mirror_yaw
 
 LOGGER = logging.getLogger(__name__)
 
@@ -60,67 +62,6 @@ PERSON_MEMORY_MAX = 64
 #: Duration of the calm return to the neutral pose.
 NEUTRAL_MOVE_S = 1.5
 STRATEGIES = ("saliency", "random")
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """A face of the latest fresh message, converted to a gaze target (relative to the base now)."""
-
-    label: str
-    pose: HeadPose
-    depth_m: float
-    depth_estimated: bool
-    mutual_gaze: bool
-    x_px: float
-    y_px: float
-    width_px: float
-    height_px: float
-    distance_m: float = math.inf
-    """Straight-line distance from the camera (the engagement radius applies to it)."""
-
-
-@dataclass(frozen=True)
-class Voice:
-    """A voice direction as a gaze yaw relative to the base now; ``azimuth_rad`` as heard."""
-
-    stamp_s: float
-    yaw_rad: float
-    azimuth_rad: float
-
-
-@dataclass
-class Target:
-    """Whom or where the head attends, and since when."""
-
-    kind: str  # "face" or "voice"
-    label: str
-    pose: HeadPose
-    since_s: float
-    last_seen_s: float
-    heading_rad: Optional[float] = None
-    """Base heading when ``pose`` was computed (to re-express it after the base turned)."""
-    depth_m: float = math.inf
-    distance_m: float = math.inf
-    mutual_gaze: bool = False
-    last_mutual_s: Optional[float] = None
-    """When the person last had mutual gaze (the status holds through a flicker of the detector)."""
-    seen_fresh: bool = True
-    searching: bool = False
-    """A voice attended because no face was in view (case 3): a face found ends it at once."""
-    hypothesis: str = "front"
-    back_yaw_rad: Optional[float] = None
-    world_yaw_rad: Optional[float] = None
-    world_stamp_s: Optional[float] = None
-    yaw_rate_rad_s: float = 0.0
-
-
-@dataclass(frozen=True)
-class Win:
-    """One past decision's winner, for habituation."""
-
-    label: str
-    yaw_rad: float
-    voice: bool
 
 
 class SocialMode(Mode):
@@ -155,10 +96,7 @@ class SocialMode(Mode):
         low_deg, high_deg = value("comfortPitchRange")
         self.pitch_range_rad = (math.radians(low_deg), math.radians(high_deg))
         self.engagement_radius_m = float(value("engagementRadius"))
-        self.aversion = bool(value("gazeAversion"))
-        self.aversion_after_s = float(value("gazeAversionAfter"))
-        self.aversion_duration_s = float(value("gazeAversionDuration"))
-        self.aversion_angle_rad = math.radians(float(value("gazeAversionAngle")))
+        self.aversion_settings = AversionSettings.from_config(self.context.config)
 
     # -- lifecycle -----------------------------------------------------------------------------
     def enter(self, now_s: float, request: ModeRequest) -> None:
@@ -175,10 +113,8 @@ class SocialMode(Mode):
         self._head_yaw_at_view: Optional[float] = None
         self._last_stimulus_s = now_s
         self._neutral_sent = False
-        self._mutual_since_s: Optional[float] = None
         self._heading_now_rad: Optional[float] = None
-        self._avert_until_s = -math.inf
-        self._avert_side = 1.0
+        self._averter = GazeAversion(self.aversion_settings)
         self.waiting_for = ()
 
     def exit(self, now_s: float) -> None:
@@ -290,8 +226,8 @@ class SocialMode(Mode):
         for label, (pose, seen_heading, seen_s) in self._memory.items():
             if label in in_view or now_s - seen_s > PERSON_MEMORY_S:
                 continue
-            yaw_now = _wrap(pose.yaw_rad + seen_heading - heading)
-            miss = abs(_wrap(yaw_now - voice.yaw_rad))
+            yaw_now = wrap_angle_rad(pose.yaw_rad + seen_heading - heading)
+            miss = abs(wrap_angle_rad(yaw_now - voice.yaw_rad))
             if miss <= 2.0 * self.voice_tolerance_rad and (best is None or miss < best[2]):
                 best = (label, HeadPose(pose.pitch_rad, yaw_now), miss, now_s - seen_s)
         return None if best is None else (best[0], best[1], best[3])
@@ -342,11 +278,11 @@ class SocialMode(Mode):
                 return self._engage_face(speaker, now_s, why=(
                     f"the speaker's face found toward the voice (yaw {math.degrees(target.pose.yaw_rad):.1f} deg)"))
         # A voice direction: follow new messages of it while it is the front hypothesis.
-        if voice is not None and target.hypothesis == "front" and abs(_wrap(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
+        if voice is not None and target.hypothesis == "front" and abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
                 and voice.stamp_s != target.last_seen_s:
             target.last_seen_s = voice.stamp_s
             target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
-            target.back_yaw_rad = _mirror_yaw(voice)
+            target.back_yaw_rad = mirror_yaw(voice)
             return self._gaze(target.pose), f"voice at yaw {math.degrees(voice.yaw_rad):.1f} deg"
         motion = self.context.motion
         if motion is not None and motion.active(now_s):
@@ -364,15 +300,15 @@ class SocialMode(Mode):
 
     def _face_toward(self, yaw_rad: float) -> Optional[Candidate]:
         """The face in view nearest to a voice direction, if within twice the voice's band."""
-        near = [c for c in self._view if abs(_wrap(c.pose.yaw_rad - yaw_rad)) <= 2 * self.voice_tolerance_rad]
-        return min(near, key=lambda c: abs(_wrap(c.pose.yaw_rad - yaw_rad))) if near else None
+        near = [c for c in self._view if abs(wrap_angle_rad(c.pose.yaw_rad - yaw_rad)) <= 2 * self.voice_tolerance_rad]
+        return min(near, key=lambda c: abs(wrap_angle_rad(c.pose.yaw_rad - yaw_rad))) if near else None
 
     def _predict(self, target: Target, found: Candidate, now_s: float) -> HeadPose:
         """Aim a little ahead of a moving person: their angular rate times the message age and a lead."""
         stamp = self._last_face_stamp if self._last_face_stamp is not None else now_s
         world_yaw = found.pose.yaw_rad + self._heading_now(now_s)
         if target.world_yaw_rad is not None and target.world_stamp_s is not None and stamp - target.world_stamp_s > 1e-3:
-            rate = _wrap(world_yaw - target.world_yaw_rad) / (stamp - target.world_stamp_s)
+            rate = wrap_angle_rad(world_yaw - target.world_yaw_rad) / (stamp - target.world_stamp_s)
             rate = max(-TRACK_MAX_RATE_RAD_S, min(TRACK_MAX_RATE_RAD_S, rate))
             change = TRACK_VELOCITY_GAIN * (rate - target.yaw_rate_rad_s)
             most = TRACK_MAX_RATE_CHANGE_RAD_S2 * (stamp - target.world_stamp_s)
@@ -422,11 +358,11 @@ class SocialMode(Mode):
         count = 0
         for win in self.winners:
             if voice:
-                count += win.voice and abs(_wrap(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
+                count += win.voice and abs(wrap_angle_rad(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
             elif label and win.label:
                 count += win.label == label
             else:
-                count += (not win.voice) and abs(_wrap(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
+                count += (not win.voice) and abs(wrap_angle_rad(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
         return self.habituation_factor ** count, count
 
     def _decide_saliency(self, voice: Optional[Voice], now_s: float) -> Tuple[GazeRequest, str]:
@@ -459,7 +395,7 @@ class SocialMode(Mode):
             if remembered is not None:
                 label, pose, age_s = remembered
                 self.target = Target("face", label, pose, since_s=now_s, last_seen_s=now_s, seen_fresh=False)
-                self._mutual_since_s = None
+                self._averter.reset_mutual()
                 self.winners.append(Win(label, pose.yaw_rad, True))
                 self.fixation_until_s = now_s + self.min_fixation_s
                 return self._gaze(pose), (
@@ -486,7 +422,7 @@ class SocialMode(Mode):
         else:
             self.target = Target("face", chosen.label, chosen.pose, since_s=now_s, last_seen_s=now_s,
                                  depth_m=chosen.depth_m, mutual_gaze=chosen.mutual_gaze)
-            self._mutual_since_s = None
+            self._averter.reset_mutual()
         self.target.depth_m = chosen.depth_m
         self.target.distance_m = chosen.distance_m
         self.target.mutual_gaze = chosen.mutual_gaze
@@ -499,8 +435,8 @@ class SocialMode(Mode):
     def _engage_voice(self, voice: Voice, now_s: float, *, searching: bool, why: str) -> Tuple[GazeRequest, str]:
         pitch = self._comfort_pitch(CENTRE_POSE.pitch_rad)
         self.target = Target("voice", "", HeadPose(pitch, voice.yaw_rad), since_s=now_s, last_seen_s=voice.stamp_s,
-                             searching=searching, back_yaw_rad=_mirror_yaw(voice))
-        self._mutual_since_s = None
+                             searching=searching, back_yaw_rad=mirror_yaw(voice))
+        self._averter.reset_mutual()
         if self.strategy == "saliency" and not searching:
             self.winners.append(Win("", voice.yaw_rad, True))
         self.fixation_until_s = now_s + self.min_fixation_s
@@ -519,31 +455,21 @@ class SocialMode(Mode):
     def _aversion(self, gaze: Optional[GazeRequest], now_s: float) -> Tuple[Optional[GazeRequest], str]:
         """Optional culturally-motivated gaze aversion: after long mutual gaze, look briefly away."""
         target = self.target
-        if not self.aversion or target is None or target.kind != "face":
-            self._mutual_since_s = None
-            return gaze, ""
-        if now_s < self._avert_until_s:
+        face = target is not None and target.kind == "face"
+        step = self._averter.step(target.pose if face else None, face and target.mutual_gaze and target.seen_fresh,
+                                  now_s)
+        if step.action is AversionAction.HOLD:
             return None, ""  # looking away: no retargeting until the aversion ends
-        if self._avert_until_s != -math.inf and now_s >= self._avert_until_s:
-            self._avert_until_s = -math.inf
-            self._mutual_since_s = None
+        if step.action is AversionAction.LOOK_BACK:
             return self._gaze(target.pose), "aversion over: back to the person"
-        if not (target.mutual_gaze and target.seen_fresh):
-            self._mutual_since_s = None
+        if step.action is AversionAction.KEEP:
             return gaze, ""
-        if self._mutual_since_s is None:
-            self._mutual_since_s = now_s
-            return gaze, ""
-        if now_s - self._mutual_since_s < self.aversion_after_s:
-            return gaze, ""
-        self._avert_until_s = now_s + self.aversion_duration_s
-        self._avert_side = -self._avert_side
         # Never let the fixation end during the aversion (it belongs to the same engagement).
-        self.fixation_until_s = max(self.fixation_until_s, self._avert_until_s + 0.1)
-        away = HeadPose(self._comfort_pitch(target.pose.pitch_rad + self.aversion_angle_rad / 2.0),
-                        target.pose.yaw_rad + self._avert_side * self.aversion_angle_rad)
+        self.fixation_until_s = max(self.fixation_until_s, step.until_s + 0.1)
+        away = HeadPose(self._comfort_pitch(step.away.pitch_rad), step.away.yaw_rad)
+        settings = self.aversion_settings
         return (GazeRequest(away, allow_base=False),
-                f"gaze aversion after {self.aversion_after_s:g} s of mutual gaze, for {self.aversion_duration_s:g} s")
+                f"gaze aversion after {settings.after_s:g} s of mutual gaze, for {settings.duration_s:g} s")
 
     def _status(self, now_s: float) -> ModeStatus:
         """SUCCESS while the engaged person was seen, with mutual gaze, within ``perceptMaxAge``.
@@ -571,13 +497,3 @@ class SocialMode(Mode):
         depth = f"depth {candidate.depth_m:.2f} m{' (from box size)' if candidate.depth_estimated else ''}"
         gaze = ", mutual gaze" if candidate.mutual_gaze else ""
         return f"yaw {math.degrees(candidate.pose.yaw_rad):.1f} deg, {depth}{gaze}"
-
-
-def _wrap(angle_rad: float) -> float:
-    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
-
-
-def _mirror_yaw(voice: Voice) -> float:
-    """The same interaural delay from behind: azimuth a is also heard for pi - a (sign kept)."""
-    back = math.copysign(math.pi, voice.azimuth_rad or 1.0) - voice.azimuth_rad
-    return _wrap(voice.yaw_rad - voice.azimuth_rad + back)

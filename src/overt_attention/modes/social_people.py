@@ -1,0 +1,82 @@
+"""What social mode knows about the people around it, as plain records.
+
+A :class:`Candidate` is a face of the latest fresh message as a gaze target, a :class:`Voice` a
+sound direction as a gaze yaw, the :class:`Target` whom the head attends and since when, a
+:class:`Win` one past decision's winner (for habituation).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+from ..geometry import wrap_angle_rad
+from ..types import HeadPose
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A face of the latest fresh message, converted to a gaze target (relative to the base now)."""
+
+    label: str
+    pose: HeadPose
+    depth_m: float
+    depth_estimated: bool
+    mutual_gaze: bool
+    x_px: float
+    y_px: float
+    width_px: float
+    height_px: float
+    distance_m: float = math.inf
+    """Straight-line distance from the camera (the engagement radius applies to it)."""
+
+
+@dataclass(frozen=True)
+class Voice:
+    """A voice direction as a gaze yaw relative to the base now; ``azimuth_rad`` as heard."""
+
+    stamp_s: float
+    yaw_rad: float
+    azimuth_rad: float
+
+
+@dataclass
+class Target:
+    """Whom or where the head attends, and since when."""
+
+    kind: str  # "face" or "voice"
+    label: str
+    pose: HeadPose
+    since_s: float
+    last_seen_s: float
+    heading_rad: Optional[float] = None
+    """Base heading when ``pose`` was computed (to re-express it after the base turned)."""
+    depth_m: float = math.inf
+    distance_m: float = math.inf
+    mutual_gaze: bool = False
+    last_mutual_s: Optional[float] = None
+    """When the person last had mutual gaze (the status holds through a flicker of the detector)."""
+    seen_fresh: bool = True
+    searching: bool = False
+    """A voice attended because no face was in view (case 3): a face found ends it at once."""
+    hypothesis: str = "front"
+    back_yaw_rad: Optional[float] = None
+    world_yaw_rad: Optional[float] = None
+    world_stamp_s: Optional[float] = None
+    yaw_rate_rad_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class Win:
+    """One past decision's winner, for habituation."""
+
+    label: str
+    yaw_rad: float
+    voice: bool
+
+
+def mirror_yaw(voice: Voice) -> float:
+    """The same interaural delay from behind: azimuth a is also heard for pi - a (sign kept)."""
+    back = math.copysign(math.pi, voice.azimuth_rad or 1.0) - voice.azimuth_rad
+    return wrap_angle_rad(voice.yaw_rad - voice.azimuth_rad + back)
