@@ -299,10 +299,7 @@ class GazeMotionPlanner:
                 precise target such as a world point can use a smaller one).
         """
         self._check_time(now_s)
-        if duration_s is not None and not (math.isfinite(duration_s) and 0.0 < duration_s <= 5.0):
-            raise ValueError(f"`duration_s` must be in (0, 5] s or None; got {duration_s!r}")
-        if dead_zone_deg is not None and not (math.isfinite(dead_zone_deg) and 0.0 <= dead_zone_deg <= 20.0):
-            raise ValueError(f"`dead_zone_deg` must be in [0, 20] degrees or None; got {dead_zone_deg!r}")
+        cfg = self._request_config(duration_s, dead_zone_deg)
         if not (math.isfinite(goal.pitch_rad) and math.isfinite(goal.yaw_rad)):
             self.last_reason = f"rejected a non-finite goal {goal}"
             LOGGER.error(self.last_reason)
@@ -313,11 +310,6 @@ class GazeMotionPlanner:
             self.last_reason = "no joint state yet: the head's position is unknown"
             LOGGER.warning(self.last_reason)
             return None
-        cfg = self.config
-        if duration_s is not None:
-            cfg = replace(cfg, base_duration_s=float(duration_s), duration_per_deg_s=0.0)
-        if dead_zone_deg is not None:
-            cfg = replace(cfg, dead_zone_deg=float(dead_zone_deg))
         goal_yaw = _wrap(goal.yaw_rad)
         if allow_base and self.wants_realignment(goal_yaw, now_s):
             return self._realign(HeadPose(goal.pitch_rad, goal_yaw), start, now_s, cfg)
@@ -338,7 +330,24 @@ class GazeMotionPlanner:
             self.last_reason = "oscillation guard: holding (repeated reversals)"
             LOGGER.debug(self.last_reason)
             return None
-        target = going + step
+        return self._shift(start, going + step, now_s, cfg, damped=damped)
+
+    def _request_config(self, duration_s: Optional[float], dead_zone_deg: Optional[float]) -> MotionConfig:
+        """The configuration of one request: its own duration or dead zone, checked."""
+        if duration_s is not None and not (math.isfinite(duration_s) and 0.0 < duration_s <= 5.0):
+            raise ValueError(f"`duration_s` must be in (0, 5] s or None; got {duration_s!r}")
+        if dead_zone_deg is not None and not (math.isfinite(dead_zone_deg) and 0.0 <= dead_zone_deg <= 20.0):
+            raise ValueError(f"`dead_zone_deg` must be in [0, 20] degrees or None; got {dead_zone_deg!r}")
+        cfg = self.config
+        if duration_s is not None:
+            cfg = replace(cfg, base_duration_s=float(duration_s), duration_per_deg_s=0.0)
+        if dead_zone_deg is not None:
+            cfg = replace(cfg, dead_zone_deg=float(dead_zone_deg))
+        return cfg
+
+    def _shift(self, start: HeadState, target: np.ndarray, now_s: float, cfg: MotionConfig, *,
+               damped: bool) -> HeadTrajectory:
+        """Plan the gaze from ``start`` to ``target`` (continuing a running base turn) and sample it."""
         rate, acc = self._plan.base_rate(now_s) if self._plan is not None else (0.0, 0.0)
         base = self._plan.base if self._plan is not None and self.base_active(now_s) else None
         gaze_vel = start.velocity + np.array([0.0, rate])

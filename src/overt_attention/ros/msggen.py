@@ -133,6 +133,19 @@ def _inputs_digest(repo: Path) -> str:
     return digest.hexdigest()
 
 
+def _collect_definitions(package_dir: Path, dest: Path) -> Path:
+    """A fresh ``dest`` with the package's ``msg/*.msg`` and the messages of its ``action/*.action``."""
+    if dest.exists():
+        shutil.rmtree(dest)
+    dest.mkdir(parents=True)
+    for msg in sorted((package_dir / "msg").glob("*.msg")):
+        shutil.copy(msg, dest / msg.name)
+    actions = package_dir / "action"
+    for action in sorted(actions.glob("*.action")) if actions.exists() else []:
+        expand_action(action, dest)
+    return dest
+
+
 def generate_all(repo: Path, out: Path, *, force: bool = False) -> bool:
     """Generate everything into ``out``; returns False when it was already up to date."""
     stamp = out / ".msggen-stamp"
@@ -145,24 +158,8 @@ def generate_all(repo: Path, out: Path, *, force: bool = False) -> bool:
         if directory.exists():
             shutil.rmtree(directory)
 
-    control_src = repo / "third_party" / "control_msgs"
-    control_msg_defs = out / "defs" / "control_msgs" / "msg"
-    if control_msg_defs.exists():
-        shutil.rmtree(control_msg_defs)
-    control_msg_defs.mkdir(parents=True)
-    for msg in sorted((control_src / "msg").glob("*.msg")):
-        shutil.copy(msg, control_msg_defs / msg.name)
-    for action in sorted((control_src / "action").glob("*.action")):
-        expand_action(action, control_msg_defs)
-
-    own_msg_defs = out / "defs" / PACKAGE / "msg"
-    if own_msg_defs.exists():
-        shutil.rmtree(own_msg_defs)
-    own_msg_defs.mkdir(parents=True)
-    for msg in sorted((repo / "msg").glob("*.msg")):
-        shutil.copy(msg, own_msg_defs / msg.name)
-    for action in sorted((repo / "action").glob("*.action")) if (repo / "action").exists() else []:
-        expand_action(action, own_msg_defs)
+    control_msg_defs = _collect_definitions(repo / "third_party" / "control_msgs", out / "defs" / "control_msgs" / "msg")
+    own_msg_defs = _collect_definitions(repo, out / "defs" / PACKAGE / "msg")
 
     search_path: Dict[str, List[str]] = {dep: [str(SYSTEM_SHARE / dep / "msg")] for dep in DEPENDENCIES}
     missing = [dep for dep in DEPENDENCIES if not (SYSTEM_SHARE / dep / "msg").is_dir()]

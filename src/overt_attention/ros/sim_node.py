@@ -30,7 +30,7 @@ import signal
 import threading
 import time
 from pathlib import Path
-from typing import IO, List, Optional
+from typing import IO, List, Optional, Tuple
 
 import rospy
 from geometry_msgs.msg import Pose2D
@@ -258,15 +258,7 @@ class SimNode:
                     next_pose += 1.0 / POSE_RATE_HZ
                     self._pose_pub.publish(conv.pose_to_msg(pose))
                     self.published["pose"] += 1
-                for frame in images:
-                    self._image_pub.publish(conv.image_to_msg(frame, encoding=self.encoding))
-                    self.published["images"] += 1
-                for face_frame in faces:
-                    self._faces_pub.publish(conv.faces_to_msg(face_frame))
-                    self.published["faces"] += 1
-                for sound in sounds:
-                    self._sound_pub.publish(Float32(sound_to_wire_deg(sound, self.sound_sign)))
-                    self.published["sound"] += 1
+                self._publish_sensors(images, faces, sounds)
                 if truth is not None:
                     next_truth += self.ground_truth_period_s
                     self._publish_truth(truth)
@@ -274,6 +266,18 @@ class SimNode:
                 break
         elapsed = time.monotonic() - wall_start
         return (world.now_s - start_sim) / elapsed if elapsed > 0 else math.inf
+
+    def _publish_sensors(self, images, faces, sounds) -> None:
+        """The camera images, face messages and sound directions that came due in this step."""
+        for frame in images:
+            self._image_pub.publish(conv.image_to_msg(frame, encoding=self.encoding))
+            self.published["images"] += 1
+        for face_frame in faces:
+            self._faces_pub.publish(conv.faces_to_msg(face_frame))
+            self.published["faces"] += 1
+        for sound in sounds:
+            self._sound_pub.publish(Float32(sound_to_wire_deg(sound, self.sound_sign)))
+            self.published["sound"] += 1
 
     def _publish_truth(self, truth: GroundTruth) -> None:
         text = json.dumps(ground_truth_to_dict(truth), separators=(",", ":"))
@@ -314,35 +318,45 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def run(argv: Optional[List[str]] = None, ros_args: Optional[List[str]] = None) -> int:
-    """Parse the options, start the simulated world and the node, run until stopped."""
+def _load_world(args: argparse.Namespace) -> Optional[Tuple[SimWorld, Config]]:
+    """The scenario's world and the configuration, or None after printing what is wrong."""
     import sys
 
     from ..sim.scenario import ScenarioError, load_scenario
     from ..sim.world import SimModelMissingError
 
-    args = build_parser().parse_args(argv)
-    if not (math.isfinite(args.wait_for_subscribers) and args.wait_for_subscribers >= 0):
-        print(f"overt-attention sim: --wait-for-subscribers must be a finite number of seconds >= 0; "
-              f"got {args.wait_for_subscribers!r}", file=sys.stderr)
-        return 1
     try:
         scenario = load_scenario(args.scenario)
     except (ScenarioError, FileNotFoundError, KeyError, ValueError) as error:
         print(f"overt-attention sim: {error}", file=sys.stderr)
-        return 1
+        return None
     overrides = {"platform": "simulator", "camera": scenario.camera.name}
     try:
         config = load_config(args.config, overrides) if args.config else load_config(overrides=overrides)
     except ConfigError as error:
         for problem in error.problems:
             print(f"overt-attention sim: configuration error: {problem}", file=sys.stderr)
-        return 1
+        return None
     try:
-        world = SimWorld(scenario, seed=args.seed)
+        return SimWorld(scenario, seed=args.seed), config
     except SimModelMissingError as error:
         print(f"overt-attention sim: {error}", file=sys.stderr)
+        return None
+
+
+def run(argv: Optional[List[str]] = None, ros_args: Optional[List[str]] = None) -> int:
+    """Parse the options, start the simulated world and the node, run until stopped."""
+    import sys
+
+    args = build_parser().parse_args(argv)
+    if not (math.isfinite(args.wait_for_subscribers) and args.wait_for_subscribers >= 0):
+        print(f"overt-attention sim: --wait-for-subscribers must be a finite number of seconds >= 0; "
+              f"got {args.wait_for_subscribers!r}", file=sys.stderr)
         return 1
+    loaded = _load_world(args)
+    if loaded is None:
+        return 1
+    world, config = loaded
     sys.argv = [sys.argv[0]] + list(ros_args or [])
     rospy.init_node(NODE_NAME, disable_signals=True)
     own_the_clock()

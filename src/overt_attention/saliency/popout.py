@@ -58,6 +58,17 @@ def _isoluminant_pair(rng: np.random.Generator, luma: float) -> Tuple[np.ndarray
             return a, b
 
 
+def _jittered_grid(h: int, w: int, n_rows: int, n_cols: int, rng: np.random.Generator) -> Tuple[np.ndarray, float]:
+    """Item centres (N, 2) as (row, col) on a grid centred in the image, each jittered; and the spacing."""
+    spacing = min(h / (n_rows + 0.5), w / (n_cols + 0.5))
+    r0 = (h - spacing * (n_rows - 1)) / 2.0
+    c0 = (w - spacing * (n_cols - 1)) / 2.0
+    rr, cc = np.meshgrid(np.arange(n_rows), np.arange(n_cols), indexing="ij")
+    centres = np.stack([r0 + rr.ravel() * spacing, c0 + cc.ravel() * spacing], axis=1)
+    centres += rng.uniform(-0.12, 0.12, centres.shape) * spacing
+    return centres, spacing
+
+
 def make_popout_trial(
     kind: str,
     rng: np.random.Generator,
@@ -79,13 +90,7 @@ def make_popout_trial(
     if kind not in POPOUT_KINDS:
         raise ValueError(f"unknown pop-out `kind` {kind!r}; expected one of: {', '.join(POPOUT_KINDS)}")
     h, w = int(shape[0]), int(shape[1])
-    n_rows, n_cols = int(grid[0]), int(grid[1])
-    spacing = min(h / (n_rows + 0.5), w / (n_cols + 0.5))
-    r0 = (h - spacing * (n_rows - 1)) / 2.0
-    c0 = (w - spacing * (n_cols - 1)) / 2.0
-    rr, cc = np.meshgrid(np.arange(n_rows), np.arange(n_cols), indexing="ij")
-    centres = np.stack([r0 + rr.ravel() * spacing, c0 + cc.ravel() * spacing], axis=1)
-    centres += rng.uniform(-0.12, 0.12, centres.shape) * spacing
+    centres, spacing = _jittered_grid(h, w, int(grid[0]), int(grid[1]), rng)
     target = int(rng.integers(len(centres)))
 
     background = float(rng.uniform(30, 90))
