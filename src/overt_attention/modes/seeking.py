@@ -459,10 +459,10 @@ class SeekingMode(Mode):
         face = self._person(frame)
         if face is None:
             return self._with_base(Decision(ModeStatus.SUCCESS, reason="seeking: found; the person is out of view"), now_s)
-        target = face_target(face, frame.stamp_s, self.context, percepts)
+        target = face_target(face, frame.stamp_s, self.context, percepts, now_s=now_s)
         if target is None:
             return self._with_base(Decision(ModeStatus.SUCCESS), now_s)
-        pose = self._base_relative_now(target.pose, frame.stamp_s, percepts)
+        pose = target.pose  # relative to the base now: the turn since the capture is already taken out
         reason = (f"seeking: following face {face.label} (mutual gaze, depth {target.depth_m:.2f} m"
                   f"{' estimated' if target.depth_estimated else ''})")
         if self._turn is not None and now_s < self._turn.end_s:
@@ -473,11 +473,3 @@ class SeekingMode(Mode):
             return self._with_base(Decision(ModeStatus.SUCCESS, head=head, reason=reason), now_s)
         self._motion = None
         return self._with_base(Decision(ModeStatus.SUCCESS, gaze=GazeRequest(pose, allow_base=True), reason=reason), now_s)
-
-    def _base_relative_now(self, pose: HeadPose, stamp_s: float, percepts: Percepts) -> HeadPose:
-        """A head pose relative to the base at ``stamp_s``, re-expressed relative to the base now."""
-        then = self.context.history.heading_at(stamp_s)
-        if then is None or percepts.pose is None:
-            return pose
-        turned = wrap_angle_rad(percepts.pose.theta_rad - then.theta_rad)
-        return HeadPose(pose.pitch_rad, wrap_angle_rad(pose.yaw_rad - turned))
