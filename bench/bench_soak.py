@@ -4,8 +4,8 @@
 The controller is closed through the simulated head and base with a synthetic room
 (:class:`overt_attention.sim.soak.SoakRun`): people arrive about once a minute, each with a new
 label, stay 20-240 s, some look at the robot and speak. Every simulated hour the bench records what
-the controller holds (objects and bytes reachable from it) and the mean wall time of a tick in that
-hour. Targets: the last hour holds at most 1.2x the first hour's objects plus 50, and its mean tick
+the controller holds (objects and bytes reachable from it) and the mean CPU time of a tick in that
+hour (``time.process_time``: other work on a shared machine does not count). Targets: the last hour holds at most 1.2x the first hour's objects plus 50, and its mean tick
 takes at most 1.5x the first hour's (the ratio is what counts on a shared machine).
 
 Run: ``.venv/bin/python bench/bench_soak.py [--tick-s 2] [--hours 8] [--modes social,scanning]``
@@ -31,9 +31,9 @@ def soak(mode: str, *, hours: int, tick_s: float, seed: int):
     rows = []
     for hour in range(1, hours + 1):
         ticks = run.ticks
-        started = time.perf_counter()
+        started = time.process_time()  # this process's CPU time: other work on a shared machine does not count
         run.run_until(hour * 3600.0)
-        elapsed = time.perf_counter() - started
+        elapsed = time.process_time() - started
         objects, size = retained_size(controller)
         rows.append((hour, objects, size, elapsed / max(run.ticks - ticks, 1) * 1000.0))
     return rows, run
@@ -50,9 +50,9 @@ def main(argv=None) -> int:
     for mode in args.modes.split(","):
         rows, run = soak(mode, hours=args.hours, tick_s=args.tick_s, seed=args.seed)
         print(f"== {mode}: {args.hours} h at a {args.tick_s:g} s tick, {run.ticks} ticks, {run.room.arrivals} people")
-        print(f"{'hour':>5}{'objects':>10}{'kB':>10}{'ms/tick':>10}")
+        print(f"{'hour':>5}{'objects':>10}{'kB':>10}{'cpu ms/tick':>13}")
         for hour, objects, size, ms in rows:
-            print(f"{hour:5d}{objects:10d}{size / 1000.0:10.1f}{ms:10.3f}")
+            print(f"{hour:5d}{objects:10d}{size / 1000.0:10.1f}{ms:13.3f}")
         first, last = rows[0], rows[-1]
         memory_ok = last[1] <= 1.2 * first[1] + 50
         time_ratio = last[3] / first[3] if first[3] > 0 else float("inf")
