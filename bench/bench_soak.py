@@ -5,8 +5,9 @@ The controller is closed through the simulated head and base with a synthetic ro
 (:class:`overt_attention.sim.soak.SoakRun`): people arrive about once a minute, each with a new
 label, stay 20-240 s, some look at the robot and speak. Every simulated hour the bench records what
 the controller holds (objects and bytes reachable from it) and the mean CPU time of a tick in that
-hour (``time.process_time``: other work on a shared machine does not count). Targets: the last hour holds at most 1.2x the first hour's objects plus 50, and its mean tick
-takes at most 1.5x the first hour's (the ratio is what counts on a shared machine).
+hour (``time.process_time``: other work on a shared machine does not count). Targets: the last hour
+holds at most 1.2x the first hour's objects plus 50, and its mean tick takes at most 1.5x the first
+hour's.
 
 Run: ``.venv/bin/python bench/bench_soak.py [--tick-s 2] [--hours 8] [--modes social,scanning]``
 """

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -22,19 +21,15 @@ from typing import Callable, List, Optional
 
 import pytest
 
+from overt_attention.ros.loopback import free_port
+
 REPO = Path(__file__).resolve().parents[2]
 BUILD = REPO / "build"
 VENV_BIN = REPO / ".venv" / "bin"
 _TMP = Path(tempfile.mkdtemp(prefix="overt-attention-ros-"))
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-PORT = _free_port()
+PORT = free_port()
 os.environ.update(
     ROS_MASTER_URI=f"http://127.0.0.1:{PORT}",
     ROS_HOSTNAME="127.0.0.1",

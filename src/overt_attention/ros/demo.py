@@ -18,7 +18,6 @@ import math
 import os
 import queue
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -30,6 +29,8 @@ from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
+
+from .loopback import free_port
 
 REPO = Path(__file__).resolve().parents[3]
 BUILD = REPO / "build"
@@ -70,12 +71,6 @@ MODE_COLOURS = {"disabled": "#bbbbbb", "location": "#8ecae6", "scanning": "#ffb7
 
 def say(text: str) -> None:
     print(f"[demo] {text}", flush=True)
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 def _master_up(uri: str) -> bool:
@@ -133,7 +128,7 @@ def main(output_dir: str = "output", scenario: str = DEFAULT_SCENARIO) -> int:
     master_uri = os.environ.get("ROS_MASTER_URI", "")
     use_running = bool(master_uri) and _master_up(master_uri)
     if not use_running:
-        master_uri = f"http://127.0.0.1:{_free_port()}"
+        master_uri = f"http://127.0.0.1:{free_port()}"
     env = _environment(master_uri, log_dir)
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME", "ROS_LOG_DIR")})
     sys.path.insert(0, str(BUILD / "python"))
