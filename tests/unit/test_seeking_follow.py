@@ -15,7 +15,7 @@ from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
 from overt_attention.geometry import CAMERAS, CameraModel, wrap_angle_rad
 from overt_attention.modes.base import ModeRequest
-from overt_attention.modes.seeking import SeekingMode
+from overt_attention.modes.seeking import SeekingMode, SeekState
 from overt_attention.motion import BaseTurnPlan, motion_config_from
 from overt_attention.types import Face, FaceFrame, JointStateSample, ModeName, Percepts, RobotPose
 
@@ -46,7 +46,7 @@ def _follow_goal_yaw(bearing_deg: float, capture_s: float, now_s: float, turn_de
         context.history.add_pose(RobotPose(t, 0.0, 0.0, _heading(turn, t)))
         t = round(t + 0.02, 9)
     # The mode has found the person and the turn of its last sweep is under way.
-    mode._state, mode._found_label, mode._turn = "found", "v", turn
+    mode._state, mode._found_label, mode._turn = SeekState.FOUND, "v", turn
     camera = CAMERAS[config.camera]
     model = CameraModel.for_camera(camera, camera.nominal_width_px, camera.nominal_height_px)
     relative = wrap_angle_rad(math.radians(bearing_deg) - _heading(turn, capture_s))  # head yaw 0 at capture

@@ -16,6 +16,7 @@ latched it across modes, D7).
 
 from __future__ import annotations
 
+import enum
 import logging
 import math
 from collections import deque
@@ -145,6 +146,17 @@ def make_scan_saliency(settings: ScanConfig) -> SaliencyModel:
     return CombinedSaliency(static, MotionSaliency(map_width_px=static.map_width_px), motion_weight=settings.motion_weight)
 
 
+class ScanState(str, enum.Enum):
+    """The states of :class:`ScanningMode` (the value is the name used in logs and tests)."""
+
+    WAITING = "waiting"
+    """No usable image or head pose yet."""
+    DWELLING = "dwelling"
+    """Fixating the last winner (the dwell, the head still moving, or the face message awaited)."""
+    READY = "ready"
+    """A new winner is being chosen."""
+
+
 class ScanningMode(Mode):
     """Scans by saliency with face priority, habituation and inhibition of return.
 
@@ -172,7 +184,7 @@ class ScanningMode(Mode):
     def _reset(self) -> None:
         self.memory.reset()
         self.saliency.reset()
-        self.state = "waiting"
+        self.state = ScanState.WAITING
         self.visitor_found_s: Optional[float] = None
         self.visitor_label = ""
         self.shifts: Deque[ScanFocus] = deque(maxlen=SHIFTS_KEPT)
@@ -202,12 +214,12 @@ class ScanningMode(Mode):
         image = percepts.image
         if image is None or now_s - image.stamp_s > IMAGE_MAX_AGE_S:
             self.waiting_for = ("Camera",)
-            self.state = "waiting"
+            self.state = ScanState.WAITING
             return Decision(status, reason="scanning: waiting for a camera image")
         head = self.context.head_pose_at(image.stamp_s, percepts)
         if head is None:
             self.waiting_for = ("JointStates",)
-            self.state = "waiting"
+            self.state = ScanState.WAITING
             return Decision(status, reason="scanning: waiting for the head's joint states")
         self.waiting_for = ()
         if self._last_image_s is None or image.stamp_s > self._last_image_s:
@@ -262,7 +274,7 @@ class ScanningMode(Mode):
 
         motion = self.context.motion
         if now_s < self._next_shift_s or frame.moving or (motion is not None and motion.active(now_s)):
-            self.state = "dwelling"
+            self.state = ScanState.DWELLING
             return Decision(status)
         faces = percepts.faces
         faces_in = faces is not None and faces.stamp_s >= frame.stamp_s - FACE_STAMP_TOLERANCE_S
@@ -274,10 +286,10 @@ class ScanningMode(Mode):
             if self._faces_wait_since_s is None:
                 self._faces_wait_since_s = now_s
             if now_s - self._faces_wait_since_s < self.settings.face_wait_s:
-                self.state = "dwelling"
+                self.state = ScanState.DWELLING
                 return Decision(status)  # the face detector's message about this image may be on its way
         self._faces_wait_since_s = None
-        self.state = "ready"
+        self.state = ScanState.READY
         index = int(np.argmax(final))
         salience = float(final.flat[index])
         if salience <= 0.0:
@@ -311,7 +323,7 @@ class ScanningMode(Mode):
         focus = ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
         self.shifts.append(focus)
         self._next_shift_s = now_s + self.settings.dwell_s
-        self.state = "dwelling"
+        self.state = ScanState.DWELLING
         reason = (f"scanning: {label}, salience {salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
                   f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
         return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)

@@ -16,6 +16,7 @@ the person with ordinary gaze requests.
 
 from __future__ import annotations
 
+import enum
 import logging
 import math
 from collections import deque
@@ -66,6 +67,21 @@ CONFIRMATION_GAP_S = 0.5
 YAW_MARGIN_RAD = math.radians(2.0)
 #: Sample period of the head-range check of a planned motion.
 CHECK_PERIOD_S = 0.02
+
+
+class SeekState(str, enum.Enum):
+    """The states of :class:`SeekingMode` (the value is the name used in logs and tests)."""
+
+    START = "start"
+    """Waiting for the first joint state; then the first shift is planned."""
+    SWEEP = "sweep"
+    """Visiting the yaw list, fixating each yaw; a base turn between sweeps."""
+    RETURN = "return"
+    """The last turn back to the start heading, the head centring."""
+    FOUND = "found"
+    """SUCCESS: following the person found."""
+    FAILED = "failed"
+    """FAILURE, final until the next request."""
 
 
 @dataclass(frozen=True)
@@ -152,7 +168,7 @@ class SeekingMode(Mode):
         super().__init__(context)
         self.settings = SeekSettings.from_config(context.config)
         self.motion_config = motion_config_from(context.config)
-        self._state = "start"
+        self._state = SeekState.START
         self._start_s = 0.0
         self._start_heading_rad: Optional[float] = None
         self._sweep = 0
@@ -197,10 +213,10 @@ class SeekingMode(Mode):
 
     @property
     def idle(self) -> bool:
-        return self._state == "failed" and not self._stop_pending and not self._streaming
+        return self._state is SeekState.FAILED and not self._stop_pending and not self._streaming
 
     @property
-    def state(self) -> str:
+    def state(self) -> "SeekState":
         return self._state
 
     def _take_pending_stop(self) -> Optional[BaseRotation]:
@@ -215,9 +231,9 @@ class SeekingMode(Mode):
 
     # -- the tick ------------------------------------------------------------------------------
     def step(self, percepts: Percepts, now_s: float) -> Decision:
-        if self._state == "failed":
+        if self._state is SeekState.FAILED:
             return self._with_base(Decision(ModeStatus.FAILURE), now_s)
-        if self._state == "found":
+        if self._state is SeekState.FOUND:
             return self._follow(percepts, now_s)
         if self._start_heading_rad is None and percepts.pose is not None:
             self._start_heading_rad = percepts.pose.theta_rad
@@ -225,17 +241,17 @@ class SeekingMode(Mode):
             return self._succeed(percepts, now_s)
         if self.settings.timeout_s is not None and now_s - self._start_s >= self.settings.timeout_s:
             return self._fail(now_s, f"seeking: no mutual gaze within seekTimeout {self.settings.timeout_s:g} s", percepts)
-        if self._state == "start":
+        if self._state is SeekState.START:
             if percepts.joints is None:
                 self.waiting_for = ("JointStates",)
                 return self._with_base(Decision(ModeStatus.WORKING, reason="seeking: waiting for the head's joint state"),
                                        now_s)
             self.waiting_for = ()
             self._motion = None
-            self._state = "sweep"
+            self._state = SeekState.SWEEP
             head = self._plan_shift(self._target_pose(0), now_s, percepts)
             return self._with_base(Decision(ModeStatus.WORKING, head=head, reason=self._visit_reason()), now_s)
-        if self._state == "return":
+        if self._state is SeekState.RETURN:
             return self._returning(percepts, now_s)
         return self._sweeping(percepts, now_s)
 
@@ -265,7 +281,7 @@ class SeekingMode(Mode):
         if self.settings.rotations == 0:
             return self._fail(now_s, "seeking: the sweep found no mutual gaze (no base turns configured)", percepts)
         base = self._begin_turn(0, percepts, now_s)
-        self._state = "return"
+        self._state = SeekState.RETURN
         self._motion = None
         head = self._plan_shift(CENTRE_POSE, now_s, percepts, stabilise=False)
         decision = Decision(ModeStatus.WORKING, head=head, base=base,
@@ -424,7 +440,7 @@ class SeekingMode(Mode):
     # -- results -------------------------------------------------------------------------------
     def _fail(self, now_s: float, reason: str, percepts: Percepts, *, returned: bool = False) -> Decision:
         """Report FAILURE for good; unless ``returned`` (the last turn done, the head centred), stop and centre."""
-        self._state = "failed"
+        self._state = SeekState.FAILED
         self.result_s = now_s
         self._runs = {}
         LOGGER.info("%s", reason)
@@ -439,7 +455,7 @@ class SeekingMode(Mode):
         return Decision(ModeStatus.FAILURE, head=head, base=base, reason=reason)
 
     def _succeed(self, percepts: Percepts, now_s: float) -> Decision:
-        self._state = "found"
+        self._state = SeekState.FOUND
         self.result_s = now_s
         LOGGER.info("seeking: mutual gaze with face %s confirmed", self._found_label)
         return self._follow(percepts, now_s, first=True)
