@@ -38,7 +38,7 @@ from ..targets import base_turn_since, face_camera_model, face_target, heading_n
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 from .social_aversion import AversionAction, AversionSettings, GazeAversion
-from .social_people import Candidate, Target, Voice, Win, mirror_yaw
+from .social_people import Candidate, Hypothesis, Target, TargetKind, Voice, Win, mirror_yaw
 
 LOGGER = logging.getLogger(__name__)
 
@@ -246,7 +246,7 @@ class SocialMode(Mode):
         """Keep the gaze on the engaged target; drop a face lost for longer than the grace period."""
         target = self.target
         assert target is not None
-        if target.kind == "face":
+        if target.kind is TargetKind.FACE:
             if new_faces:
                 found = self._match(target)
                 if found is not None:
@@ -278,7 +278,7 @@ class SocialMode(Mode):
                 return self._engage_face(speaker, now_s, why=(
                     f"the speaker's face found toward the voice (yaw {math.degrees(target.pose.yaw_rad):.1f} deg)"))
         # A voice direction: follow new messages of it while it is the front hypothesis.
-        if voice is not None and target.hypothesis == "front" and abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
+        if voice is not None and target.hypothesis is Hypothesis.FRONT and abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
                 and voice.stamp_s != target.last_seen_s:
             target.last_seen_s = voice.stamp_s
             target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
@@ -288,8 +288,8 @@ class SocialMode(Mode):
         if motion is not None and motion.active(now_s):
             self.fixation_until_s = max(self.fixation_until_s, now_s + self.min_fixation_s)
         if target.searching and now_s >= self.fixation_until_s and not self._view:
-            if self.back_search and target.hypothesis == "front" and target.back_yaw_rad is not None:
-                target.hypothesis = "back"
+            if self.back_search and target.hypothesis is Hypothesis.FRONT and target.back_yaw_rad is not None:
+                target.hypothesis = Hypothesis.BACK
                 target.pose = HeadPose(target.pose.pitch_rad, target.back_yaw_rad)
                 self.fixation_until_s = now_s + self.min_fixation_s
                 return (self._gaze(target.pose),
@@ -321,11 +321,11 @@ class SocialMode(Mode):
         target = self.target
         if target is None:
             return bool(self._view) or voice is not None
-        if target.kind == "voice" and target.searching and self._view:
+        if target.kind is TargetKind.VOICE and target.searching and self._view:
             return True  # turned toward a voice and found faces: engage
         if onset and self.strategy == "saliency":
             return True  # a voice onset ends the minimum fixation (and the hold of a lost person)
-        if target.kind == "face" and not target.seen_fresh:
+        if target.kind is TargetKind.FACE and not target.seen_fresh:
             return False  # a lost person is held for the grace period before the next choice
         return now_s >= self.fixation_until_s and (new_faces or (voice is not None and not self._view))
 
@@ -394,7 +394,7 @@ class SocialMode(Mode):
             remembered = self._remembered_speaker(voice, now_s)
             if remembered is not None:
                 label, pose, age_s = remembered
-                self.target = Target("face", label, pose, since_s=now_s, last_seen_s=now_s, seen_fresh=False)
+                self.target = Target(TargetKind.FACE, label, pose, since_s=now_s, last_seen_s=now_s, seen_fresh=False)
                 self._averter.reset_mutual()
                 self.winners.append(Win(label, pose.yaw_rad, True))
                 self.fixation_until_s = now_s + self.min_fixation_s
@@ -413,14 +413,14 @@ class SocialMode(Mode):
             f"{habituated}{outside}"))
 
     def _engage_face(self, chosen: Candidate, now_s: float, *, why: str) -> Tuple[GazeRequest, str]:
-        same = self.target is not None and self.target.kind == "face" and self._match(self.target) is chosen
+        same = self.target is not None and self.target.kind is TargetKind.FACE and self._match(self.target) is chosen
         if same:
             # The same person again: keep aiming ahead of them as the following does (a re-decision
             # that aimed at the raw face would pull the head back behind a walker every fixation).
             self.target.pose = self._predict(self.target, chosen, now_s)
             self.target.last_seen_s = now_s
         else:
-            self.target = Target("face", chosen.label, chosen.pose, since_s=now_s, last_seen_s=now_s,
+            self.target = Target(TargetKind.FACE, chosen.label, chosen.pose, since_s=now_s, last_seen_s=now_s,
                                  depth_m=chosen.depth_m, mutual_gaze=chosen.mutual_gaze)
             self._averter.reset_mutual()
         self.target.depth_m = chosen.depth_m
@@ -434,7 +434,7 @@ class SocialMode(Mode):
 
     def _engage_voice(self, voice: Voice, now_s: float, *, searching: bool, why: str) -> Tuple[GazeRequest, str]:
         pitch = self._comfort_pitch(CENTRE_POSE.pitch_rad)
-        self.target = Target("voice", "", HeadPose(pitch, voice.yaw_rad), since_s=now_s, last_seen_s=voice.stamp_s,
+        self.target = Target(TargetKind.VOICE, "", HeadPose(pitch, voice.yaw_rad), since_s=now_s, last_seen_s=voice.stamp_s,
                              searching=searching, back_yaw_rad=mirror_yaw(voice))
         self._averter.reset_mutual()
         if self.strategy == "saliency" and not searching:
@@ -455,7 +455,7 @@ class SocialMode(Mode):
     def _aversion(self, gaze: Optional[GazeRequest], now_s: float) -> Tuple[Optional[GazeRequest], str]:
         """Optional culturally-motivated gaze aversion: after long mutual gaze, look briefly away."""
         target = self.target
-        face = target is not None and target.kind == "face"
+        face = target is not None and target.kind is TargetKind.FACE
         step = self._averter.step(target.pose if face else None, face and target.mutual_gaze and target.seen_fresh,
                                   now_s)
         if step.action is AversionAction.HOLD:
@@ -479,7 +479,7 @@ class SocialMode(Mode):
         polls it and should not see 2, -1, 2.
         """
         target = self.target
-        engaged = (target is not None and target.kind == "face" and target.last_mutual_s is not None
+        engaged = (target is not None and target.kind is TargetKind.FACE and target.last_mutual_s is not None
                    and now_s - target.last_mutual_s <= self.max_age_s
                    and now_s - target.last_seen_s <= self.max_age_s and target.distance_m <= self.engagement_radius_m)
         return ModeStatus.SUCCESS if engaged else ModeStatus.DEFAULT

@@ -7,12 +7,31 @@ sound direction as a gaze yaw, the :class:`Target` whom the head attends and sin
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 from typing import Optional
 
 from ..geometry import wrap_angle_rad
 from ..types import HeadPose
+
+
+class TargetKind(str, enum.Enum):
+    """What the head attends (the value is the name used in logs and tests)."""
+
+    FACE = "face"
+    """A person's face, followed by label, else by the nearest angle."""
+    VOICE = "voice"
+    """A voice direction (no face there yet)."""
+
+
+class Hypothesis(str, enum.Enum):
+    """Which of the two directions a voice may come from is being looked at."""
+
+    FRONT = "front"
+    """The direction as heard."""
+    BACK = "back"
+    """Its mirror behind (the same interaural delay)."""
 
 
 @dataclass(frozen=True)
@@ -45,7 +64,7 @@ class Voice:
 class Target:
     """Whom or where the head attends, and since when."""
 
-    kind: str  # "face" or "voice"
+    kind: TargetKind
     label: str
     pose: HeadPose
     since_s: float
@@ -60,7 +79,8 @@ class Target:
     seen_fresh: bool = True
     searching: bool = False
     """A voice attended because no face was in view (case 3): a face found ends it at once."""
-    hypothesis: str = "front"
+    hypothesis: Hypothesis = Hypothesis.FRONT
+    """Where a voice seemed to come from: a two-microphone pair cannot tell front from back."""
     back_yaw_rad: Optional[float] = None
     world_yaw_rad: Optional[float] = None
     world_stamp_s: Optional[float] = None
