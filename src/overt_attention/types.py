@@ -122,7 +122,10 @@ class Percepts:
 
 @dataclass(frozen=True)
 class TrajectoryPoint:
-    """One point of a head trajectory, relative to the trajectory's start time."""
+    """One point of a head trajectory, relative to the trajectory's start time.
+
+    The motion planner also uses it for the head's state now (``time_from_start_s`` 0).
+    """
 
     time_from_start_s: float
     pitch_rad: float
@@ -131,6 +134,25 @@ class TrajectoryPoint:
     yaw_vel_rad_s: float = 0.0
     pitch_acc_rad_s2: float = 0.0
     yaw_acc_rad_s2: float = 0.0
+
+    @property
+    def pose(self) -> HeadPose:
+        return HeadPose(self.pitch_rad, self.yaw_rad)
+
+    @property
+    def position(self) -> np.ndarray:
+        """``[pitch, yaw]`` (rad)."""
+        return np.array([self.pitch_rad, self.yaw_rad])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """``[pitch, yaw]`` (rad/s)."""
+        return np.array([self.pitch_vel_rad_s, self.yaw_vel_rad_s])
+
+    @property
+    def acceleration(self) -> np.ndarray:
+        """``[pitch, yaw]`` (rad/s²)."""
+        return np.array([self.pitch_acc_rad_s2, self.yaw_acc_rad_s2])
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ Public API:
 * :func:`shift_duration_s` — the amplitude law with the speed cap.
 * :func:`sample_head_trajectory` — a planned motion as a :class:`~overt_attention.types.HeadTrajectory`.
 * :class:`BaseTurnPlan` — a trapezoidal base turn, as one displacement or as a velocity stream.
-* :class:`MotionConfig`, :class:`HeadState`, :class:`GazeMotionPlanner` — the online planner.
+* :class:`MotionConfig`, :class:`GazeMotionPlanner` — the online planner (its state: a ``TrajectoryPoint``).
 * :func:`plan_head_move` — a one-shot rest-to-rest move (the node's shutdown centring).
 * :func:`motion_config_from` — the :class:`MotionConfig` of a loaded configuration.
 * :class:`MotionView` — the read-only view the modes get.
@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from .base_turn import BaseTurnPlan
 from .duration import clamp_head_states, plan_head_move, sample_head_trajectory, shift_duration_s, speed_caps_rad_s
-from .planner import TURN_STARTS_KEPT, GazeMotionPlanner, HeadState, MotionView
+from .planner import TURN_STARTS_KEPT, GazeMotionPlanner, MotionView
 from .settings import BASE_INTERFACES, BASE_PROFILES, MotionConfig, motion_config_from
 from .trajectory import (
     MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, MinJerkTrajectory, evaluate_quintic, quintic_coefficients,
@@ -37,7 +37,7 @@ from .trajectory import (
 
 __all__ = [
     "BASE_INTERFACES", "BASE_PROFILES", "MIN_JERK_PEAK_SPEED_FACTOR", "PITCH", "TURN_STARTS_KEPT", "YAW",
-    "BaseTurnPlan", "GazeMotionPlanner", "HeadState", "MinJerkTrajectory", "MotionConfig", "MotionView",
+    "BaseTurnPlan", "GazeMotionPlanner", "MinJerkTrajectory", "MotionConfig", "MotionView",
     "clamp_head_states", "evaluate_quintic", "motion_config_from", "plan_head_move", "quintic_coefficients",
     "sample_head_trajectory", "shift_duration_s", "speed_caps_rad_s",
 ]

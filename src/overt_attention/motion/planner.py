@@ -5,14 +5,14 @@ from __future__ import annotations
 import logging
 import math
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Deque, Optional, Tuple
 
 import numpy as np
 
 from ..geometry import wrap_angle_rad as _wrap
 from ..safety import PEPPER_BASE_LIMITS, PEPPER_HEAD_LIMITS, BaseLimits, HeadLimits
-from ..types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample
+from ..types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
 from .base_turn import BaseTurnPlan
 from .duration import _Motion, clamp_head_states, sample_head_trajectory, shift_duration_s
 from .settings import MotionConfig
@@ -22,35 +22,6 @@ LOGGER = logging.getLogger(__name__)
 
 #: How many base-turn start times the planner keeps (for tests and the log; bounded in a long run).
 TURN_STARTS_KEPT = 64
-
-
-@dataclass(frozen=True)
-class HeadState:
-    """Commanded (or measured) head state at ``stamp_s``: position, velocity, acceleration."""
-
-    stamp_s: float
-    pitch_rad: float
-    yaw_rad: float
-    pitch_vel_rad_s: float = 0.0
-    yaw_vel_rad_s: float = 0.0
-    pitch_acc_rad_s2: float = 0.0
-    yaw_acc_rad_s2: float = 0.0
-
-    @property
-    def pose(self) -> HeadPose:
-        return HeadPose(self.pitch_rad, self.yaw_rad)
-
-    @property
-    def position(self) -> np.ndarray:
-        return np.array([self.pitch_rad, self.yaw_rad])
-
-    @property
-    def velocity(self) -> np.ndarray:
-        return np.array([self.pitch_vel_rad_s, self.yaw_vel_rad_s])
-
-    @property
-    def acceleration(self) -> np.ndarray:
-        return np.array([self.pitch_acc_rad_s2, self.yaw_acc_rad_s2])
 
 
 class _GazePlan(_Motion):
@@ -79,9 +50,9 @@ class _GazePlan(_Motion):
             qdd[:, YAW] -= phidd
         return q, qd, qdd
 
-    def state(self, t_s: float) -> HeadState:
+    def state(self, t_s: float) -> TrajectoryPoint:
         q, qd, qdd = clamp_head_states(*self.at(t_s), self.limits)
-        return HeadState(float(t_s), float(q[0, PITCH]), float(q[0, YAW]), float(qd[0, PITCH]), float(qd[0, YAW]),
+        return TrajectoryPoint(0.0, float(q[0, PITCH]), float(q[0, YAW]), float(qd[0, PITCH]), float(qd[0, YAW]),
                          float(qdd[0, PITCH]), float(qdd[0, YAW]))
 
     def base_rate(self, t_s: float) -> Tuple[float, float]:
@@ -132,7 +103,7 @@ class GazeMotionPlanner:
     # -- state ---------------------------------------------------------------------------------
     def _reset(self) -> None:
         self._plan: Optional[_GazePlan] = None
-        self._hold: Optional[HeadState] = None
+        self._hold: Optional[TrajectoryPoint] = None
         self._measured: Optional[JointStateSample] = None
         self._cancelled_at_s: Optional[float] = None
         self._last_now_s: Optional[float] = None
@@ -171,7 +142,7 @@ class GazeMotionPlanner:
     def planned_end_s(self) -> Optional[float]:
         return self._plan.end_s if self._plan is not None else None
 
-    def state_at(self, now_s: float) -> Optional[HeadState]:
+    def state_at(self, now_s: float) -> Optional[TrajectoryPoint]:
         """Commanded head state at ``now_s``: from the plan, else the hold or the measurement."""
         if self._plan is not None:
             return self._plan.state(now_s)
@@ -179,9 +150,9 @@ class GazeMotionPlanner:
             m = self._measured
             moving = self._cancelled_at_s is None or m.stamp_s >= self._cancelled_at_s
             vel = (m.pitch_vel_rad_s, m.yaw_vel_rad_s) if moving else (0.0, 0.0)
-            return HeadState(float(now_s), m.pitch_rad, m.yaw_rad, vel[0], vel[1])
+            return TrajectoryPoint(0.0, m.pitch_rad, m.yaw_rad, vel[0], vel[1])
         if self._hold is not None:
-            return HeadState(float(now_s), self._hold.pitch_rad, self._hold.yaw_rad)
+            return TrajectoryPoint(0.0, self._hold.pitch_rad, self._hold.yaw_rad)
         return None
 
     def cancel(self, now_s: float, *, keep_cooldown: bool = True) -> None:
@@ -192,7 +163,7 @@ class GazeMotionPlanner:
         """
         self._check_time(now_s)
         state = self.state_at(now_s)
-        self._hold = HeadState(float(now_s), state.pitch_rad, state.yaw_rad) if state is not None else None
+        self._hold = TrajectoryPoint(0.0, state.pitch_rad, state.yaw_rad) if state is not None else None
         self._plan = None
         self._cancelled_at_s = float(now_s)
         if self.base_active(now_s):
@@ -231,7 +202,7 @@ class GazeMotionPlanner:
             if self._plan is not None and self._plan.base is not None:
                 state = self._plan.state(now_s)
                 self._plan = None
-                self._hold = HeadState(float(now_s), state.pitch_rad, state.yaw_rad)
+                self._hold = TrajectoryPoint(0.0, state.pitch_rad, state.yaw_rad)
                 self._cancelled_at_s = float(now_s)
                 dropped_head = True
         self._base_plan = None
@@ -345,7 +316,7 @@ class GazeMotionPlanner:
             cfg = replace(cfg, dead_zone_deg=float(dead_zone_deg))
         return cfg
 
-    def _shift(self, start: HeadState, target: np.ndarray, now_s: float, cfg: MotionConfig, *,
+    def _shift(self, start: TrajectoryPoint, target: np.ndarray, now_s: float, cfg: MotionConfig, *,
                damped: bool) -> HeadTrajectory:
         """Plan the gaze from ``start`` to ``target`` (continuing a running base turn) and sample it."""
         rate, acc = self._plan.base_rate(now_s) if self._plan is not None else (0.0, 0.0)
@@ -376,7 +347,7 @@ class GazeMotionPlanner:
         return (cfg.realignment_enabled and far and not self.base_active(now_s)
                 and now_s >= self._last_turn_end_s + cfg.realignment_cooldown_s)
 
-    def _realign(self, goal: HeadPose, start: HeadState, now_s: float, cfg: MotionConfig) -> HeadTrajectory:
+    def _realign(self, goal: HeadPose, start: TrajectoryPoint, now_s: float, cfg: MotionConfig) -> HeadTrajectory:
         """Turn the base by the goal yaw while the gaze goes straight to the goal and stays there."""
         angle = float(np.clip(goal.yaw_rad, -self.base_limits.max_angle_per_command_rad,
                               self.base_limits.max_angle_per_command_rad))
