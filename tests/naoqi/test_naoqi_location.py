@@ -13,6 +13,8 @@ import numpy as np
 import pytest
 
 from overt_attention.modes.base import CENTRE_POSE
+from overt_attention.naoqi import conversions as conv
+from overt_attention.naoqi.shell import DIAGNOSTICS_KEY, SUMMARY_KEY
 
 from naoqi_harness import NaoqiRun, axis_miss_deg, person, wait_until
 
@@ -114,6 +116,48 @@ def test_mode_changed_is_raised_for_every_change_in_order(run):
     print(f"modeChanged: {seen}")
     assert seen == [("location", -1), ("disabled", 0)]
     assert all(isinstance(v, int) for _, v in seen)
+
+
+def diagnostics(run: NaoqiRun) -> dict:
+    """The shell's health report in ALMemory, by entry name: (level, message, values)."""
+    memory = run.session.service("ALMemory")
+    return {name: (level, message, dict(values)) for level, name, message, values in memory.getData(DIAGNOSTICS_KEY)}
+
+
+def test_the_health_report_is_in_almemory(run):
+    wait_until(lambda: DIAGNOSTICS_KEY in run.session.service("ALMemory").getDataListName(), 3.0, "no health report")
+    report = diagnostics(run)
+    level, message, values = report["overtAttention: control loop"]
+    print(f"health: {run.session.service('ALMemory').getData(SUMMARY_KEY)}")
+    assert level == 0 and message == "running" and float(values["loop rate achieved (Hz)"]) > 3.0
+    assert report["overtAttention: input JointStates"][0] == 0
+    assert float(report["overtAttention: input JointStates"][2]["rate (Hz)"]) > 20.0
+
+
+def test_faces_nobody_could_see_are_refused_and_the_shell_goes_on(run):
+    """Values written into FaceDetected by another client (ALMemory lets any client write) are checked."""
+    assert run.oa.setMode("location", *GREEN_BOX_M) == 1  # amara out of view: the detector writes nothing
+    settle(run)
+    memory = run.session.service("ALMemory")
+
+    def refused() -> int:
+        return int(diagnostics(run)["overtAttention: input FaceDetection"][2]["refused"])
+
+    outside = [[[0, 1.2, 0.0, 0.1, 0.1], [9]], []]  # 69 deg off the axis: outside the camera's image
+    many = [[[0, 0.01 * i, 0.0, 0.1, 0.1], [i]] for i in range(60)] + [[]]
+    problems = []
+    for n, (infos, expected) in enumerate(((outside, "outside"), (many, "60 faces"))):
+        before = refused()
+        memory.insertData(conv.FACE_DETECTED_KEY, [[1000 + n, 0], infos, [0.0] * 6, [0.0] * 6, 0])
+        wait_until(lambda: refused() > before, 3.0, f"not refused: {diagnostics(run)['overtAttention: input FaceDetection']}")
+        problems.append(diagnostics(run)["overtAttention: input FaceDetection"][2]["last problem"])
+        assert expected in problems[-1]
+    memory.insertData(conv.FACE_DETECTED_KEY, "not a face")
+    print(f"refused: {problems}")
+    time.sleep(0.5)
+    assert run.shell.popen.poll() is None
+    assert run.oa.setMode("location", *random_points(5, 1)[0]) == 1
+    assert axis_miss_deg(settle(run), random_points(5, 1)[0]) < 0.5, "the shell no longer works after the refusals"
 
 
 def test_on_exit_the_base_stops_the_head_centres_and_awareness_resumes(run):

@@ -6,9 +6,19 @@ import math
 
 import pytest
 
+import logging
+import threading
+
 from overt_attention.naoqi import conversions as conv
 from overt_attention.naoqi.robot import ClockMap, NaoqiRobot, NaoqiSettings
+from overt_attention.naoqi.shell import SOURCES
+from overt_attention.runtime.health import HealthMonitor
+from overt_attention.runtime.inputs import InputStore
+from overt_attention.runtime.validation import InputValidator
 from overt_attention.types import Face, FaceFrame, SoundDirection
+
+
+KEYS = [conv.FACE_DETECTED_KEY, conv.PEOPLE_DETECTED_KEY, conv.SOUND_LOCATED_KEY]
 
 
 class FakeClock:
@@ -65,9 +75,11 @@ class FakeSession:
 
 
 def robot_with(memory, clock, offset_s):
+    health = HealthMonitor("test", 50.0, {role: (source, None) for role, source in SOURCES.items()})
+    inputs = InputStore(SOURCES, health, InputValidator(), threading.Lock(), clock=clock, log=logging.getLogger("test"))
     robot = NaoqiRobot(FakeSession(memory), NaoqiSettings(url="tcp://fake:9559", fallback_face_latency_s=0.12,
                                                           fallback_sound_latency_s=0.07),
-                       camera="FrontCamera", projection="pinhole", clock=clock)
+                       camera="FrontCamera", projection="pinhole", inputs=inputs, clock=clock)
     robot.clock_map.offset_s = offset_s
     return robot
 
@@ -79,10 +91,10 @@ def test_percepts_keep_the_robot_stamps_mapped_onto_the_local_clock():
     model = robot.model
     memory.values[conv.FACE_DETECTED_KEY] = conv.face_detected_value(FaceFrame(1099.9, (Face("1", 160, 120, 0.0),)), model)
     memory.values[conv.SOUND_LOCATED_KEY] = conv.sound_located_value(SoundDirection(1099.95, 0.4), confidence=0.8)
-    robot._poll_perception()
-    assert robot.latest("faces").stamp_s == pytest.approx(99.9, abs=1e-6)
-    assert robot.latest("sound").stamp_s == pytest.approx(99.95, abs=1e-6)
-    assert robot.latest("sound").azimuth_rad == pytest.approx(0.4)
+    robot._poll_perception(memory.getListData(KEYS))
+    assert robot.latest("FaceDetection").stamp_s == pytest.approx(99.9, abs=1e-6)
+    assert robot.latest("SoundLocalization").stamp_s == pytest.approx(99.95, abs=1e-6)
+    assert robot.latest("SoundLocalization").azimuth_rad == pytest.approx(0.4)
 
 
 def test_stamps_on_another_clock_fall_back_to_arrival_minus_the_latency():
@@ -91,9 +103,9 @@ def test_stamps_on_another_clock_fall_back_to_arrival_minus_the_latency():
     robot = robot_with(memory, clock, 0.0)  # the offset says same clock, but the stamps are from elsewhere
     memory.values[conv.FACE_DETECTED_KEY] = conv.face_detected_value(FaceFrame(5.0, (Face("1", 160, 120, 0.0),)), robot.model)
     memory.values[conv.SOUND_LOCATED_KEY] = conv.sound_located_value(SoundDirection(500.0, -0.2), confidence=0.8)
-    robot._poll_perception()
-    assert robot.latest("faces").stamp_s == pytest.approx(100.0 - 0.12)
-    assert robot.latest("sound").stamp_s == pytest.approx(100.0 - 0.07)
+    robot._poll_perception(memory.getListData(KEYS))
+    assert robot.latest("FaceDetection").stamp_s == pytest.approx(100.0 - 0.12)
+    assert robot.latest("SoundLocalization").stamp_s == pytest.approx(100.0 - 0.07)
 
 
 def test_a_repeated_value_is_not_a_new_percept_and_a_quiet_voice_is_none():
@@ -104,10 +116,10 @@ def test_a_repeated_value_is_not_a_new_percept_and_a_quiet_voice_is_none():
     robot._on_percept = lambda: woken.append(clock.now_s)
     memory.values[conv.FACE_DETECTED_KEY] = conv.face_detected_value(FaceFrame(99.9, (Face("1", 160, 120, 0.0),)), robot.model)
     memory.values[conv.SOUND_LOCATED_KEY] = conv.sound_located_value(SoundDirection(99.9, 0.1), confidence=0.1)
-    robot._poll_perception()
+    robot._poll_perception(memory.getListData(KEYS))
     clock.now_s += 0.02
-    robot._poll_perception()
-    assert len(woken) == 1 and robot.latest("sound") is None
+    robot._poll_perception(memory.getListData(KEYS))
+    assert len(woken) == 1 and robot.latest("SoundLocalization") is None
     memory.values[conv.FACE_DETECTED_KEY] = []  # faces lost: the latest face frame stays, as over ROS
-    robot._poll_perception()
-    assert robot.latest("faces").stamp_s == pytest.approx(99.9) and not math.isnan(robot.latest("faces").stamp_s)
+    robot._poll_perception(memory.getListData(KEYS))
+    assert robot.latest("FaceDetection").stamp_s == pytest.approx(99.9) and not math.isnan(robot.latest("FaceDetection").stamp_s)

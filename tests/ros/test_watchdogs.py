@@ -6,7 +6,7 @@ import time
 from types import SimpleNamespace
 
 import conftest  # noqa: F401  (the generated message types on the path)
-from overt_attention.ros.loop import BASE_COMMAND_TIMEOUT_S, Reporter
+from overt_attention.runtime.loop import BASE_COMMAND_TIMEOUT_S, Reporter
 from overt_attention.runtime.health import HealthMonitor
 
 

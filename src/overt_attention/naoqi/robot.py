@@ -1,24 +1,26 @@
 """The robot side of the NAOqi shell: its services read into the core's types, and commands sent.
 
 Why a reader thread: every NAOqi read is a round trip, so none happens in the control tick.
-Reader threads poll the head, odometry and ALMemory's perception keys (one ``getListData`` call)
-at the input rate and the camera at the image rate, convert through :mod:`.conversions` and keep
-the latest value of each input; the tick only takes a snapshot. Commands are sent asynchronously
-(``angleInterpolation`` and ``moveTo`` block on the robot until their motion ends), so nothing the
-robot does can stop the loop.
+Reader threads (supervised: nothing they meet ends them) poll the head, odometry and ALMemory's
+perception keys (one ``getListData`` call) at the input rate and the camera at the image rate,
+convert through :mod:`.conversions` and hand each new value to the shared input store (checked
+by the shared validator, the last good value kept); the tick only takes a snapshot. Commands are
+sent asynchronously (``angleInterpolation`` and ``moveTo`` block on the robot until their motion
+ends), so nothing the robot does can stop the loop.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import threading
 import time
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Tuple
 
 from ..geometry import CAMERAS, CameraModel
-from ..types import BaseRotation, CameraFrame, Decision, FaceFrame, HeadPose, HeadTrajectory, Percepts, SoundDirection
+from ..runtime.inputs import InputStore
+from ..runtime.loop import SupervisedThread
+from ..types import CameraFrame, Decision, FaceFrame, HeadPose, HeadTrajectory, SoundDirection
 from . import conversions as conv
 
 LOGGER = logging.getLogger(__name__)
@@ -92,20 +94,6 @@ class ClockMap:
         self.offset_s, self.uncertainty_s = best[0], 0.5 * best[1]
 
 
-def _guard(name: str, body: Callable[[], None], period_s: float, stop: threading.Event, errors: Dict[str, int]) -> None:
-    """Run ``body`` every ``period_s`` until ``stop``; an exception is logged and counted, never fatal."""
-    next_s = time.monotonic()
-    while not stop.is_set():
-        try:
-            body()
-        except Exception as error:  # noqa: BLE001 - a reader must survive anything the robot sends
-            errors[name] = errors.get(name, 0) + 1
-            if errors[name] in (1, 10, 100) or errors[name] % 1000 == 0:
-                LOGGER.error("%s failed (%d times so far): %s", name, errors[name], error)
-        next_s = max(next_s + period_s, time.monotonic())
-        stop.wait(max(0.0, next_s - time.monotonic()))
-
-
 #: The services the shell can do without, and what is missing then.
 OPTIONAL_EXTRACTORS = {
     "ALFaceDetection": "no faces", "ALPeoplePerception": "faces without distance",
@@ -125,9 +113,10 @@ def _optional_service(session, name: str, without: str):
 class NaoqiRobot:
     """Reads the robot into the latest percepts and sends the core's decisions to ALMotion."""
 
-    def __init__(self, session, settings: NaoqiSettings, *, camera: str, projection: str,
+    def __init__(self, session, settings: NaoqiSettings, *, camera: str, projection: str, inputs: InputStore,
                  clock: Callable[[], float] = time.monotonic, on_percept: Optional[Callable[[], None]] = None) -> None:
         self.settings = settings
+        self.inputs = inputs
         self.clock = clock
         self.model = CameraModel.for_camera(CAMERAS[camera], settings.width_px, settings.height_px, projection=projection)
         self.motion = session.service("ALMotion")
@@ -137,12 +126,9 @@ class NaoqiRobot:
         self.extractors = {name: service for name, service in found.items() if service is not None}
         self.awareness = _optional_service(session, "ALBasicAwareness", "nothing to pause")
         self.clock_map = ClockMap(clock)
-        self.errors: Dict[str, int] = {}
-        self.received_s: Dict[str, float] = {}
-        self._latest: Dict[str, object] = {}
-        self._lock = threading.Lock()
-        self._stop = threading.Event()
-        self._threads: List[threading.Thread] = []
+        self._stopping = False
+        self.threads: List[SupervisedThread] = []
+        self._raw_stamps: Dict[str, object] = {}
         self._on_percept = on_percept
         self._camera_handle: Optional[str] = None
         self._awareness_paused_by_us = False
@@ -173,10 +159,7 @@ class NaoqiRobot:
         if self.video is not None:
             readers.append(("robot-camera", self.poll_camera, s.image_rate_hz))
         for name, body, rate in readers:
-            thread = threading.Thread(target=_guard, args=(name, body, 1.0 / rate, self._stop, self.errors),
-                                      name=name, daemon=True)
-            thread.start()
-            self._threads.append(thread)
+            self.threads.append(SupervisedThread(name, _paced(body, 1.0 / rate), lambda: self._stopping, LOGGER))
 
     def _pause_awareness(self) -> None:
         """Nobody else drives the head: ALBasicAwareness paused, ALFaceDetection's own tracking off."""
@@ -192,9 +175,9 @@ class NaoqiRobot:
 
     def stop(self, centre: Optional[HeadTrajectory]) -> None:
         """Stop reading, stop the base, centre the head (waits at most a few seconds), restore awareness."""
-        self._stop.set()
-        for thread in self._threads:
-            thread.join(timeout=2.0)
+        self._stopping = True
+        for thread in self.threads:
+            thread.join(2.0)
         steps: List[Tuple[str, Callable[[], object]]] = [("stop the base", self.motion.stopMove)]
         if centre is not None:
             steps.append(("centre the head", lambda: self._centre(centre)))
@@ -219,51 +202,63 @@ class NaoqiRobot:
             self.motion.angleInterpolation(*args, _async=True).value(int(CENTRE_TIMEOUT_S * 1000))
 
     # -- inputs ----------------------------------------------------------------------------------------
-    def _store(self, role: str, value: object, arrival_s: float) -> None:
-        if value is None:
-            return
-        with self._lock:
-            self._latest[role] = value
-            self.received_s[role] = arrival_s
+    def _accept(self, role: str, raw_stamp: object, convert: Callable[[], object], check) -> bool:
+        """Store a new value through the shared input store; a value read again only counts as read."""
+        if raw_stamp is not None and self._raw_stamps.get(role) == raw_stamp:
+            self.inputs.health.input_received(role, time.monotonic())
+            return False
+        self._raw_stamps[role] = raw_stamp
+        return self.inputs.accept(role, convert, check)
 
     def poll_inputs(self) -> None:
-        """One round of the head, odometry and perception keys."""
+        """One round of the head, odometry and perception keys: three calls in flight at once."""
+        validator = self.inputs.validator
         sent = self.clock()
-        angles = self.motion.getAngles(conv.HEAD_JOINTS, True)
+        angles = self.motion.getAngles(conv.HEAD_JOINTS, True, _async=True)
+        position = self.motion.getRobotPosition(True, _async=True)
+        keys = self.memory.getListData([conv.FACE_DETECTED_KEY, conv.PEOPLE_DETECTED_KEY, conv.SOUND_LOCATED_KEY],
+                                       _async=True)
+        joint_values = angles.value()
         stamp = 0.5 * (sent + self.clock())
-        self._store("joints", conv.joints_from_angles(angles, stamp), stamp)
-        sent = self.clock()
-        position = self.motion.getRobotPosition(True)
+        self._accept("JointStates", None, lambda: conv.joints_from_angles(joint_values, stamp), validator.joints)
+        pose_values = position.value()
         stamp = 0.5 * (sent + self.clock())
-        self._store("pose", conv.pose_from_robot_position(position, stamp), stamp)
-        self._poll_perception()
+        self._accept("RobotPose", None, lambda: conv.pose_from_robot_position(pose_values, stamp), validator.pose)
+        try:
+            values = list(keys.value())
+        except RuntimeError:  # a key not written yet fails the whole list: each key alone then
+            values = self._read_keys([conv.FACE_DETECTED_KEY, conv.PEOPLE_DETECTED_KEY, conv.SOUND_LOCATED_KEY])
+        self._poll_perception(values)
 
-    def _poll_perception(self) -> None:
-        faces_value, people_value, sound_value = self._read_keys(
-            [conv.FACE_DETECTED_KEY, conv.PEOPLE_DETECTED_KEY, conv.SOUND_LOCATED_KEY])
+    def _poll_perception(self, values: list) -> None:
+        faces_value, people_value, sound_value = values
         arrival = self.clock()
-        new = False
-        previous_faces = self.latest("faces")
+        validator = self.inputs.validator
+        new = self._accept("FaceDetection", _raw_stamp(faces_value),
+                           lambda: self._faces(faces_value, people_value, arrival), validator.faces)
+        new = self._accept("SoundLocalization", _raw_stamp(sound_value),
+                           lambda: self._sound(sound_value, arrival), validator.sound) or new
+        if new and self._on_percept is not None:
+            self._on_percept()
+
+    def _faces(self, faces_value, people_value, arrival_s: float) -> Optional[FaceFrame]:
         people = conv.people_from_people_detected(people_value)
         if people:
             gaze = self._read_keys([conv.looking_at_robot_key(p.person_id) for p in people])
             people = tuple(conv.PersonSighting(p.person_id, p.distance_m, p.pitch_rad, p.yaw_rad, bool(g))
                            for p, g in zip(people, gaze))
         faces = conv.faces_from_face_detected(faces_value, self.model, offset_s=self._offset(), people=people)
-        if faces is not None and (previous_faces is None or faces.stamp_s != previous_faces.stamp_s):
-            faces = FaceFrame(self._trusted(faces.stamp_s, arrival, self.settings.fallback_face_latency_s), faces.faces)
-            self._store("faces", faces, arrival)
-            new = True
+        if faces is None:
+            return None
+        return FaceFrame(self._trusted(faces.stamp_s, arrival_s, self.settings.fallback_face_latency_s), faces.faces)
+
+    def _sound(self, sound_value, arrival_s: float) -> Optional[SoundDirection]:
         sound = conv.sound_from_sound_located(sound_value, offset_s=self._offset(),
                                               min_confidence=self.settings.min_sound_confidence)
-        previous_sound = self._raw_sound_stamp
-        if sound is not None and sound.stamp_s != previous_sound:
-            self._raw_sound_stamp = sound.stamp_s
-            trusted = self._trusted(sound.stamp_s, arrival, self.settings.fallback_sound_latency_s)
-            self._store("sound", SoundDirection(trusted, sound.azimuth_rad), arrival)
-            new = True
-        if new and self._on_percept is not None:
-            self._on_percept()
+        if sound is None:
+            return None
+        return SoundDirection(self._trusted(sound.stamp_s, arrival_s, self.settings.fallback_sound_latency_s),
+                              sound.azimuth_rad)
 
     def _read_keys(self, keys: List[str]) -> list:
         """ALMemory values in one call; a key not (yet) there reads as None, not as a failed round.
@@ -298,13 +293,16 @@ class NaoqiRobot:
     def poll_camera(self) -> None:
         container = self.video.getImageRemote(self._camera_handle)
         arrival = self.clock()
-        frame = conv.image_from_container(container, offset_s=self._offset())
         if not self._fov_checked:
             self._fov_checked = True
             self._check_field_of_view(container)
-        previous = self.latest("image")
-        if previous is None or frame.stamp_s != previous.stamp_s:
-            self._store("image", CameraFrame(self._trusted(frame.stamp_s, arrival, 0.0), frame.pixels), arrival)
+        raw = tuple(container[4:6]) if container is not None and len(container) > 6 else None
+
+        def convert() -> CameraFrame:
+            frame = conv.image_from_container(container, offset_s=self._offset())
+            return CameraFrame(self._trusted(frame.stamp_s, arrival, 0.0), frame.pixels)
+
+        self._accept("Camera", raw, convert, self.inputs.validator.image)
 
     def _check_field_of_view(self, container) -> None:
         """Warn once when the camera reports another field of view than the configured camera's."""
@@ -318,14 +316,7 @@ class NaoqiRobot:
                            "faces and images are converted with the configured one", hfov_deg, vfov_deg, *expected)
 
     def latest(self, role: str):
-        with self._lock:
-            return self._latest.get(role)
-
-    def snapshot(self) -> Percepts:
-        with self._lock:
-            latest = dict(self._latest)
-        return Percepts(joints=latest.get("joints"), faces=latest.get("faces"), sound=latest.get("sound"),
-                        pose=latest.get("pose"), image=latest.get("image"))
+        return self.inputs.latest(role)
 
     # -- commands --------------------------------------------------------------------------------------
     def act(self, decision: Decision, now_s: float) -> None:
@@ -361,6 +352,28 @@ class NaoqiRobot:
         pose = _pose_at(trajectory, t)
         names, angles, fraction = conv.set_angles_args(pose, self.settings.stream_speed_fraction)
         return self.motion.setAngles(names, angles, fraction, _async=True)
+
+
+def _raw_stamp(value) -> object:
+    """A perception value's own time stamp (to tell a new value from one read again); None if it has none."""
+    try:
+        return tuple(value[0]) if value else None
+    except TypeError:
+        return None
+
+
+def _paced(body: Callable[[], None], period_s: float) -> Callable[[], None]:
+    """An iteration that runs ``body`` once per ``period_s`` (for a supervised reader thread)."""
+    next_s = [time.monotonic()]
+
+    def iteration() -> None:
+        next_s[0] = max(next_s[0] + period_s, time.monotonic())
+        try:
+            body()
+        finally:
+            time.sleep(max(0.0, next_s[0] - time.monotonic()))
+
+    return iteration
 
 
 def _pose_at(trajectory: HeadTrajectory, t_s: float) -> HeadPose:

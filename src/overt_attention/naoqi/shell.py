@@ -1,8 +1,11 @@
 """``overt-attention naoqi``: the attention core on a NAOqi robot, over LibQi, without ROS.
 
-The shell connects to the robot's session, registers the ``OvertAttention`` service, and runs the
-control loop: a snapshot of the latest inputs (:class:`~.robot.NaoqiRobot` reads them in its own
-threads), one controller step, what it decided sent. No mode logic lives here.
+The shell connects to the robot's session, registers the ``OvertAttention`` service and runs the
+same threads as the ROS node (:mod:`overt_attention.runtime.loop`): the control loop, one
+supervised tick at a time (:class:`~overt_attention.runtime.supervisor.TickSupervisor`) on a
+snapshot of the shared input store, which :class:`~.robot.NaoqiRobot`'s reader threads fill; and
+the reporter, which raises the status signal, writes the health report to ALMemory
+(``OvertAttention/Diagnostics``) and watches the loop. No mode logic lives here.
 """
 
 from __future__ import annotations
@@ -12,49 +15,74 @@ import signal
 import sys
 import threading
 import time
-from typing import Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 from ..config import Config
 from ..controller import AttentionController
 from ..modes.base import CENTRE_POSE
 from ..motion import plan_head_move
-from ..types import ModeName, ModeStatus
+from ..runtime.health import Entry, HealthMonitor, summary_line
+from ..runtime.inputs import MAX_INPUT_AGE_S, InputStore
+from ..runtime.loop import ControlLoop, Reporter, SupervisedThread
+from ..runtime.supervisor import TickSupervisor
+from ..runtime.validation import InputValidator
+from ..types import BaseRotation, Decision, ModeName, ModeStatus
+from . import conversions as conv
 from . import require_qi
 from .robot import NaoqiRobot, NaoqiSettings
 from .service import SERVICE_NAME, make_service
 
 LOGGER = logging.getLogger("overt_attention.naoqi")
-
-IDLE_RATE_HZ = 5.0
+NODE_NAME = "overtAttention"
 #: The exit code when the robot's session went away (a supervisor may start the shell again).
 EXIT_CONNECTION_LOST = 2
-HEARTBEAT_PERIOD_S = 10.0
+DIAGNOSTICS_KEY = "OvertAttention/Diagnostics"
+SUMMARY_KEY = "OvertAttention/Summary"
+#: Where each input comes from, for the log and the health report.
+SOURCES = {
+    "JointStates": "ALMotion.getAngles", "FaceDetection": conv.FACE_DETECTED_KEY,
+    "SoundLocalization": conv.SOUND_LOCATED_KEY, "RobotPose": "ALMotion.getRobotPosition",
+    "Camera": "ALVideoDevice (top camera)",
+}
+
+
+def _face_image_size(config: Config):
+    size = str(config.value("faceImageSize"))
+    return None if size == "camera" else tuple(int(v) for v in size.split("x"))
 
 
 class NaoqiShell:
-    """The controller, the robot and the service, ticked by one supervised loop."""
+    """The supervised controller, the robot and the service, run by the shared loop and reporter."""
 
     def __init__(self, config: Config, settings: NaoqiSettings, session) -> None:
         self.config = config
         self.controller = AttentionController(config)
-        self._lock = threading.Lock()
-        self._woken = threading.Event()
-        self._stop = threading.Event()
+        self.supervisor = TickSupervisor(self.controller)
+        self.lock = threading.Lock()
+        self.stopping = False
+        self.base_moving_since_wall: Optional[float] = None
+        self.base_last_command_wall = 0.0
+        self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
+                                    {role: (source, MAX_INPUT_AGE_S[role]) for role, source in SOURCES.items()})
+        validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
+        self.inputs = InputStore(SOURCES, self.health, validator, self.lock, clock=time.monotonic, log=LOGGER)
+        self.loop = ControlLoop(self, LOGGER)
         self.robot = NaoqiRobot(session, settings, camera=config.camera, projection=config.camera_projection,
-                                on_percept=self._woken.set)
+                                inputs=self.inputs, on_percept=self.loop.percept_arrived.set)
+        self.reporter = Reporter(self, LOGGER)
         self.service = make_service(self._set_mode, self._get_mode)
         self._session = session
         self._service_id: Optional[int] = None
-        self.tick_errors = 0
-        self._last_idle_tick_s = -1e9
+        self.threads: List[SupervisedThread] = []
 
+    # -- the service -------------------------------------------------------------------------------
     def _set_mode(self, state: str, location: Tuple[float, float, float]) -> Tuple[bool, str]:
-        with self._lock:
-            result = self.controller.set_mode(state, location)
+        with self.lock:
+            result = self.supervisor.set_mode(state, location, pose=self.inputs.latest("RobotPose"))
         return result.success, result.message
 
     def _get_mode(self) -> Tuple[ModeName, ModeStatus]:
-        with self._lock:
+        with self.lock:
             return self.controller.mode, self.controller.status
 
     def start(self) -> None:
@@ -63,49 +91,73 @@ class NaoqiShell:
         self._session.listen(self.robot.settings.listen)
         self._service_id = self._session.registerService(SERVICE_NAME, self.service)
         LOGGER.info("serving %s (setMode, getMode, modeChanged); mode disabled", SERVICE_NAME)
-        self.service.publish()
+        self.publish_status()
+        self.threads = [SupervisedThread("control-loop", self.loop.iteration, lambda: self.stopping, LOGGER),
+                        SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping, LOGGER)]
 
-    def run(self, stop: threading.Event) -> None:
-        """Tick at the control rate (and at once on a new face or voice) until ``stop``."""
-        period = 1.0 / self.config.control_rate_hz
-        next_heartbeat = time.monotonic() + HEARTBEAT_PERIOD_S
-        while not stop.is_set():
-            woken = self._woken.wait(period)
-            self._woken.clear()
-            self.tick(woken)
-            if time.monotonic() >= next_heartbeat:
-                next_heartbeat += HEARTBEAT_PERIOD_S
-                self._heartbeat()
+    # -- what the shared loop asks of the shell (runtime.loop.Shell) ---------------------------------
+    clock_name = "monotonic clock"
 
-    def tick(self, woken: bool = False) -> None:
-        """One supervised tick: an exception is reported, the robot made safe, the loop goes on."""
-        now = time.monotonic()
+    def now(self) -> float:
+        return time.monotonic()
+
+    def act(self, decision: Decision, now_s: float) -> None:
+        if decision.reason and self.config.verbose:
+            LOGGER.info("%s [decided at %.3f s]", decision.reason, now_s)
+        if decision.base is not None:
+            self._note_base(decision.base)
         try:
-            with self._lock:
-                if not woken and self.controller.idle and now - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
-                    return
-                self._last_idle_tick_s = now
-                decision = self.controller.step(self.robot.snapshot(), now)
-            self.robot.act(decision, now)
-            self.service.publish()
-        except Exception:  # noqa: BLE001
-            self.tick_errors += 1
-            LOGGER.exception("control tick failed (%d so far); stopping the base and going on", self.tick_errors)
-            try:
-                self.robot.motion.stopMove(_async=True)
-            except Exception:  # noqa: BLE001
-                LOGGER.error("could not stop the base after the failed tick")
+            self.robot.act(decision, now_s)
+        except Exception:
+            self.stop_base()
+            raise
 
-    def _heartbeat(self) -> None:
-        mode, _status = self._get_mode()
-        silent = [r for r in ("joints", "pose", "faces", "sound", "image") if r not in self.robot.received_s]
-        line = f"running; mode {mode.value}; tick errors {self.tick_errors}; reader errors {self.robot.errors or 0}"
-        if silent:
-            line += "; nothing yet from " + ", ".join(silent)
-        LOGGER.info(line)
+    def _note_base(self, command: BaseRotation) -> None:
+        now = time.monotonic()
+        self.base_last_command_wall = now
+        if command.stop:
+            self.base_moving_since_wall = None
+        elif self.base_moving_since_wall is None:
+            self.base_moving_since_wall = now
 
+    def retry_due(self, now_s: float) -> bool:
+        return False  # head calls are not retried: the next decision sends a new one
+
+    def publish_status(self, force: bool = False) -> None:
+        self.service.publish()  # the signal is raised on a change only; getMode reads the state itself
+
+    def publish_health(self, entries: List[Entry]) -> None:
+        report = [[int(e.level), e.name, e.message, [list(kv) for kv in e.values]] for e in entries]
+        self.robot.memory.insertData(DIAGNOSTICS_KEY, report, _async=True)
+        self.robot.memory.insertData(SUMMARY_KEY, summary_line(entries), _async=True)
+
+    def head_description(self) -> str:
+        return "connected" if self._session.isConnected() else "NOT connected"
+
+    def make_safe(self) -> None:
+        self.stop_base()
+        self.robot.motion.killTasksUsingResources(conv.HEAD_JOINTS, _async=True)
+
+    def stop_base(self) -> None:
+        self._note_base(BaseRotation(stop=True))
+        self.robot.motion.stopMove(_async=True)
+
+    def describe_inputs(self, roles: Sequence[str]) -> str:
+        return ", ".join(SOURCES.get(role, role) for role in roles)
+
+    def thread_errors(self) -> int:
+        return sum(t.errors for t in self.threads) + sum(t.errors for t in self.robot.threads)
+
+    def ensure_alive(self) -> None:
+        for thread in self.threads + self.robot.threads:
+            thread.ensure_alive()
+
+    # -- shutdown --------------------------------------------------------------------------------------
     def shutdown(self, connected: bool = True) -> None:
-        """Unregister the service, stop the base, centre the head, restore ALBasicAwareness."""
+        """Stop the threads; unregister, stop the base, centre the head, restore ALBasicAwareness."""
+        self.stopping = True
+        for thread in self.threads:
+            thread.join(1.0)
         if not connected:
             LOGGER.error("the connection to NAOqi is lost: the base, the head and ALBasicAwareness could not be "
                          "made safe or restored from here")
@@ -115,14 +167,14 @@ class NaoqiShell:
                 self._session.unregisterService(self._service_id)
             except Exception as error:  # noqa: BLE001
                 LOGGER.error("could not unregister %s: %s", SERVICE_NAME, error)
-        joints = self.robot.latest("joints")
+        joints = self.robot.latest("JointStates")
         centre = self.controller.envelope.enforce_head(plan_head_move(CENTRE_POSE, time.monotonic(), joints))
         self.robot.stop(centre)
         LOGGER.info("terminated")
 
 
 def run(config: Config, settings: NaoqiSettings) -> int:
-    """Connect, serve and tick until SIGINT or SIGTERM; returns the exit code."""
+    """Connect, serve and tick until SIGINT, SIGTERM or a lost session; returns the exit code."""
     qi = require_qi()
     session = qi.Session()
     try:
@@ -142,14 +194,8 @@ def run(config: Config, settings: NaoqiSettings) -> int:
     session.disconnected.connect(on_disconnected)
     try:
         shell.start()
-        loop = threading.Thread(target=shell.run, args=(stop,), name="control-loop", daemon=True)
-        loop.start()
         while not stop.wait(0.1):
-            if not loop.is_alive():
-                LOGGER.error("the control loop ended unexpectedly")
-                break
-        stop.set()
-        loop.join(timeout=2.0)
+            shell.ensure_alive()
     finally:
         code = EXIT_CONNECTION_LOST if lost.is_set() else 0  # closing the session below raises disconnected
         shell.shutdown(connected=code == 0)

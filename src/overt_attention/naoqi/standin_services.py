@@ -120,9 +120,7 @@ class ALMotion:
     @qi.bind(qi.List(qi.Float), [qi.Bool])
     def getRobotPosition(self, useSensors):  # noqa: N802
         self._rec.add("ALMotion", "getRobotPosition", useSensors)
-        with self._world.lock:
-            self._world.world.step(self._world.sim_now())
-            return conv.robot_position_from_pose(self._world.world.robot_pose())
+        return conv.robot_position_from_pose(self._world.robot_pose())
 
     @qi.bind(qi.Void, [qi.Float, qi.Float, qi.Float])
     def moveTo(self, x, y, theta):  # noqa: N802

@@ -205,9 +205,11 @@ class StandInWorld:
 
     # -- motion ------------------------------------------------------------------------------------
     def head_pose(self) -> HeadPose:
-        with self.lock:
-            self.world.step(self.sim_now())
-            return self.world.joint_state().pose
+        """The head now (at most one driver step old): read without the lock, as a sensor is."""
+        return self.world.joint_state().pose
+
+    def robot_pose(self):
+        return self.world.robot_pose()
 
     def send_head(self, build: Callable[[float, HeadPose], HeadTrajectory]) -> HeadTrajectory:
         """Start a head trajectory built from (now, current pose) at once; returns it (times absolute)."""

@@ -8,6 +8,7 @@ what it decides sent. The service answers at once. Nothing in the loop waits for
 
 from __future__ import annotations
 
+import logging
 import signal
 import sys
 import threading
@@ -33,9 +34,9 @@ from ..types import BaseRotation, Decision
 from . import conversions as conv
 from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
 from .head_client import HeadGoals
-from .inputs import MAX_INPUT_AGE_S, InputStore
+from ..runtime.inputs import MAX_INPUT_AGE_S, InputStore
+from ..runtime.loop import ControlLoop, Reporter, SupervisedThread
 from .logging_bridge import route_core_logging
-from .loop import ControlLoop, Reporter, SupervisedThread
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
 
 NODE_NAME = "overtAttention"
@@ -48,6 +49,8 @@ EXIT_MASTER_RESTARTED = 3
 MASTER_CHECK_PERIOD_S = 1.0
 
 INPUT_ROLES = ("JointStates", "FaceDetection", "SoundLocalization", "RobotPose", "Camera")
+#: The shared loop's and input store's messages, routed to rospy (``route_core_logging``).
+LOG = logging.getLogger("overt_attention.node")
 
 
 def _face_image_size(config: Config):
@@ -79,7 +82,7 @@ class OvertAttentionNode:
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (self.topic_of_role[role], MAX_INPUT_AGE_S[role]) for role in INPUT_ROLES})
         validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
-        self.inputs = InputStore(self.topic_of_role, self.health, validator, self.lock)
+        self.inputs = InputStore(self.topic_of_role, self.health, validator, self.lock, clock=rospy.get_time, log=LOG)
         self._face_latency_s = float(config.value("faceDetectionLatency"))
         self._sound_latency_s = float(config.value("soundDetectionLatency"))
 
@@ -196,6 +199,27 @@ class OvertAttentionNode:
 
     def control_thread_errors(self) -> int:
         return sum(thread.errors for thread in self.threads)
+
+    # -- what the shared loop asks of the shell (runtime.loop.Shell) -------------------------------
+    clock_name = "ROS clock"
+
+    def now(self) -> float:
+        return rospy.get_time()
+
+    def retry_due(self, now_s: float) -> bool:
+        return self.head.retry_due(now_s)
+
+    def head_description(self) -> str:
+        return self.head.describe()
+
+    def describe_inputs(self, roles) -> str:
+        return ", ".join(self.topic_of_role.get(role, role) for role in roles)
+
+    def thread_errors(self) -> int:
+        return self.control_thread_errors()
+
+    def publish_health(self, entries) -> None:
+        self.publish_diagnostics(entries)
 
     # -- status and diagnostics ------------------------------------------------------------------
     def publish_status(self, force: bool = False) -> None:

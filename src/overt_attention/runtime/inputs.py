@@ -1,9 +1,8 @@
-"""The node's inputs: each message converted, checked and stored, or refused with a throttled warning.
+"""A shell's inputs: each value converted, checked and stored, or refused with a throttled warning.
 
-A callback does only this and never raises: the conversion refuses what the wire cannot carry
-(:class:`~overt_attention.ros.conversions.InvalidMessage`), the shared
-:class:`~overt_attention.runtime.validation.InputValidator` refuses what the core must not see,
-and the last good value stays in place. The control loop takes a :meth:`InputStore.snapshot`, in
+A shell's callback or reader does only this and never raises: the shell's conversion refuses what
+its wire cannot carry, the shared :class:`~overt_attention.runtime.validation.InputValidator`
+refuses what the core must not see, and the last good value stays in place. The control loop takes a :meth:`InputStore.snapshot`, in
 which an input older than its age limit (wall time since its last good message) is left out: a
 stale input is not acted on.
 """
@@ -12,14 +11,15 @@ from __future__ import annotations
 
 import threading
 import time
-from typing import Callable, Dict, Optional, Tuple
+from typing import TYPE_CHECKING, Callable, Dict, Optional, Tuple
 
-import rospy
-
-from ..runtime.health import HealthMonitor
-from ..runtime.throttle import Throttle, with_count
-from ..runtime.validation import Checked, InputValidator
 from ..types import Percepts
+from .health import HealthMonitor
+from .throttle import Throttle, with_count
+from .validation import Checked, InputValidator
+
+if TYPE_CHECKING:
+    from .loop import Log
 
 #: Roles, in the order of the status lines, with the snapshot field each one fills.
 ROLE_FIELDS = {
@@ -44,8 +44,10 @@ class InputStore:
     """The latest good value of each input, under one lock, with the health records fed."""
 
     def __init__(self, topics: Dict[str, str], health: HealthMonitor, validator: InputValidator,
-                 lock: threading.Lock) -> None:
+                 lock: threading.Lock, *, clock: Callable[[], float], log: "Log") -> None:
         self.topics = topics
+        self._clock = clock
+        self._log = log
         self.health = health
         self.validator = validator
         self._lock = lock
@@ -58,17 +60,17 @@ class InputStore:
         """Convert, check and store one message; True when it was stored. Never raises."""
         arrived_wall = time.monotonic()
         if self.health.input_received(role, arrived_wall):
-            rospy.loginfo("%s: receiving %s", rospy.get_name(), self.topics[role])
+            self._log.info("receiving %s", self.topics[role])
         try:
             value = convert()
             if value is None:
                 return False  # valid and empty (no face in view)
             with self._lock:
-                checked = check(value, rospy.get_time())
+                checked = check(value, self._clock())
             if not checked.ok:
                 self._refuse(role, checked.problem, arrived_wall)
                 return False
-        except Exception as error:  # InvalidMessage, or anything a strange message provokes
+        except Exception as error:  # the shell's InvalidMessage, or anything a strange value provokes
             self._refuse(role, str(error) or type(error).__name__, arrived_wall)
             return False
         with self._lock:
@@ -80,8 +82,8 @@ class InputStore:
         self.health.input_refused(role, problem)
         held_back = self._throttle.report(f"{role}:{problem[:40]}", now_wall)
         if held_back is not None:
-            rospy.logwarn("%s: %s refused: %s; the last good value is kept", rospy.get_name(),
-                          self.topics[role], with_count(problem, held_back))
+            self._log.warning("%s refused: %s; the last good value is kept", self.topics[role],
+                              with_count(problem, held_back))
 
     def snapshot(self, now_wall: Optional[float] = None) -> Percepts:
         """The fresh inputs (call with the tick lock held)."""
