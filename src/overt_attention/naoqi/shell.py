@@ -23,7 +23,7 @@ from ..modes.base import CENTRE_POSE
 from ..motion import plan_head_move
 from ..runtime.health import Entry, HealthMonitor, summary_line
 from ..runtime.inputs import MAX_INPUT_AGE_S, InputStore
-from ..runtime.loop import ControlLoop, Reporter, SupervisedThread
+from ..runtime.loop import ControlLoop, Reporter, SupervisedThread, note_base_command
 from ..runtime.supervisor import TickSupervisor
 from ..runtime.validation import InputValidator
 from ..types import BaseRotation, Decision, ModeName, ModeStatus
@@ -105,20 +105,12 @@ class NaoqiShell:
         if decision.reason and self.config.verbose:
             LOGGER.info("%s [decided at %.3f s]", decision.reason, now_s)
         if decision.base is not None:
-            self._note_base(decision.base)
+            note_base_command(self, decision.base)
         try:
             self.robot.act(decision, now_s)
         except Exception:
             self.stop_base()
             raise
-
-    def _note_base(self, command: BaseRotation) -> None:
-        now = time.monotonic()
-        self.base_last_command_wall = now
-        if command.stop:
-            self.base_moving_since_wall = None
-        elif self.base_moving_since_wall is None:
-            self.base_moving_since_wall = now
 
     def retry_due(self, now_s: float) -> bool:
         return False  # head calls are not retried: the next decision sends a new one
@@ -139,7 +131,7 @@ class NaoqiShell:
         self.robot.motion.killTasksUsingResources(conv.HEAD_JOINTS, _async=True)
 
     def stop_base(self) -> None:
-        self._note_base(BaseRotation(stop=True))
+        note_base_command(self, BaseRotation(stop=True))
         self.robot.motion.stopMove(_async=True)
 
     def describe_inputs(self, roles: Sequence[str]) -> str:

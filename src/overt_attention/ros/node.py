@@ -35,7 +35,7 @@ from . import conversions as conv
 from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
 from .head_client import HeadGoals
 from ..runtime.inputs import MAX_INPUT_AGE_S, InputStore
-from ..runtime.loop import ControlLoop, Reporter, SupervisedThread
+from ..runtime.loop import ControlLoop, Reporter, SupervisedThread, note_base_command
 from .logging_bridge import route_core_logging
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
 
@@ -175,12 +175,7 @@ class OvertAttentionNode:
             raise
 
     def publish_base(self, command: BaseRotation) -> None:
-        now = time.monotonic()
-        self.base_last_command_wall = now
-        if command.stop:
-            self.base_moving_since_wall = None
-        elif self.base_moving_since_wall is None:
-            self.base_moving_since_wall = now
+        note_base_command(self, command)
         try:
             self._wheels.publish(conv.base_to_twist(command))
         except rospy.ROSException:

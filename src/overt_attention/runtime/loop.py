@@ -23,7 +23,7 @@ from typing import Callable, List, Optional, Protocol, Sequence
 
 from ..config import Config
 from ..controller import AttentionController
-from ..types import Decision
+from ..types import BaseRotation, Decision
 from .health import Entry, HealthMonitor, Level, summary_line
 from .inputs import InputStore
 from .supervisor import TickSupervisor
@@ -87,6 +87,16 @@ class Shell(Protocol):
     def describe_inputs(self, roles: Sequence[str]) -> str: ...
 
     def thread_errors(self) -> int: ...
+
+
+def note_base_command(shell: Shell, command: BaseRotation) -> None:
+    """Keep the shell's record of the base, which the reporter's base watchdog reads."""
+    now = time.monotonic()
+    shell.base_last_command_wall = now
+    if command.stop:
+        shell.base_moving_since_wall = None
+    elif shell.base_moving_since_wall is None:
+        shell.base_moving_since_wall = now
 
 
 class SupervisedThread:
