@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Score the saliency models on recorded eye fixations and write a markdown table.
 
-    python tools/score_saliency.py ../shared/data/osie-dev --out output/saliency_scores.md
+    python tools/score_saliency.py [DATA_DIR] --out output/saliency_scores.md
+
+DATA_DIR holds ``fixations.json`` and ``stimuli/`` (for example the full OSIE development split);
+without it the tool scores the 24-image sample shipped in ``data/osie-sample``.
 
 Metrics (``overt_attention.saliency.metrics``): AUC-Judd, shuffled AUC (negatives: the other
 images' fixations), NSS, CC, SIM, KL (lower is better), each the mean over images, and the median
@@ -27,6 +30,7 @@ from overt_attention.saliency.fixations import (  # noqa: E402
     score_models,
 )
 
+SAMPLE_DIR = Path(__file__).resolve().parent.parent / "data" / "osie-sample"
 DEFAULT_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
 HEADERS = {"auc_judd": "AUC-Judd ↑", "sauc": "sAUC ↑", "nss": "NSS ↑", "cc": "CC ↑", "sim": "SIM ↑", "kl": "KL ↓"}
 
@@ -43,7 +47,8 @@ def format_table(results: dict) -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description="Score saliency models on eye fixations.")
-    parser.add_argument("data_dir", type=Path, help="folder with fixations.json and stimuli/")
+    parser.add_argument("data_dir", type=Path, nargs="?", default=SAMPLE_DIR,
+                        help="folder with fixations.json and stimuli/ (default: the shipped sample)")
     parser.add_argument("--out", type=Path, required=True, help="markdown file to write")
     parser.add_argument("--models", nargs="+", default=list(DEFAULT_MODELS), choices=available_models())
     parser.add_argument("--limit", type=int, default=None, help="score only the first N images")

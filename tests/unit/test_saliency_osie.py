@@ -10,7 +10,8 @@ import pytest
 from overt_attention.saliency import make_saliency_model
 from overt_attention.saliency.fixations import centre_bias_model, load_fixation_dataset, read_rgb, score_map, score_models
 
-OSIE_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "osie-dev"
+#: The 24-photograph OSIE sample shipped in the repository (see its README for which images).
+OSIE_DIR = Path(__file__).resolve().parents[2] / "data" / "osie-sample"
 
 
 @pytest.fixture(scope="module")
@@ -22,11 +23,11 @@ def dataset():
 @pytest.fixture(scope="module")
 def scores(dataset):
     models = {"centre": centre_bias_model(), "sr": make_saliency_model("spectralResidual")}
-    return score_models(models, dataset[::23][:15], negatives_from=dataset)
+    return score_models(models, dataset[:15], negatives_from=dataset)
 
 
 def test_dataset_layout(dataset):
-    assert len(dataset) == 350
+    assert len(dataset) == 24
     item = dataset[0]
     assert item.rows.size > 50 and item.rows.min() >= 0 and item.cols.max() < 800
 

@@ -11,14 +11,15 @@ import pytest
 from overt_attention.saliency import OPENCV_COMPATIBLE, SpectralResidual
 from overt_attention.saliency._base import resize_map
 
-OSIE_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "osie-dev"
+#: The 24-photograph OSIE sample shipped in the repository (see its README for which images).
+OSIE_DIR = Path(__file__).resolve().parents[2] / "data" / "osie-sample"
 
 
 def _varied_images():
     """Photographs (every 35th OSIE image) and synthetic scenes (discs, boxes, smooth noise)."""
     rng = np.random.default_rng(11)
     images = []
-    for path in sorted((OSIE_DIR / "stimuli").glob("*.jpg"))[::35]:
+    for path in sorted((OSIE_DIR / "stimuli").glob("*.jpg"))[::2]:
         images.append(cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB))
     for _ in range(4):
         img = np.full((240, 320, 3), int(rng.integers(40, 200)), np.uint8)
