@@ -30,7 +30,7 @@ def test_nothing_reads_outside_the_repository():
 
 
 def test_the_pattern_catches_the_old_form():
-    assert _OUTSIDE.search("Path(__file__).resolve().parents[2]" + '.parent / "shared" / "data"')
+    assert _OUTSIDE.search("Path(__file__).resolve().parents[2]" + '.parent / "sha' + 'red" / "data"')
     assert _OUTSIDE.search("python tools/x.py ../" + "shared/data/osie-dev")
     assert not _OUTSIDE.search("engagementRadius, shared with social and scanning")
 
