@@ -9,7 +9,11 @@ APT_PACKAGES=(
   python3-rosnode python3-rosparam python3-rosmsg python3-genpy python3-genmsg
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs
   python3-trajectory-msgs python3-actionlib python3-actionlib-msgs python3-venv python3-yaml
-  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs
+  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs ros-nav-msgs
+  # the catkin package's build and test (tests/ros/test_catkin.py): catkin, message generation, the
+  # CMake configs of the message dependencies, rosrun, and numpy for Debian's own python3
+  catkin ros-message-generation rosbash libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev
+  libtrajectory-msgs-dev libactionlib-msgs-dev python3-numpy
 )
 
 step() { printf '[setup] %s\n' "$*"; }
@@ -25,8 +29,8 @@ if [ ${#missing[@]} -gt 0 ]; then
     command -v sudo >/dev/null || { echo "[setup] error: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
     SUDO=sudo
   fi
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  $SUDO apt-get -o DPkg::Lock::Timeout=300 update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get -o DPkg::Lock::Timeout=300 install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 else
   step "Debian ROS1 packages present"
 fi

@@ -1,9 +1,10 @@
 """Make the generated message classes importable, then import them.
 
-``make setup`` generates ``overt_attention.msg``/``.srv`` and ``control_msgs`` into the build folder
-(see :mod:`overt_attention.ros.msggen`). A shell that sourced ``build/setup.bash`` has that folder on
-``PYTHONPATH``; the venv's ``overt-attention`` entry point needs nothing sourced, because this
-module adds the folder itself.
+In a catkin workspace (``source devel/setup.bash``) the types are catkin's and import as they are.
+Otherwise ``make setup`` generates ``overt_attention.msg``/``.srv`` and ``control_msgs`` into the
+build folder (see :mod:`overt_attention.ros.msggen`). A shell that sourced ``build/setup.bash`` has
+that folder on ``PYTHONPATH``; the venv's ``overt-attention`` entry point needs nothing sourced,
+because this module adds the folder itself.
 """
 
 from __future__ import annotations
@@ -33,7 +34,19 @@ def ensure_generated_on_path() -> None:
         overt_attention.__path__.append(portion)
 
 
-ensure_generated_on_path()
+def _types_importable() -> bool:
+    """True when the message types already import (a catkin devel or install space)."""
+    try:
+        import control_msgs.msg  # noqa: F401
+        import overt_attention.msg  # noqa: F401
+        import overt_attention.srv  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+if not _types_importable():
+    ensure_generated_on_path()
 
 from control_msgs.msg import (  # noqa: E402
     FollowJointTrajectoryAction,

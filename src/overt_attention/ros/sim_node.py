@@ -22,6 +22,7 @@ runs at ``--real-time-factor`` times real time (0: as fast as the machine allows
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import faulthandler
 import json
 import logging
@@ -311,6 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
                              "pose, faces and sound each have a subscriber, so a node started with the "
                              "simulator misses nothing (default 10; 0 starts at once)")
     parser.add_argument("--cmd-vel-topic", default="/cmd_vel", help="velocity command topic (besides Wheels)")
+    parser.add_argument("--robot-pose", type=float, nargs=3, default=None, metavar=("X_M", "Y_M", "THETA_DEG"),
+                        help="start the robot here in the world instead of the scenario's pose")
     return parser
 
 
@@ -331,6 +334,13 @@ def run(argv: Optional[List[str]] = None, ros_args: Optional[List[str]] = None) 
     except (ScenarioError, FileNotFoundError, KeyError, ValueError) as error:
         print(f"overt-attention sim: {error}", file=sys.stderr)
         return 1
+    if args.robot_pose is not None:
+        if not all(math.isfinite(v) for v in args.robot_pose):
+            print(f"overt-attention sim: --robot-pose must be finite numbers; got {args.robot_pose!r}", file=sys.stderr)
+            return 1
+        x_m, y_m, theta_deg = args.robot_pose
+        robot = dataclasses.replace(scenario.robot, x_m=x_m, y_m=y_m, theta_rad=math.radians(theta_deg))
+        scenario = dataclasses.replace(scenario, robot=robot)
     overrides = {"platform": "simulator", "camera": scenario.camera.name}
     try:
         config = load_config(args.config, overrides) if args.config else load_config(overrides=overrides)
