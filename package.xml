@@ -17,8 +17,14 @@
   <depend>sensor_msgs</depend>
   <depend>trajectory_msgs</depend>
   <depend>actionlib_msgs</depend>
-  <depend>control_msgs</depend>
+  <exec_depend>control_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <!-- Python packages with rosdep keys. numpy and OpenCV need newer releases than Ubuntu 20.04
+       ships (numpy >= 1.24, OpenCV's contrib saliency module): the README installs them with pip. -->
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
 </package>

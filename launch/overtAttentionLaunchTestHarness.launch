@@ -8,13 +8,15 @@
        launch_test:=true     run the modes selected in test_config and write the report, then stop;
        launch_test:=false    only the node and its inputs, for tests of your own.
        initial_robot_x/y (m), initial_robot_theta (deg): the robot's pose in the world frame.
-       driver_mode: scripted (what each mode's check needs) or random (the design's drivers). -->
+       driver_mode: scripted (what each mode's check needs) or random (the design's drivers);
+       driver_args: more options of the drivers, e.g. no-faces or a seed (see overtAttentionTestDriver -h). -->
   <arg name="launch_drivers" default="true"/>
   <arg name="launch_test" default="true"/>
   <arg name="initial_robot_x" default="0.0"/>
   <arg name="initial_robot_y" default="0.0"/>
   <arg name="initial_robot_theta" default="0.0"/>
   <arg name="driver_mode" default="scripted"/>
+  <arg name="driver_args" default=""/>
   <arg name="config" default="$(find overt_attention)/config/overtAttentionConfiguration.ini"/>
   <arg name="test_config" default="$(find overt_attention)/config/overtAttentionTestConfiguration.ini"/>
   <arg name="report" default="$(find overt_attention)/data/overtAttentionTestOutput.dat"/>
@@ -29,7 +31,7 @@
       <arg name="initial_robot_theta" value="$(arg initial_robot_theta)"/>
     </include>
     <node pkg="overt_attention" type="overtAttentionTestDriver" name="overtAttentionTestDriver" output="screen"
-          args="--mode $(arg driver_mode) --config $(arg config)"/>
+          args="--mode $(arg driver_mode) --config $(arg config) $(arg driver_args)"/>
   </group>
   <group unless="$(arg launch_drivers)">
     <node pkg="overt_attention" type="overtAttentionDriver" name="overtAttentionDriver" output="screen">

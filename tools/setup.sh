@@ -51,6 +51,20 @@ else
   step "project installed in .venv"
 fi
 
+# The catkin test runs the node with Debian's own python3 and no venv, as on ROS Noetic, where the
+# README installs the pip packages rosdep lacks with `pip3 install --user`; here they go to a folder.
+pydeps_digest=$(printf '%s\n' "$deps_digest" "$(/usr/bin/python3 --version)" | sha256sum | cut -d' ' -f1)
+if [ ! -f build/system-pydeps/.stamp ] || [ "$(cat build/system-pydeps/.stamp)" != "$pydeps_digest" ]; then
+  step "installing numpy and OpenCV for Debian's python3 into build/system-pydeps (the catkin test)"
+  rm -rf build/system-pydeps
+  .venv/bin/python -c 'import tomllib; print("\n".join(d for d in tomllib.load(open("pyproject.toml", "rb"))["project"]["dependencies"] if not d.lower().startswith("pyyaml")))' \
+    > build/system-pydeps.txt
+  .venv/bin/python -m pip install -q --disable-pip-version-check --target build/system-pydeps -r build/system-pydeps.txt
+  echo "$pydeps_digest" > build/system-pydeps/.stamp
+else
+  step "numpy and OpenCV for Debian's python3 present"
+fi
+
 .venv/bin/python -m overt_attention.ros.msggen --repo . --out build | sed 's/^/[setup] /'
 
 if [ ! -f build/sim/pepper_nomesh.urdf ] || [ tools/build_sim_model.py -nt build/sim/pepper_nomesh.urdf ]; then

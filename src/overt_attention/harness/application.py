@@ -60,7 +60,8 @@ class Recorder:
         rospy.Subscriber(config.topics.sound_localization, Float32, self._on_voice, queue_size=20)
 
     def now(self) -> float:
-        return time.monotonic()
+        """ROS time: simulation time against the simulator (the node's own clock), else wall time."""
+        return self._rospy.get_time()
 
     def _on_joints(self, msg) -> None:
         names = list(msg.name)
@@ -115,7 +116,8 @@ def stimuli_from(faces, voices, start_s: float, end_s: float, width_px: float, s
 class TestApplication:
     """Runs the modes; one method per mode returns its :class:`ModeResult`."""
 
-    def __init__(self, rospy, config, messages, camera) -> None:
+    def __init__(self, rospy, config, messages, camera, seek_timeout_s: float = SEEKING_TIMEOUT_S) -> None:
+        self.seek_timeout_s = seek_timeout_s
         self.rospy = rospy
         self.config = config
         self.messages = messages
@@ -131,15 +133,20 @@ class TestApplication:
             self.rospy.logerr("set_mode(%s) failed: %s", state, error)
             return None
 
+    def now(self) -> float:
+        return self.recorder.now()
+
     def _wait(self, seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end and not self.rospy.is_shutdown():
-            time.sleep(0.05)
+        """Wait ``seconds`` of ROS time (polling the wall clock, so a stopped clock cannot hang us)."""
+        end = self.now() + seconds
+        wall_end = time.monotonic() + 5.0 * seconds + 10.0
+        while self.now() < end and time.monotonic() < wall_end and not self.rospy.is_shutdown():
+            time.sleep(0.02)
 
     def run_disabled(self) -> ModeResult:
         from ..modes.base import CENTRE_POSE
 
-        start = time.monotonic()
+        start = self.now()
         failed = checks.check_service("disabled", self.call("disabled"))
         if failed:
             return failed
@@ -155,7 +162,7 @@ class TestApplication:
         robot = RobotPose(0.0, *pose) if pose else None
         base_point = LOCATION_POINT_IN_BASE_M
         point = tuple(base_to_world(base_point, robot)) if robot else base_point
-        start = time.monotonic()
+        start = self.now()
         failed = checks.check_service("location", self.call("location", point))
         if failed:
             return failed
@@ -165,7 +172,7 @@ class TestApplication:
         return checks.check_location(head, robot, point, self.camera, start + LOCATION_SETTLE_S, start + LOCATION_S)
 
     def run_social(self) -> ModeResult:
-        start = time.monotonic()
+        start = self.now()
         failed = checks.check_service("social", self.call("social"))
         if failed:
             return failed
@@ -177,7 +184,7 @@ class TestApplication:
         return checks.check_social(head, stimuli)
 
     def run_scanning(self) -> ModeResult:
-        start = time.monotonic()
+        start = self.now()
         failed = checks.check_service("scanning", self.call("scanning"))
         if failed:
             return failed
@@ -185,16 +192,17 @@ class TestApplication:
         head, *_ = self.recorder.snapshot()
         yaw_range = tuple(float(v) for v in self.config.value("scanYawRange"))
         pitch_range = tuple(float(v) for v in self.config.value("scanPitchRange"))
-        return checks.check_scanning(head, yaw_range, pitch_range, start + 1.0, start + SCANNING_S)
+        return checks.check_scanning(head, yaw_range, pitch_range, start, start + SCANNING_S)
 
     def run_seeking(self) -> ModeResult:
-        start = time.monotonic()
+        start = self.now()
         failed = checks.check_service("seeking", self.call("seeking"))
         if failed:
             return failed
         final: Tuple[Optional[int], Optional[float]] = (None, None)
-        deadline = start + SEEKING_TIMEOUT_S
-        while time.monotonic() < deadline and not self.rospy.is_shutdown():
+        deadline = start + self.seek_timeout_s
+        wall_deadline = time.monotonic() + 5.0 * self.seek_timeout_s
+        while self.now() < deadline and time.monotonic() < wall_deadline and not self.rospy.is_shutdown():
             _, _, statuses, _, _ = self.recorder.snapshot()
             done = [(v, t) for t, state, v in statuses if t > start and state.startswith("seek") and v in (2, 3)]
             if done:
@@ -222,6 +230,8 @@ def run(argv: Optional[List[str]] = None) -> int:
     parser.add_argument("--test-config", default=str(DEFAULT_TEST_CONFIG), help="overtAttentionTestConfiguration.ini")
     parser.add_argument("--report", default=str(DEFAULT_REPORT), help="overtAttentionTestOutput.dat to write")
     parser.add_argument("--config", help="the node's configuration file (topics, camera, mode settings)")
+    parser.add_argument("--seek-timeout-s", type=float, default=SEEKING_TIMEOUT_S,
+                        help="the longest wait for seeking's result (2 or 3)")
     parser.add_argument("--wait-s", type=float, default=60.0, help="how long to wait for the node's service")
     import rospy
 
@@ -236,7 +246,7 @@ def run(argv: Optional[List[str]] = None) -> int:
     rospy.init_node("overtAttentionTestApplication")
     report = start_report(args.report, [f"platform: {test_config.platform}",
                                         "modes: " + ", ".join(f"{m}={'true' if on else 'false'}" for m, on in test_config.modes)])
-    app = TestApplication(rospy, config, messages, CAMERAS[str(config.value("camera"))])
+    app = TestApplication(rospy, config, messages, CAMERAS[str(config.value("camera"))], args.seek_timeout_s)
     _watch_image_width(rospy, app)
     results: List[ModeResult] = []
     try:

@@ -29,6 +29,7 @@ LOCATION_TOLERANCE_DEG = 2.0
 #: Scanning: the head must sweep at least this much yaw, and stay this close to its ranges.
 SCAN_MIN_SWEEP_DEG = 10.0
 SCAN_RANGE_MARGIN_DEG = 1.0
+SCAN_ENTER_S = 3.0
 #: Social: the head must turn at least this much toward a stimulus within the response time.
 SOCIAL_MIN_TURN_DEG = 2.0
 SOCIAL_RESPONSE_S = 1.5
@@ -104,22 +105,37 @@ def check_location(samples: Sequence[HeadSample], robot: Optional[RobotPose], po
 
 def check_scanning(samples: Sequence[HeadSample], yaw_range_deg: Tuple[float, float],
                    pitch_range_deg: Tuple[float, float], start_s: float, end_s: float) -> ModeResult:
-    """Scanning moves the head (a yaw sweep) and keeps it inside its configured ranges."""
+    """Scanning moves the head (a yaw sweep) and, once inside its configured ranges, stays there.
+
+    The previous mode may leave the head outside the ranges; it must come inside within
+    SCAN_ENTER_S of the request.
+    """
     window = _window(samples, start_s, end_s)
     result = ModeResult("scanning", FAILED, {"samples": str(len(window))})
     if len(window) < 5:
         result.notes.append("too few joint states")
         return result
-    pitch = np.degrees([s[1] for s in window])
-    yaw = np.degrees([s[2] for s in window])
+    pitch_all = np.degrees([s[1] for s in window])
+    yaw_all = np.degrees([s[2] for s in window])
+    m = SCAN_RANGE_MARGIN_DEG
+    inside = ((yaw_all >= yaw_range_deg[0] - m) & (yaw_all <= yaw_range_deg[1] + m)
+              & (pitch_all >= pitch_range_deg[0] - m) & (pitch_all <= pitch_range_deg[1] + m))
+    result.figures["start pose (pitch, yaw deg)"] = f"{pitch_all[0]:.1f}, {yaw_all[0]:.1f}"
+    if not inside.any():
+        result.notes.append("the head never came inside the scanning ranges")
+        return result
+    first = int(np.argmax(inside))
+    enter_s = window[first][0] - start_s
+    pitch, yaw = pitch_all[first:], yaw_all[first:]
     sweep = float(np.ptp(yaw))
     outside = float(max(0.0, yaw_range_deg[0] - yaw.min(), yaw.max() - yaw_range_deg[1],
                         pitch_range_deg[0] - pitch.min(), pitch.max() - pitch_range_deg[1]))
-    result.figures.update({"yaw swept (deg)": f"{sweep:.1f}",
+    result.figures.update({"inside the ranges after (s)": f"{enter_s:.2f}",
+                           "yaw swept inside (deg)": f"{sweep:.1f}",
                            "yaw seen (deg)": f"{yaw.min():.1f} .. {yaw.max():.1f}",
                            "pitch seen (deg)": f"{pitch.min():.1f} .. {pitch.max():.1f}",
                            "furthest outside the ranges (deg)": f"{outside:.2f}"})
-    result.verdict = _verdict(sweep >= SCAN_MIN_SWEEP_DEG and outside <= SCAN_RANGE_MARGIN_DEG)
+    result.verdict = _verdict(enter_s <= SCAN_ENTER_S and sweep >= SCAN_MIN_SWEEP_DEG and outside <= m)
     return result
 
 
