@@ -116,6 +116,8 @@ def stimuli_from(faces, voices, start_s: float, end_s: float, width_px: float, s
 class TestApplication:
     """Runs the modes; one method per mode returns its :class:`ModeResult`."""
 
+    __test__ = False  # not a pytest class
+
     def __init__(self, rospy, config, messages, camera, seek_timeout_s: float = SEEKING_TIMEOUT_S) -> None:
         self.seek_timeout_s = seek_timeout_s
         self.rospy = rospy

@@ -15,10 +15,14 @@ _BOOLEANS = {"true": True, "false": False}
 class TestConfigurationError(ValueError):
     """A test configuration file that cannot be used; the message names the line."""
 
+    __test__ = False  # not a pytest class
+
 
 @dataclass(frozen=True)
 class TestConfiguration:
     """The parsed file: ``modes`` in file order with whether each is tested."""
+
+    __test__ = False  # not a pytest class
 
     modes: Tuple[Tuple[str, bool], ...]
     platform: str
