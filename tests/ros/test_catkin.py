@@ -19,15 +19,10 @@ from pathlib import Path
 import pytest
 
 from conftest import BUILD, REPO, wait_until
+from test_messages import EXPECTED_MD5
 
 pytestmark = pytest.mark.ros
 
-CONTROL_MSGS_MD5 = {
-    "FollowJointTrajectoryAction": "bc4f9b743838566551c0390c65f1a248",
-    "FollowJointTrajectoryActionGoal": "cff5c1d533bf2f82dd0138d57f4304bb",
-    "FollowJointTrajectoryGoal": "69636787b6ecbde4d61d711979bc7ecb",
-    "JointTolerance": "f544fe9c16cf04547e135dd6063ff5be",
-}
 LAUNCH_FILES = sorted(p.name for p in (REPO / "launch").glob("*.launch"))
 
 
@@ -75,14 +70,15 @@ def test_catkin_make_generates_the_messages_the_service_and_the_action(workspace
                  "overt_attention/srv/_setMode.py", "control_msgs/msg/_FollowJointTrajectoryAction.py"):
         assert (site / path).is_file(), path
     probe = workspace.run(
-        "python3 -c 'import sys, control_msgs.msg as c, overt_attention.ros.messages as m; "
+        "python3 -c 'import sys, genpy.message as g, overt_attention.ros.messages as m; "
         "print(sys.executable); print(m.Status.__module__, sys.modules[\"overt_attention.msg\"].__file__); "
-        + "; ".join(f"print(\"{name}\", c.{name}._md5sum)" for name in CONTROL_MSGS_MD5) + "'")
+        + "; ".join(f"print(\"{name}\", (g.get_message_class(\"{name}\") or g.get_service_class(\"{name}\"))._md5sum)"
+                    for name in EXPECTED_MD5) + "'")
     assert probe.returncode == 0, probe.stderr
     lines = probe.stdout.splitlines()
     assert lines[0] == "/usr/bin/python3"
     assert str(site) in lines[1], "the node's message types must be catkin's, not the repository's build/"
-    assert dict(line.split() for line in lines[2:]) == CONTROL_MSGS_MD5
+    assert dict(line.split() for line in lines[2:]) == EXPECTED_MD5
 
 
 def test_rosrun_starts_the_node_and_it_answers_the_service(workspace, ros_master):

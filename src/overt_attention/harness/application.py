@@ -145,14 +145,20 @@ class TestApplication:
         while self.now() < end and time.monotonic() < wall_end and not self.rospy.is_shutdown():
             time.sleep(0.02)
 
+    def _enter(self, mode: str, run_s: float, point=(0.0, 0.0, 0.0)) -> Tuple[float, Optional[ModeResult]]:
+        """Set ``mode`` and let it run ``run_s``; (start time, a FAILED result when set_mode failed)."""
+        start = self.now()
+        failed = checks.check_service(mode, self.call(mode, point))
+        if failed is None:
+            self._wait(run_s)
+        return start, failed
+
     def run_disabled(self) -> ModeResult:
         from ..modes.base import CENTRE_POSE
 
-        start = self.now()
-        failed = checks.check_service("disabled", self.call("disabled"))
+        start, failed = self._enter("disabled", DISABLED_S)
         if failed:
             return failed
-        self._wait(DISABLED_S)
         head, *_ = self.recorder.snapshot()
         return checks.check_disabled(head, CENTRE_POSE, start + DISABLED_SETTLE_S, start + DISABLED_S)
 
@@ -164,21 +170,17 @@ class TestApplication:
         robot = RobotPose(0.0, *pose) if pose else None
         base_point = LOCATION_POINT_IN_BASE_M
         point = tuple(base_to_world(base_point, robot)) if robot else base_point
-        start = self.now()
-        failed = checks.check_service("location", self.call("location", point))
+        start, failed = self._enter("location", LOCATION_S, point)
         if failed:
             return failed
-        self._wait(LOCATION_S)
         head, pose, *_ = self.recorder.snapshot()
         robot = RobotPose(0.0, *pose) if pose else None
         return checks.check_location(head, robot, point, self.camera, start + LOCATION_SETTLE_S, start + LOCATION_S)
 
     def run_social(self) -> ModeResult:
-        start = self.now()
-        failed = checks.check_service("social", self.call("social"))
+        start, failed = self._enter("social", SOCIAL_S)
         if failed:
             return failed
-        self._wait(SOCIAL_S)
         head, _, _, faces, voices = self.recorder.snapshot()
         width = float(self.image_width_px or self.camera.nominal_width_px)
         stimuli = stimuli_from(faces, voices, start, start + SOCIAL_S - checks.SOCIAL_RESPONSE_S, width,
@@ -186,19 +188,16 @@ class TestApplication:
         return checks.check_social(head, stimuli)
 
     def run_scanning(self) -> ModeResult:
-        start = self.now()
-        failed = checks.check_service("scanning", self.call("scanning"))
+        start, failed = self._enter("scanning", SCANNING_S)
         if failed:
             return failed
-        self._wait(SCANNING_S)
         head, *_ = self.recorder.snapshot()
         yaw_range = tuple(float(v) for v in self.config.value("scanYawRange"))
         pitch_range = tuple(float(v) for v in self.config.value("scanPitchRange"))
         return checks.check_scanning(head, yaw_range, pitch_range, start, start + SCANNING_S)
 
     def run_seeking(self) -> ModeResult:
-        start = self.now()
-        failed = checks.check_service("seeking", self.call("seeking"))
+        start, failed = self._enter("seeking", 0.0)
         if failed:
             return failed
         final: Tuple[Optional[int], Optional[float]] = (None, None)

@@ -57,6 +57,16 @@ def _window(samples: Sequence[HeadSample], start_s: float, end_s: float) -> List
     return [s for s in samples if start_s <= s[0] <= end_s]
 
 
+def _head_degrees(mode: str, samples: Sequence[HeadSample], start_s: float, end_s: float, what: str):
+    """(result so far, pitch deg, yaw deg) over the window; the arrays are None when too few samples."""
+    window = _window(samples, start_s, end_s)
+    result = ModeResult(mode, FAILED, {"samples": str(len(window))})
+    if len(window) < 5:
+        result.notes.append(f"too few joint states {what}")
+        return result, window, None, None
+    return result, window, np.degrees([s[1] for s in window]), np.degrees([s[2] for s in window])
+
+
 def _verdict(ok: bool) -> str:
     return PASSED if ok else FAILED
 
@@ -72,13 +82,9 @@ def check_service(mode: str, answer: Optional[int]) -> Optional[ModeResult]:
 
 def check_disabled(samples: Sequence[HeadSample], centre: HeadPose, settle_end_s: float, end_s: float) -> ModeResult:
     """Disabled centres the head and keeps it still over [settle_end_s, end_s]."""
-    window = _window(samples, settle_end_s, end_s)
-    result = ModeResult("disabled", FAILED, {"samples": str(len(window))})
-    if len(window) < 5:
-        result.notes.append("too few joint states in the still window")
+    result, _, pitch, yaw = _head_degrees("disabled", samples, settle_end_s, end_s, "in the still window")
+    if pitch is None:
         return result
-    pitch = np.degrees([s[1] for s in window])
-    yaw = np.degrees([s[2] for s in window])
     off_deg = float(max(np.max(np.abs(pitch - math.degrees(centre.pitch_rad))), np.max(np.abs(yaw - math.degrees(centre.yaw_rad)))))
     motion_deg = float(max(np.ptp(pitch), np.ptp(yaw)))
     result.figures.update({"largest offset from centre (deg)": f"{off_deg:.2f}",
@@ -110,13 +116,9 @@ def check_scanning(samples: Sequence[HeadSample], yaw_range_deg: Tuple[float, fl
     The previous mode may leave the head outside the ranges; it must come inside within
     SCAN_ENTER_S of the request.
     """
-    window = _window(samples, start_s, end_s)
-    result = ModeResult("scanning", FAILED, {"samples": str(len(window))})
-    if len(window) < 5:
-        result.notes.append("too few joint states")
+    result, window, pitch_all, yaw_all = _head_degrees("scanning", samples, start_s, end_s, "while scanning")
+    if pitch_all is None:
         return result
-    pitch_all = np.degrees([s[1] for s in window])
-    yaw_all = np.degrees([s[2] for s in window])
     m = SCAN_RANGE_MARGIN_DEG
     inside = ((yaw_all >= yaw_range_deg[0] - m) & (yaw_all <= yaw_range_deg[1] + m)
               & (pitch_all >= pitch_range_deg[0] - m) & (pitch_all <= pitch_range_deg[1] + m))
