@@ -10,7 +10,11 @@ APT_PACKAGES=(
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs
   python3-trajectory-msgs python3-actionlib python3-actionlib-msgs python3-diagnostic-msgs
   python3-venv python3-yaml
-  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs
+  ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs ros-nav-msgs
+  # the catkin package's build and test (tests/ros/test_catkin.py): catkin, message generation, the
+  # CMake configs of the message dependencies, rosrun, and numpy for Debian's own python3
+  catkin ros-message-generation rosbash libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev
+  libtrajectory-msgs-dev libactionlib-msgs-dev python3-numpy
 )
 
 step() { printf '[setup] %s\n' "$*"; }
@@ -26,8 +30,8 @@ if [ ${#missing[@]} -gt 0 ]; then
     command -v sudo >/dev/null || { echo "[setup] error: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
     SUDO=sudo
   fi
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -o DPkg::Lock::Timeout=300 -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  $SUDO apt-get -o DPkg::Lock::Timeout=300 update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get -o DPkg::Lock::Timeout=300 install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 else
   step "Debian ROS1 packages present"
 fi
@@ -46,6 +50,20 @@ if [ ! -f build/.pip-stamp ] || [ "$(cat build/.pip-stamp)" != "$deps_digest" ];
   echo "$deps_digest" > build/.pip-stamp
 else
   step "project installed in .venv"
+fi
+
+# The catkin test runs the node with Debian's own python3 and no venv, as on ROS Noetic, where the
+# README installs the pip packages rosdep lacks with `pip3 install --user`; here they go to a folder.
+pydeps_digest=$(printf '%s\n' "$deps_digest" "$(/usr/bin/python3 --version)" | sha256sum | cut -d' ' -f1)
+if [ ! -f build/system-pydeps/.stamp ] || [ "$(cat build/system-pydeps/.stamp)" != "$pydeps_digest" ]; then
+  step "installing numpy and OpenCV for Debian's python3 into build/system-pydeps (the catkin test)"
+  rm -rf build/system-pydeps
+  .venv/bin/python -c 'import tomllib; print("\n".join(d for d in tomllib.load(open("pyproject.toml", "rb"))["project"]["dependencies"] if not d.lower().startswith("pyyaml")))' \
+    > build/system-pydeps.txt
+  .venv/bin/python -m pip install -q --disable-pip-version-check --target build/system-pydeps -r build/system-pydeps.txt
+  echo "$pydeps_digest" > build/system-pydeps/.stamp
+else
+  step "numpy and OpenCV for Debian's python3 present"
 fi
 
 .venv/bin/python -m overt_attention.ros.msggen --repo . --out build | sed 's/^/[setup] /'
