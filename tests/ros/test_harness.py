@@ -13,7 +13,7 @@ from typing import Dict
 
 import pytest
 
-from conftest import REPO, Process, _free_port, child_env, overt_attention, wait_until
+from conftest import REPO, Process, child_env, free_port, overt_attention, wait_until
 
 pytestmark = pytest.mark.ros
 
@@ -39,7 +39,7 @@ def parse_report(text: str) -> Dict[str, dict]:
 
 
 def run_harness(tmp_path: Path, *extra: str, timeout_s: float = 240.0) -> tuple:
-    port = _free_port()
+    port = free_port()
     report = tmp_path / "overtAttentionTestOutput.dat"
     report.write_text("[stale] PASSED\n  from an earlier run\n")
     command = (f"source {REPO}/build/setup.bash && " + HARNESS.format(port=port)
