@@ -17,10 +17,9 @@ import xmlrpc.client
 import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.ros.loopback import free_port
 
 from conftest import (
-    REPO, VENV_BIN, Process, TopicWatcher, child_env, overt_attention, start_master, wait_until,
+    REPO, VENV_BIN, Process, TopicWatcher, child_env, free_port, overt_attention, start_master, wait_until,
 )
 
 pytestmark = pytest.mark.ros
