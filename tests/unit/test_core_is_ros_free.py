@@ -1,4 +1,4 @@
-"""The core never imports ROS: every module outside ``overt_attention.ros`` imports with rospy blocked."""
+"""The core never imports ROS: every module outside ``overt_attention.ros`` and ``overt_attention.harness`` (the ROS programs) imports with rospy blocked."""
 
 import os
 import pkgutil
@@ -16,7 +16,7 @@ def core_modules():
     # Walk the source tree only: the generated message classes (overt_attention.msg, .srv) are ROS.
     source_dir = os.path.dirname(overt_attention.config.__file__)
     for info in pkgutil.walk_packages([source_dir], "overt_attention."):
-        if info.name.startswith("overt_attention.ros"):
+        if info.name.startswith(("overt_attention.ros", "overt_attention.harness")):  # the ROS programs
             continue
         names.append(info.name)
     return sorted(set(names))
@@ -57,7 +57,7 @@ def test_no_core_module_imports_ros_even_lazily():
     problems = []
     for root, dirs, files in os.walk(source_dir):
         rel = os.path.relpath(root, source_dir)
-        if rel == "ros" or rel.startswith("ros" + os.sep) or "__pycache__" in rel or rel.startswith(("msg", "srv")):
+        if rel in ("ros", "harness") or rel.startswith(("ros" + os.sep, "harness" + os.sep)) or "__pycache__" in rel or rel.startswith(("msg", "srv")):
             continue
         for name in files:
             if not name.endswith(".py"):
