@@ -1,7 +1,7 @@
 """A head action server that misbehaves on purpose: rejects, aborts or never finishes goals.
 
 Run by the fault tests as a process of its own (so that killing it is a server dying). Prints one
-line per goal: ``goal <wall time> <what it did>``.
+line per goal: ``goal <wall time> <what it did>``, and one per cancel request: ``cancel <wall time>``.
 """
 
 import argparse
@@ -42,7 +42,11 @@ def main() -> int:
             handle.set_succeeded()
         print(f"goal {time.monotonic():.3f} {what}", flush=True)
 
-    server = actionlib.ActionServer(args.action, FollowJointTrajectoryAction, on_goal, auto_start=False)
+    def on_cancel(handle) -> None:
+        print(f"cancel {time.monotonic():.3f}", flush=True)
+        handle.set_canceled()
+
+    server = actionlib.ActionServer(args.action, FollowJointTrajectoryAction, on_goal, on_cancel, auto_start=False)
     server.start()
     print("server up", flush=True)
     rospy.spin()

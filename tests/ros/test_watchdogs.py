@@ -6,7 +6,7 @@ import time
 from types import SimpleNamespace
 
 import conftest  # noqa: F401  (the generated message types on the path)
-from overt_attention.ros.loop import BASE_COMMAND_TIMEOUT_S, Reporter
+from overt_attention.ros.loop import BASE_COMMAND_TIMEOUT_S, EXIT_LOOP_STALLED, STALL_EXIT_S, Reporter
 from overt_attention.runtime.health import HealthMonitor
 
 
@@ -18,6 +18,7 @@ class FakeNode:
         self.base_last_command_wall = 0.0
         self.stops = 0
         self.made_safe = 0
+        self.exit_request = None
 
     def stop_base(self) -> None:
         self.stops += 1
@@ -61,3 +62,15 @@ def test_a_stalled_loop_is_made_safe_once_per_stall():
     reporter._watch_loop(start + 2.7)
     reporter._watch_loop(start + 5.0)
     assert node.made_safe == 2 and reporter.stalls == 2
+
+
+def test_a_loop_stalled_for_good_asks_the_node_to_exit_for_respawn():
+    node = FakeNode("moveto")
+    reporter = Reporter(node)
+    start = reporter.started_wall
+    node.health.tick_done(start + 0.02, 0.001)
+    reporter._watch_loop(start + 2.0)
+    reporter._watch_loop(start + STALL_EXIT_S - 0.1)
+    assert node.made_safe == 1 and node.exit_request is None
+    reporter._watch_loop(start + STALL_EXIT_S + 0.1)
+    assert node.exit_request is not None and node.exit_request[0] == EXIT_LOOP_STALLED

@@ -41,7 +41,7 @@ WARNING_PERIOD_S = 5.0
 
 
 class InputStore:
-    """The latest good value of each input, under one lock, with the health records fed."""
+    """The latest good value of each input, under a lock of its own, with the health records fed."""
 
     def __init__(self, topics: Dict[str, str], health: HealthMonitor, validator: InputValidator,
                  lock: threading.Lock) -> None:
@@ -84,14 +84,17 @@ class InputStore:
                           self.topics[role], with_count(problem, held_back))
 
     def snapshot(self, now_wall: Optional[float] = None) -> Percepts:
-        """The fresh inputs (call with the tick lock held)."""
+        """The fresh inputs, one consistent set."""
         now_wall = time.monotonic() if now_wall is None else now_wall
         fields = {}
-        for role, (arrived, value) in self._latest.items():
+        with self._lock:
+            latest = list(self._latest.items())
+        for role, (arrived, value) in latest:
             if now_wall - arrived <= MAX_INPUT_AGE_S[role]:
                 fields[ROLE_FIELDS[role]] = value
         return Percepts(**fields)
 
     def latest(self, role: str):
-        entry = self._latest.get(role)
+        with self._lock:
+            entry = self._latest.get(role)
         return entry[1] if entry is not None else None

@@ -6,8 +6,10 @@ back. Each thread waits on the wall clock, runs one iteration at a time and catc
 iteration raises (logged with a count, throttled); the main thread restarts a thread that has
 ended anyway. The reporter publishes the status, ``/diagnostics`` at 1 Hz and the heartbeat, and
 is the watchdog: it reports a loop with no tick for a while as stalled (never as running) and
-then stops the base and cancels the head goal; with the velocity interface it sends a stop when
-no base command has come for ``BASE_COMMAND_TIMEOUT_S``.
+then stops the base and cancels the head goal; a loop that ticks again is reported running again;
+one stalled for ``STALL_EXIT_S`` (a tick blocked for good: a Python thread cannot be ended from
+outside) makes the node exit with code 4, for roslaunch's respawn to start a fresh one. With the
+velocity interface it sends a stop when no base command has come for ``BASE_COMMAND_TIMEOUT_S``.
 """
 
 from __future__ import annotations
@@ -34,6 +36,9 @@ DIAGNOSTICS_PERIOD_S = 1.0
 HEARTBEAT_PERIOD_S = 10.0
 #: With the velocity interface, a base moving without a fresh command for this long is stopped.
 BASE_COMMAND_TIMEOUT_S = 0.5
+#: A loop stalled for this long is given up: the node exits (code 4) for roslaunch's respawn.
+STALL_EXIT_S = 10.0
+EXIT_LOOP_STALLED = 4
 #: The ROS clock going back by more than this is a restarted simulator or bag, not jitter.
 CLOCK_BACK_TOLERANCE_S = 1e-3
 
@@ -156,7 +161,7 @@ class Reporter:
         if self.node.stopping:
             return
         now = time.monotonic()
-        self.node.publish_status(force=True)
+        self.node.publish_status(force=True, wait_s=0.0)  # a tick in progress: the last known status
         self._watch_base(now)
         self._watch_loop(now)
         if now >= self._next_diagnostics_wall:
@@ -187,9 +192,13 @@ class Reporter:
     def _watch_loop(self, now: float) -> None:
         loop = self.node.health.loop(now, self.started_wall)
         if not loop.stalled:
+            if self._stall_handled:
+                rospy.logwarn("%s: the control loop ticks again after a stall", rospy.get_name())
             self._stall_handled = False
             return
         if self._stall_handled:
+            if (loop.since_last_tick_s or 0.0) > STALL_EXIT_S and self.node.exit_request is None:
+                self.node.exit_request = (EXIT_LOOP_STALLED, f"the control loop has been stalled for {STALL_EXIT_S:.0f} s")
             return
         self._stall_handled = True
         self.stalls += 1

@@ -35,7 +35,7 @@ from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
 from .head_client import HeadGoals
 from .inputs import MAX_INPUT_AGE_S, InputStore
 from .logging_bridge import route_core_logging
-from .loop import ControlLoop, Reporter, SupervisedThread
+from .loop import EXIT_LOOP_STALLED, ControlLoop, Reporter, SupervisedThread  # noqa: F401  (an exit code)
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
 
 NODE_NAME = "overtAttention"
@@ -45,6 +45,8 @@ IMAGE_BUFF_SIZE = 2**24
 SHUTDOWN_CENTRE_TIMEOUT_S = 2.5
 #: The exit code when the ROS master was restarted under the node (roslaunch's respawn restarts it).
 EXIT_MASTER_RESTARTED = 3
+#: How long the service and the status wait for a tick in progress before answering without it.
+LOCK_WAIT_S = 0.25
 MASTER_CHECK_PERIOD_S = 1.0
 
 INPUT_ROLES = ("JointStates", "FaceDetection", "SoundLocalization", "RobotPose", "Camera")
@@ -62,9 +64,13 @@ class OvertAttentionNode:
         self.config = config
         self.controller = AttentionController(config)
         self.supervisor = TickSupervisor(self.controller)
-        # One lock for the controller and the stored inputs: a tick, a request and a stored value
-        # never interleave, so a mode change is atomic with respect to the tick.
+        # One lock for the controller: a tick and a request never interleave, so a mode change is
+        # atomic with respect to the tick. The inputs have their own lock, so a tick that hangs
+        # holds up neither the callbacks nor (they wait at most LOCK_WAIT_S) the service and status.
         self.lock = threading.Lock()
+        self._known_status = (self.controller.mode, self.controller.status)
+        #: Set by the watchdog when the loop stayed stalled: the node exits with this code.
+        self.exit_request: Optional[tuple] = None
         self._status_lock = threading.Lock()
         self._last_published: Optional[tuple] = None
         self._stamp_goals = config.value("headGoalStart") == "planned"
@@ -79,7 +85,7 @@ class OvertAttentionNode:
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (self.topic_of_role[role], MAX_INPUT_AGE_S[role]) for role in INPUT_ROLES})
         validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
-        self.inputs = InputStore(self.topic_of_role, self.health, validator, self.lock)
+        self.inputs = InputStore(self.topic_of_role, self.health, validator, threading.Lock())
         self._face_latency_s = float(config.value("faceDetectionLatency"))
         self._sound_latency_s = float(config.value("soundDetectionLatency"))
 
@@ -143,9 +149,15 @@ class OvertAttentionNode:
     # -- the service: answers at once ------------------------------------------------------------
     def _on_set_mode(self, request) -> "setModeResponse":
         location = (request.location_x, request.location_y, request.location_z)
-        with self.lock:
+        if not self.lock.acquire(timeout=LOCK_WAIT_S):
+            rospy.logerr("%s: set_mode(%r) refused: the control loop is stalled (a tick has not ended for %.2f s)",
+                         rospy.get_name(), request.state, LOCK_WAIT_S)
+            return setModeResponse(mode_set_success=0)
+        try:
             result = self.supervisor.set_mode(request.state, location, pose=self.inputs.latest("RobotPose"))
             mode = self.controller.mode.value
+        finally:
+            self.lock.release()
         if result.success:
             rospy.loginfo("%s: set_mode(%r): %s", rospy.get_name(), request.state, result.message)
         else:
@@ -198,11 +210,10 @@ class OvertAttentionNode:
         return sum(thread.errors for thread in self.threads)
 
     # -- status and diagnostics ------------------------------------------------------------------
-    def publish_status(self, force: bool = False) -> None:
+    def publish_status(self, force: bool = False, wait_s: float = LOCK_WAIT_S) -> None:
         # Read and sent under one lock: a value read before a tick's newer one is never sent after it.
         with self._status_lock:
-            with self.lock:
-                current = (self.controller.mode, self.controller.status)
+            current = self.current_status(wait_s)
             if not force and current == self._last_published:
                 return
             self._last_published = current
@@ -210,6 +221,15 @@ class OvertAttentionNode:
                 self._status.publish(conv.status_to_msg(*current))
             except rospy.ROSException:
                 pass
+
+    def current_status(self, wait_s: float = LOCK_WAIT_S) -> tuple:
+        """(mode, status) read under the tick lock, or the last one read when a tick holds it longer."""
+        if self.lock.acquire(timeout=wait_s) if wait_s > 0 else self.lock.acquire(blocking=False):
+            try:
+                self._known_status = (self.controller.mode, self.controller.status)
+            finally:
+                self.lock.release()
+        return self._known_status
 
     def publish_diagnostics(self, entries) -> None:
         try:
@@ -285,6 +305,11 @@ def run(config: Config) -> int:
     code, next_check = 0, 0.0
     while not stop.is_set() and not rospy.is_shutdown():
         stop.wait(0.1)
+        if node.exit_request is not None:
+            code, reason = node.exit_request
+            rospy.logfatal("%s: %s; exiting with code %d so that roslaunch's respawn starts a fresh node",
+                           rospy.get_name(), reason, code)
+            break
         for thread in node.threads:
             thread.ensure_alive()
         if time.monotonic() >= next_check:
@@ -297,5 +322,6 @@ def run(config: Config) -> int:
                 break
     if not rospy.is_shutdown():
         node.shutdown()
-        rospy.signal_shutdown("stopped by signal" if code == 0 else "the master was restarted")
+        rospy.signal_shutdown({0: "stopped by signal", EXIT_MASTER_RESTARTED: "the master was restarted"}
+                             .get(code, "the control loop stalled"))
     return code
