@@ -20,12 +20,16 @@ from .modes.base import Mode, ModeContext, ModeRequest
 from .modes.registry import MODE_TABLE
 from .motion import GazeMotionPlanner, MotionConfig, MotionView, motion_config_from
 from .motion_metrics import ShiftRecorder
+from .percept_limits import admissible, percept_problems
 from .pose_history import PoseHistory
+from .runtime.throttle import Throttle, with_count
 from .safety import SafetyEnvelope
 from .types import BaseRotation, Decision, ModeName, ModeStatus, Percepts
 
 LOGGER = logging.getLogger(__name__)
 
+#: Percepts left out of a tick are logged at most this often per input (seconds of the core's clock).
+REFUSAL_LOG_PERIOD_S = 5.0
 #: Names the service accepts for each mode (the design document says "seek").
 ALIASES: Dict[str, ModeName] = {"seek": ModeName.SEEKING}
 
@@ -84,6 +88,7 @@ class AttentionController:
             motion=MotionView(self.planner),
         )
         self._verbose = bool(config.verbose)
+        self._refusals = Throttle(REFUSAL_LOG_PERIOD_S)
         self._shifts = ShiftRecorder()
         self._modes: Dict[ModeName, Mode] = {name: cls(self.context) for name, cls in self.mode_table.items()}
         self._pending: Optional[ModeRequest] = ModeRequest(ModeName.DISABLED)
@@ -138,7 +143,14 @@ class AttentionController:
 
     # -- the tick ------------------------------------------------------------------------------
     def step(self, percepts: Percepts, now_s: float) -> Decision:
-        """Run one control tick: switch modes if requested, step the active mode, move, make it safe."""
+        """Run one control tick: switch modes if requested, step the active mode, move, make it safe.
+
+        A percept outside :mod:`~overt_attention.percept_limits` is left out of the tick (logged);
+        a time that is not finite is refused: nothing the caller passes makes work or memory unbounded.
+        """
+        if not math.isfinite(now_s):
+            raise ValueError(f"`now_s` must be finite; got {now_s!r}")
+        percepts = self._admissible(percepts, now_s)
         if self._last_now_s is not None and now_s < self._last_now_s:
             LOGGER.warning("time went backwards (%.3f s -> %.3f s); restarting the active mode", self._last_now_s, now_s)
             if self._pending is None:
@@ -175,6 +187,14 @@ class AttentionController:
         if decision.reason:
             self.last_reason = decision.reason
         return decision
+
+    def _admissible(self, percepts: Percepts, now_s: float) -> Percepts:
+        problems = percept_problems(percepts, now_s, self.envelope.head)
+        for name, problem in problems.items():
+            held_back = self._refusals.report(name, now_s)
+            if held_back is not None:
+                LOGGER.warning("a %s percept was left out of the tick: %s", name, with_count(problem, held_back))
+        return admissible(percepts, problems)
 
     def _move(self, decision: Decision, now_s: float, *, cancel_head: bool) -> Decision:
         """Turn the mode's gaze request into this tick's head trajectory and base command."""

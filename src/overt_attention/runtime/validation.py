@@ -2,8 +2,10 @@
 with a reason, and the shell keeps the last good value.
 
 The checks are on the core's types (radians, seconds, pixels), so every shell shares them; checks
-on the wire format itself (an image's ``step``, array lengths) stay in the shell. Each check is
-cheap and bounded: nothing here keeps more than the previous accepted value of each input.
+on the wire format itself (an image's ``step``, array lengths) stay in the shell. The stateless
+limits are the core's own (:mod:`overt_attention.percept_limits`, applied again at every tick);
+this adds what needs memory. Each check is cheap and bounded: nothing here keeps more than the
+previous accepted value of each input.
 
 A change that may be real but is suspicious (a pose that jumps, an image whose resolution
 changes) is refused until ``CONFIRMATIONS`` messages in a row agree with the new value; then it
@@ -16,30 +18,24 @@ import math
 from dataclasses import dataclass
 from typing import Generic, Optional, Tuple, TypeVar
 
+from .. import percept_limits as limits_of
+from ..percept_limits import (  # noqa: F401  (the limits, named here as the shells know them)
+    JOINT_RANGE_MARGIN_RAD, MAX_FACES, MAX_FUTURE_S, MAX_IMAGE_PIXELS, MAX_LABEL_CHARS, MIN_IMAGE_SIDE_PX,
+)
 from ..safety import PEPPER_HEAD_LIMITS, HeadLimits
 from ..types import CameraFrame, FaceFrame, JointStateSample, RobotPose, SoundDirection
 
 T = TypeVar("T")
 
-#: Measured joint angles may overshoot the commanded range a little; beyond this they are wrong.
-JOINT_RANGE_MARGIN_RAD = math.radians(5.0)
-#: More faces than this in one message is not a scene Pepper's detector reports.
-MAX_FACES = 50
-MAX_LABEL_CHARS = 64
-#: Face centroids may lie this far outside the image (a box cut by the border).
-CENTROID_MARGIN_PX = 2.0
-MIN_IMAGE_SIDE_PX = 8
-#: The largest frame accepted (Pepper's top camera at its highest resolution: 2560 x 1920).
-MAX_IMAGE_PIXELS = 2560 * 1920
 #: A pose moving faster than this between two messages is a jump (Pepper drives below 0.6 m/s).
 MAX_POSE_SPEED_M_S = 2.0
 MAX_POSE_JUMP_FLOOR_M = 0.25
+#: Face centroids may lie this far outside the image (a box cut by the border).
+CENTROID_MARGIN_PX = 2.0
 #: Messages in a row that must agree before a suspicious change is accepted.
 CONFIRMATIONS = 3
 #: A stamp this much older than the previous one is time going backwards (jitter is tolerated).
 BACKWARDS_TOLERANCE_S = 1e-3
-#: A stamp this far ahead of the shell's clock is wrong (it would make every later one "backwards").
-MAX_FUTURE_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -56,10 +52,6 @@ class Checked(Generic[T]):
 
 def refuse(problem: str) -> Checked:
     return Checked(None, problem)
-
-
-def _finite(*values: float) -> bool:
-    return all(math.isfinite(v) for v in values)
 
 
 class InputValidator:
@@ -94,16 +86,9 @@ class InputValidator:
     # -- each input ------------------------------------------------------------------------------
     def joints(self, sample: JointStateSample, now_s: float) -> Checked[JointStateSample]:
         self.observe_clock(now_s)
-        values = (sample.stamp_s, sample.pitch_rad, sample.yaw_rad, sample.pitch_vel_rad_s, sample.yaw_vel_rad_s)
-        if not _finite(*values):
-            return refuse("a joint position, velocity or stamp is not finite")
-        limits, margin = self.head_limits, JOINT_RANGE_MARGIN_RAD
-        if not limits.yaw_min_rad - margin <= sample.yaw_rad <= limits.yaw_max_rad + margin:
-            return refuse(f"HeadYaw {math.degrees(sample.yaw_rad):.1f} deg is outside the joint range")
-        if not limits.pitch_min_rad - margin <= sample.pitch_rad <= limits.pitch_max_rad + margin:
-            return refuse(f"HeadPitch {math.degrees(sample.pitch_rad):.1f} deg is outside the joint range")
-        if sample.stamp_s > now_s + MAX_FUTURE_S:
-            return refuse(f"stamp {sample.stamp_s:.3f} s is ahead of the clock ({now_s:.3f} s)")
+        problem = limits_of.stamp_problem(sample.stamp_s, now_s) or limits_of.joints_problem(sample, self.head_limits)
+        if problem:
+            return refuse(problem)
         if sample.stamp_s < self._joint_stamp_s - BACKWARDS_TOLERANCE_S:
             return refuse(f"stamp {sample.stamp_s:.3f} s is older than the previous {self._joint_stamp_s:.3f} s")
         self._joint_stamp_s = sample.stamp_s
@@ -111,16 +96,11 @@ class InputValidator:
 
     def faces(self, frame: FaceFrame, now_s: float) -> Checked[FaceFrame]:
         self.observe_clock(now_s)
-        if len(frame.faces) > MAX_FACES:
-            return refuse(f"{len(frame.faces)} faces in one message (at most {MAX_FACES})")
+        problem = limits_of.faces_problem(frame)
+        if problem:
+            return refuse(problem)
         size = self.face_image_size or self._image_size
         for face in frame.faces:
-            if not _finite(face.x_px, face.y_px, face.depth_m, face.width_px, face.height_px):
-                return refuse(f"face {face.label[:MAX_LABEL_CHARS]!r} has a non-finite value")
-            if len(face.label) > MAX_LABEL_CHARS:
-                return refuse(f"a face label of {len(face.label)} characters (at most {MAX_LABEL_CHARS})")
-            if face.depth_m < 0.0 or face.width_px < 0.0 or face.height_px < 0.0:
-                return refuse(f"face {face.label!r} has a negative depth or box size")
             if size is not None and not (
                 -CENTROID_MARGIN_PX <= face.x_px <= size[0] + CENTROID_MARGIN_PX
                 and -CENTROID_MARGIN_PX <= face.y_px <= size[1] + CENTROID_MARGIN_PX
@@ -131,18 +111,17 @@ class InputValidator:
 
     def sound(self, direction: SoundDirection, now_s: float) -> Checked[SoundDirection]:
         self.observe_clock(now_s)
-        if not _finite(direction.azimuth_rad, direction.stamp_s):
-            return refuse("the sound direction is not finite")
-        if abs(direction.azimuth_rad) > math.pi + 1e-9:
-            return refuse(f"sound direction {math.degrees(direction.azimuth_rad):.1f} deg is beyond +-180 deg")
+        problem = ("the sound stamp is not finite" if not math.isfinite(direction.stamp_s)
+                   else limits_of.sound_problem(direction))
+        if problem:
+            return refuse(problem)
         return Checked(direction)
 
     def pose(self, pose: RobotPose, now_s: float) -> Checked[RobotPose]:
         self.observe_clock(now_s)
-        if not _finite(pose.stamp_s, pose.x_m, pose.y_m, pose.theta_rad):
-            return refuse("a pose value is not finite")
-        if not -math.pi - 1e-9 <= pose.theta_rad < 2.0 * math.pi:
-            return refuse(f"theta {math.degrees(pose.theta_rad):.1f} deg is outside [-180, 360) deg")
+        problem = "the pose stamp is not finite" if not math.isfinite(pose.stamp_s) else limits_of.pose_problem(pose)
+        if problem:
+            return refuse(problem)
         last = self._pose
         if last is not None:
             dt = max(pose.stamp_s - last.stamp_s, 0.0)
@@ -163,16 +142,12 @@ class InputValidator:
 
     def image(self, frame: CameraFrame, now_s: float) -> Checked[CameraFrame]:
         self.observe_clock(now_s)
-        pixels = frame.pixels
-        if pixels.ndim not in (2, 3) or (pixels.ndim == 3 and pixels.shape[2] not in (1, 3)):
-            return refuse(f"pixel array of shape {pixels.shape} is neither grey nor RGB")
+        problem = limits_of.image_problem(frame)
+        if not problem and not math.isfinite(frame.stamp_s):
+            problem = "the image stamp is not finite"
+        if problem:
+            return refuse(problem)
         width, height = frame.width_px, frame.height_px
-        if min(width, height) < MIN_IMAGE_SIDE_PX:
-            return refuse(f"image of {width}x{height} px is smaller than {MIN_IMAGE_SIDE_PX} px a side")
-        if width * height > MAX_IMAGE_PIXELS:
-            return refuse(f"image of {width}x{height} px is larger than {MAX_IMAGE_PIXELS} pixels")
-        if not math.isfinite(frame.stamp_s):
-            return refuse("the image stamp is not finite")
         size = (width, height)
         if self._image_size is not None and size != self._image_size:
             candidate, count = self._size_candidate
