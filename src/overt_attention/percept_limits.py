@@ -78,9 +78,9 @@ def faces_problem(frame: FaceFrame) -> str:
         if face.depth_m < 0.0 or face.width_px < 0.0 or face.height_px < 0.0:
             return f"face {face.label!r} has a negative depth or box size"
         if 0.0 < min(face.width_px or MIN_BOX_SIDE_PX, face.height_px or MIN_BOX_SIDE_PX) < MIN_BOX_SIDE_PX:
-            return f"face {face.label!r} has a box smaller than {MIN_BOX_SIDE_PX:.0f} px"
+            return f"a face box is smaller than {MIN_BOX_SIDE_PX:.0f} px (face {face.label!r})"
         if max(abs(face.x_px), abs(face.y_px), face.width_px, face.height_px) > MAX_PIXEL_COORDINATE:
-            return f"face {face.label!r} has a centroid or box size beyond {MAX_PIXEL_COORDINATE:.0f} px"
+            return f"a face centroid or box size is beyond {MAX_PIXEL_COORDINATE:.0f} px (face {face.label!r})"
     return ""
 
 
@@ -98,7 +98,7 @@ def pose_problem(pose: RobotPose) -> str:
     if not -math.pi - 1e-9 <= pose.theta_rad < 2.0 * math.pi:
         return f"theta {math.degrees(pose.theta_rad):.1f} deg is outside [-180, 360) deg"
     if max(abs(pose.x_m), abs(pose.y_m)) > MAX_POSITION_M:
-        return f"position ({pose.x_m:.3g}, {pose.y_m:.3g}) m is beyond {MAX_POSITION_M:.0f} m of the origin"
+        return f"the position is beyond {MAX_POSITION_M:.0f} m of the origin: ({pose.x_m:.3g}, {pose.y_m:.3g}) m"
     return ""
 
 

@@ -1,21 +1,22 @@
 """A ROS-level fuzz of the running node with the stand-in robot (guarantees 1-4 over the wire).
 
-For a few seconds every input topic gets adversarial messages scheduled at ten times its normal rate
-(one Python thread publishes them all: measured about 10x for faces, sound and images, 4-6x for
-joint states and pose) (NaN, inf, wrong lengths, missing joints, 0x0 and 4K images, a wrong
-``step``, 1,000 faces, labels changing every message, stamps far in the future) while two threads
-switch modes (at most 100 requests a second; the service's round trip gives about 25-45). Asserted:
-the node stays alive, its loop keeps ticking (``/diagnostics``), its status keeps coming, the
-service answers every call, no head goal leaves the envelope, no base command exceeds its bound, the
-base is still after ``disabled``, and a location request afterwards is served to within 0.5 deg. The
-figures are printed for the closing note.
+For ``FUZZ_S`` seconds every input topic gets adversarial messages (NaN, inf, huge values, wrong
+lengths, missing joints, 0x0 and 4K images, a wrong ``step``, 1,000 faces, labels changing every
+message, stamps far in the future) at ten times its normal rate, each input from a process of its
+own (``fuzz_publisher.py``), while a fifth process switches modes with wild requests at 100 a
+second from four threads with persistent service connections. The rates reached are measured at
+the publishers and at the node (its ``/diagnostics``) and printed; on a shared, loaded machine they
+are asserted only loosely (a fuzz, not a benchmark). Asserted: the node stays alive, its loop keeps
+ticking (``/diagnostics``), its status keeps coming, the service answers every call, no head goal
+leaves the envelope, no base command exceeds its bound, the base is still after ``disabled``, and
+a location request afterwards is served to within 0.5 deg. The figures are printed for the
+closing note.
 """
 
 from __future__ import annotations
 
+import json
 import math
-import random
-import threading
 import time
 
 import pytest
@@ -23,108 +24,23 @@ import pytest
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.safety import SafetyEnvelope
 
-from conftest import Process, TopicWatcher, overt_attention, wait_until
+from conftest import REPO, VENV_BIN, Process, TopicWatcher, overt_attention, wait_until
 from test_node_standin import miss_deg, wait_settled
 
 pytestmark = pytest.mark.ros
 
 TOPICS = load_config(DEFAULT_CONFIG_PATH).topics
-FUZZ_S = 6.0
+FUZZ_S = 10.0
 SEED = 11
-NAN, INF = math.nan, math.inf
-WILD = (NAN, INF, -INF, 1e308, -1e308, 0.0, -0.0, 1e-320, 7.0, -7.0, 400.0)
-WILD32 = (NAN, INF, -INF, 3e38, -3e38, 0.0, -0.0, 1e-44, 7.0, -7.0, 400.0)  # what a float32 field carries
-
-
-def wild(rng: random.Random, sane: float, *, f32: bool = False) -> float:
-    return rng.choice(WILD32 if f32 else WILD) if rng.random() < 0.5 else sane * rng.uniform(-2, 2)
-
-
-def fuzz_joint_state(rng, JointState, rospy):
-    names = rng.choice([["HeadPitch", "HeadYaw"], ["HeadYaw", "HeadPitch"], ["HeadYaw"], [], ["A", "HeadYaw", "HeadPitch"]])
-    count = len(names) + rng.choice([0, 0, -1, 1])
-    msg = JointState(name=names, position=[wild(rng, 1.0) for _ in range(max(count, 0))],
-                     velocity=[wild(rng, 1.0) for _ in range(rng.choice([0, len(names), 1]))])
-    if rng.random() < 0.2:
-        msg.header.stamp = rospy.Time.from_sec(rng.choice([1e9, 0.5, rospy.get_time() + rng.uniform(-10, 10)]))
-    return msg
-
-
-def fuzz_faces(rng, FaceMsg, Point):
-    count = rng.choice([0, 1, 3, 1000])
-    msg = FaceMsg()
-    msg.centroids = [Point(wild(rng, 300), wild(rng, 200), wild(rng, 2)) for _ in range(count)]
-    msg.face_label_id = [str(rng.randrange(10**9)) for _ in range(rng.choice([count, count, 0, count + 1]))]
-    msg.width = [wild(rng, 50, f32=True) for _ in range(rng.choice([count, 0, max(count - 1, 0)]))]
-    msg.height = [abs(wild(rng, 50, f32=True)) for _ in range(rng.choice([count, 0]))]
-    msg.mutualGaze = [rng.random() < 0.5 for _ in range(rng.choice([count, 0]))]
-    return msg
-
-
-def fuzz_image(rng, Image, big):
-    kind = rng.choice(["zero", "odd", "step", "short", "encoding", "ok", "ok2", "big"])
-    width, height = {"zero": (0, 0), "odd": (3, 7), "ok2": (64, 48), "big": (3840, 2160)}.get(kind, (32, 24))
-    encoding = "yuv422" if kind == "encoding" else rng.choice(["rgb8", "bgr8", "mono8"])
-    channels = 1 if encoding == "mono8" else 3
-    step = width * channels + (rng.choice([-1, 5]) if kind == "step" else 0)
-    if kind == "big":
-        return big
-    length = step * height - (7 if kind == "short" else 0)
-    return Image(width=width, height=height, encoding=encoding, step=step, data=bytes(max(length, 0)))
-
-
-def fuzz_message(name: str, rng: random.Random, count: int, types: dict, big):
-    """One adversarial message for input ``name`` (a 4K frame for every 20th image)."""
-    import rospy
-
-    if name == "image":
-        return big if count % 20 == 7 else fuzz_image(rng, types["Image"], big)
-    if name == "joints":
-        return fuzz_joint_state(rng, types["JointState"], rospy)
-    if name == "faces":
-        return fuzz_faces(rng, types["FaceMsg"], types["Point"])
-    if name == "sound":
-        return types["Float32"](wild(rng, 90.0, f32=True))
-    return types["Pose2D"](wild(rng, 5.0), wild(rng, 5.0), wild(rng, 180.0))
-
-
-def storm(seed: int, stop: threading.Event, calls: dict) -> None:
-    """Mode requests with wild locations, at most 50 a second from this caller."""
-    import rospy
-
-    from overt_attention.ros.messages import setMode
-
-    storm_rng = random.Random(seed)
-    proxy = rospy.ServiceProxy("/overtAttention/set_mode", setMode, persistent=True)
-    while not stop.is_set():
-        state = storm_rng.choice(["social", "scanning", "seeking", "seek", "location", "disabled", "x", ""])
-        try:
-            proxy(state, *[wild(storm_rng, 3.0) for _ in range(3)])
-            calls["answered"] += 1
-        except rospy.ServiceException:
-            calls["failed"] += 1
-        time.sleep(0.02)
-    proxy.close()
-
-
-def fuzz_inputs(publishers: dict, types: dict, duration_s: float) -> dict:
-    """Publish adversarial messages at ten times each input's normal rate; returns the counts."""
-    # Normal rates: joints 30 Hz, pose 20 Hz, faces, sound and images 10 Hz.
-    period_s = {"joints": 1 / 300, "pose": 1 / 200, "faces": 1 / 100, "sound": 1 / 100, "image": 1 / 100}
-    big = types["Image"](width=3840, height=2160, encoding="rgb8", step=3840 * 3, data=bytes(3840 * 2160 * 3))
-    rng = random.Random(SEED)
-    tried = {name: 0 for name in publishers}
-    start = time.monotonic()
-    due = {name: start for name in publishers}
-    while time.monotonic() - start < duration_s:
-        now = time.monotonic()
-        for name, when in due.items():
-            if now >= when:
-                due[name] = when + period_s[name]
-                publishers[name].publish(fuzz_message(name, rng, tried[name], types, big))
-                tried[name] += 1
-        time.sleep(0.0005)
-    return tried
+PUBLISHER = str(REPO / "tests" / "ros" / "fuzz_publisher.py")
+#: Normal rates (Hz): naoqi_driver's joint states, localisation, face detection, sound, the camera.
+NORMAL_HZ = {"joints": 50.0, "pose": 20.0, "faces": 15.0, "sound": 10.0, "image": 30.0}
+MODE_REQUESTS_HZ = 100.0
+#: Roles on /diagnostics of each input.
+ROLE = {"joints": "JointStates", "pose": "RobotPose", "faces": "FaceDetection", "sound": "SoundLocalization",
+        "image": "Camera"}
+#: A rate reached below this share of its target fails the test (the machine is shared: loose).
+LOOSE_SHARE = 0.3
 
 
 def count_violations(goals, commands) -> tuple:
@@ -138,18 +54,54 @@ def count_violations(goals, commands) -> tuple:
     return head, base
 
 
+def run_fuzzers() -> dict:
+    """Start one publisher process per input and the mode storm; their JSON results by input."""
+    targets = {name: 10 * hz for name, hz in NORMAL_HZ.items()}
+    targets["storm"] = MODE_REQUESTS_HZ
+    processes = {name: Process(f"fuzz-{name}", [str(VENV_BIN / "python"), PUBLISHER, name, str(rate), str(FUZZ_S),
+                                               str(SEED + i)])
+                 for i, (name, rate) in enumerate(targets.items())}
+    results = {}
+    for name, process in processes.items():
+        try:
+            process.popen.wait(FUZZ_S + 60)
+        finally:
+            code = process.stop()
+        assert code == 0, process.log()[-3000:]
+        results[name] = json.loads(process.log().strip().splitlines()[-1])
+    return results
+
+
+def node_input_rates(diagnostics, start: float, end: float) -> dict:
+    """The highest rate the node reported for each input during the fuzz (its own measure)."""
+    best = {name: 0.0 for name in ROLE}
+    for msg in diagnostics.since(start):
+        for status in msg.status:
+            for name, role in ROLE.items():
+                if status.name.endswith(f"input {role}"):
+                    best[name] = max(best[name], float(dict((v.key, v.value) for v in status.values)["rate (Hz)"]))
+    return best
+
+
+def report_rates(results: dict, node_rates: dict) -> None:
+    for name, result in results.items():
+        normal = NORMAL_HZ.get(name, MODE_REQUESTS_HZ / 10)
+        at_node = f", at the node up to {node_rates[name]:.0f} Hz" if name in node_rates else ""
+        print(f"fuzz: {name:6s} target {result['target_hz']:5.0f} Hz, sent {result.get('sent', result.get('answered'))}"
+              f" at {result['rate_hz']:6.1f} Hz ({result['rate_hz'] / normal:4.1f}x normal){at_node}")
+    for name, result in results.items():
+        assert result["rate_hz"] >= LOOSE_SHARE * result["target_hz"], (name, result)
+
+
 def test_fuzzed_inputs_and_mode_storm_leave_the_node_alive_safe_and_serving(ros_client):
     import rospy
     from control_msgs.msg import FollowJointTrajectoryActionGoal
     from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import Point, Pose2D, Twist
-    from sensor_msgs.msg import Image, JointState
-    from std_msgs.msg import Float32
+    from geometry_msgs.msg import Pose2D, Twist
+    from sensor_msgs.msg import JointState
 
-    from overt_attention.ros.messages import Status, face_detection_msg_file
+    from overt_attention.ros.messages import Status
 
-    types = {"Image": Image, "JointState": JointState, "FaceMsg": face_detection_msg_file, "Point": Point,
-             "Float32": Float32, "Pose2D": Pose2D}
     robot = Process("fuzz-standin", overt_attention("standin-robot"))
     node = Process("fuzz-node", overt_attention("node"))
     system = _System(TopicWatcher(rospy, "/joint_states", JointState), TopicWatcher(rospy, TOPICS.robot_pose, Pose2D))
@@ -157,33 +109,24 @@ def test_fuzzed_inputs_and_mode_storm_leave_the_node_alive_safe_and_serving(ros_
     goals = TopicWatcher(rospy, TOPICS.head + "/goal", FollowJointTrajectoryActionGoal)
     base = TopicWatcher(rospy, TOPICS.wheels, Twist)
     diagnostics = TopicWatcher(rospy, "/diagnostics", DiagnosticArray)
-    publishers = {name: rospy.Publisher(topic, kind, queue_size=5 if name == "image" else 100) for name, topic, kind in (
-        ("joints", TOPICS.joint_states, JointState), ("faces", TOPICS.face_detection, face_detection_msg_file),
-        ("sound", TOPICS.sound_localization, Float32), ("pose", TOPICS.robot_pose, Pose2D),
-        ("image", TOPICS.camera, Image))}
-    calls = {"answered": 0, "failed": 0}
     try:
         set_mode = set_mode_proxy(rospy)
         wait_until(lambda: diagnostics.latest() is not None and system.joints.latest() is not None, 20, "node not up")
-        stop = threading.Event()
-        stormers = [threading.Thread(target=storm, args=(SEED + i, stop, calls), daemon=True) for i in (1, 2)]
         start = time.monotonic()
         ticks_before = diagnostics_ticks(diagnostics.latest())
-        for stormer in stormers:
-            stormer.start()
-        tried = fuzz_inputs(publishers, types, FUZZ_S)
-        stop.set()
-        for stormer in stormers:
-            stormer.join(5)
+        results = run_fuzzers()
         fuzz_end = time.monotonic()
-        print(f"\nfuzz: inputs tried {tried} (total {sum(tried.values())}) in {FUZZ_S:.0f} s; service calls {calls}")
+        storm = results["storm"]
+        tried = {name: r["sent"] for name, r in results.items() if name != "storm"}
+        print(f"\nfuzz: inputs tried {tried} (total {sum(tried.values())}) in {FUZZ_S:.0f} s; service calls {storm}")
+        report_rates(results, node_input_rates(diagnostics, start, fuzz_end))
 
         # Alive, ticking, publishing, serving.
         assert node.popen.poll() is None, node.log()
         time.sleep(1.5)
         assert diagnostics_ticks(diagnostics.latest()) > ticks_before
         assert len(status.since(fuzz_end)) >= 10
-        assert calls["failed"] == 0 and calls["answered"] > 100
+        assert storm["failed"] == 0 and storm["answered"] > 100
         stalls = node.log().count("STALLED")
         head_over, base_over = count_violations(goals.since(start), base.since(start))
         print(f"fuzz: head goals {len(goals.since(start))}, envelope violations {head_over}; base commands "
@@ -195,8 +138,6 @@ def test_fuzzed_inputs_and_mode_storm_leave_the_node_alive_safe_and_serving(ros_
     finally:
         for watcher in (system.joints, system.poses, status, goals, base, diagnostics):
             watcher.close()
-        for publisher in publishers.values():
-            publisher.unregister()
         node_code = node.stop()
         robot.stop()
     assert node_code == 0, node.log()[-5000:]
