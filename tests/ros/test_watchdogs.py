@@ -48,11 +48,17 @@ def test_a_moveto_displacement_is_left_to_the_robot():
     assert node.stops == 0
 
 
-def test_a_stalled_loop_is_made_safe_once_per_stall():
+def ticked_once():
+    """A node stand-in whose loop ticked once, 20 ms after start; (node, reporter, start)."""
     node = FakeNode("moveto")
     reporter = Reporter(node)
     start = reporter.started_wall
     node.health.tick_done(start + 0.02, 0.001)
+    return node, reporter, start
+
+
+def test_a_stalled_loop_is_made_safe_once_per_stall():
+    node, reporter, start = ticked_once()
     reporter._watch_loop(start + 0.5)
     assert node.made_safe == 0
     reporter._watch_loop(start + 2.0)
@@ -65,10 +71,7 @@ def test_a_stalled_loop_is_made_safe_once_per_stall():
 
 
 def test_a_loop_stalled_for_good_asks_the_node_to_exit_for_respawn():
-    node = FakeNode("moveto")
-    reporter = Reporter(node)
-    start = reporter.started_wall
-    node.health.tick_done(start + 0.02, 0.001)
+    node, reporter, start = ticked_once()
     reporter._watch_loop(start + 2.0)
     reporter._watch_loop(start + STALL_EXIT_S - 0.1)
     assert node.made_safe == 1 and node.exit_request is None
