@@ -90,7 +90,7 @@ class ControlLoop:
     def __init__(self, node: "OvertAttentionNode") -> None:
         self.node = node
         self.period_s = 1.0 / node.config.control_rate_hz
-        self.percept_arrived = threading.Event()
+        self.percept_arrived = node.percept_arrived
         self._next_tick_wall = time.monotonic()
         self._last_tick_wall = -1e9
         self._last_step_wall = -1e9

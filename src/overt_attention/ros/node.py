@@ -86,6 +86,8 @@ class OvertAttentionNode:
                                     {role: (self.topic_of_role[role], MAX_INPUT_AGE_S[role]) for role in INPUT_ROLES})
         validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
         self.inputs = InputStore(self.topic_of_role, self.health, validator, threading.Lock())
+        #: Set by the face and sound callbacks to wake the loop; made before the first subscription.
+        self.percept_arrived = threading.Event()
         self._face_latency_s = float(config.value("faceDetectionLatency"))
         self._sound_latency_s = float(config.value("soundDetectionLatency"))
 
@@ -131,14 +133,14 @@ class OvertAttentionNode:
         # The face message carries no time stamp: its capture time is the arrival minus the latency.
         if self.inputs.accept("FaceDetection", lambda: conv.faces_from_msg(msg, rospy.get_time() - self._face_latency_s),
                               self.inputs.validator.faces):
-            self.loop.percept_arrived.set()
+            self.percept_arrived.set()
 
     def _on_sound(self, msg: Float32) -> None:
         sign = self.config.value("soundAngleSign")
         if self.inputs.accept("SoundLocalization",
                               lambda: conv.sound_from_msg(msg, rospy.get_time() - self._sound_latency_s, sign=sign),
                               self.inputs.validator.sound):
-            self.loop.percept_arrived.set()
+            self.percept_arrived.set()
 
     def _on_pose(self, msg: Pose2D) -> None:
         self.inputs.accept("RobotPose", lambda: conv.pose_from_msg(msg, rospy.get_time()), self.inputs.validator.pose)
