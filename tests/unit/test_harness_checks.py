@@ -8,11 +8,11 @@ import random
 import pytest
 
 from overt_attention.geometry import CAMERAS, point_to_head_angles, world_to_base
-from overt_attention.harness import checks
-from overt_attention.harness.application import stimuli_from
-from overt_attention.harness.drivers import SEEK_FACE, random_episode, scripted_stimulus
-from overt_attention.harness.report import append_block, finish_report, start_report
-from overt_attention.harness.settings import TestConfigurationError, parse_test_configuration
+from overt_attention.ros.harness import checks
+from overt_attention.ros.harness.application import stimuli_from
+from overt_attention.ros.harness.drivers import SEEK_FACE, random_episode, scripted_stimulus
+from overt_attention.ros.harness.report import append_block, finish_report, start_report
+from overt_attention.ros.harness.settings import TestConfigurationError, parse_test_configuration
 from overt_attention.ros.pose_driver import compose_from_start, yaw_from_quaternion
 from overt_attention.types import HeadPose, RobotPose
 

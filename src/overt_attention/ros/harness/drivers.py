@@ -97,24 +97,28 @@ def _face_message(face: FaceOut, width_px: int, height_px: int, message_type, po
     return msg
 
 
-def run(argv: Optional[List[str]] = None) -> int:
-    """The ``overtAttentionTestDriver`` node."""
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="overtAttentionTestDriver", description=__doc__.splitlines()[0])
     parser.add_argument("--mode", choices=("random", "scripted"), default="random")
     parser.add_argument("--seed", type=int, default=None, help="random mode: the seed (default: from the clock)")
     parser.add_argument("--config", help="the node's configuration file (topics, camera, soundAngleSign)")
     parser.add_argument("--no-faces", action="store_true", help="do not publish faces")
     parser.add_argument("--no-sound", action="store_true", help="do not publish sound")
+    return parser
+
+
+def run(argv: Optional[List[str]] = None) -> int:
+    """The ``overtAttentionTestDriver`` node."""
     import rospy
 
-    args = parser.parse_args(rospy.myargv(argv if argv is not None else sys.argv)[1:])
+    args = _parser().parse_args(rospy.myargv(argv if argv is not None else sys.argv)[1:])
     from geometry_msgs.msg import Point
     from sensor_msgs.msg import Image
     from std_msgs.msg import Float32
 
-    from ..config import load_config
-    from ..geometry import CAMERAS
-    from ..ros.messages import Status, face_detection_msg_file
+    from ...config import load_config
+    from ...geometry import CAMERAS
+    from ..messages import Status, face_detection_msg_file
 
     config = load_config(args.config) if args.config else load_config()
     sign = float(config.value("soundAngleSign"))

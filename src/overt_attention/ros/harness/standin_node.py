@@ -13,7 +13,7 @@ from typing import List, Optional
 def run(argv: Optional[List[str]] = None) -> int:
     import rospy
 
-    from ..ros.messages import Status, setMode, setModeResponse
+    from ..messages import Status, setMode, setModeResponse
 
     rospy.init_node("overtAttention")
     state = {"mode": "disabled"}

@@ -154,7 +154,7 @@ class TestApplication:
         return start, failed
 
     def run_disabled(self) -> ModeResult:
-        from ..modes.base import CENTRE_POSE
+        from ...modes.base import CENTRE_POSE
 
         start, failed = self._enter("disabled", DISABLED_S)
         if failed:
@@ -163,8 +163,8 @@ class TestApplication:
         return checks.check_disabled(head, CENTRE_POSE, start + DISABLED_SETTLE_S, start + DISABLED_S)
 
     def run_location(self) -> ModeResult:
-        from ..geometry import base_to_world
-        from ..types import RobotPose
+        from ...geometry import base_to_world
+        from ...types import RobotPose
 
         _, pose, *_ = self.recorder.snapshot()
         robot = RobotPose(0.0, *pose) if pose else None
@@ -237,9 +237,9 @@ def run(argv: Optional[List[str]] = None) -> int:
     import rospy
 
     args = parser.parse_args(rospy.myargv(argv if argv is not None else sys.argv)[1:])
-    from ..config import load_config
-    from ..geometry import CAMERAS
-    from ..ros import messages
+    from ...config import load_config
+    from ...geometry import CAMERAS
+    from .. import messages
 
     test_config = load_test_configuration(args.test_config)
     overrides = {"platform": test_config.platform}
