@@ -62,9 +62,9 @@ def make_service(set_mode: SetMode, get_mode: GetMode):
             return [state, value]
 
         @qi.nobind
-        def publish(self) -> bool:
-            """Raise ``modeChanged`` when the pair differs from the last one raised; True when raised."""
-            pair = wire_pair(*get_mode())
+        def publish(self, current: Optional[Tuple[ModeName, ModeStatus]] = None) -> bool:
+            """Raise ``modeChanged`` when the pair (``current``, or read now) differs from the last one raised."""
+            pair = wire_pair(*(current if current is not None else get_mode()))
             with self._lock:  # raised in order: a later pair is never overtaken by an earlier one
                 if pair == self._last:
                     return False

@@ -34,6 +34,8 @@ from .service import SERVICE_NAME, make_service
 
 LOGGER = logging.getLogger("overt_attention.naoqi")
 NODE_NAME = "overtAttention"
+#: How long the service waits for a tick in progress before answering without it.
+LOCK_WAIT_S = 0.25
 #: The exit code when the robot's session went away (a supervisor may start the shell again).
 EXIT_CONNECTION_LOST = 2
 DIAGNOSTICS_KEY = "OvertAttention/Diagnostics"
@@ -58,17 +60,24 @@ class NaoqiShell:
         self.config = config
         self.controller = AttentionController(config)
         self.supervisor = TickSupervisor(self.controller)
+        # The tick lock; the inputs have their own, so a tick that hangs holds up neither the readers
+        # nor (they wait at most LOCK_WAIT_S) the service.
         self.lock = threading.Lock()
         self.stopping = False
+        #: Set by the watchdog when the loop stayed stalled: the shell exits with this code.
+        self.exit_request: Optional[tuple] = None
+        #: Set by the robot readers on a new face or voice, to wake the loop.
+        self.percept_arrived = threading.Event()
+        self._known = (self.controller.mode, self.controller.status)
         self.base_moving_since_wall: Optional[float] = None
         self.base_last_command_wall = 0.0
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (source, MAX_INPUT_AGE_S[role]) for role, source in SOURCES.items()})
         validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
-        self.inputs = InputStore(SOURCES, self.health, validator, self.lock, clock=time.monotonic, log=LOGGER)
+        self.inputs = InputStore(SOURCES, self.health, validator, threading.Lock(), clock=time.monotonic, log=LOGGER)
         self.loop = ControlLoop(self, LOGGER)
         self.robot = NaoqiRobot(session, settings, camera=config.camera, projection=config.camera_projection,
-                                inputs=self.inputs, on_percept=self.loop.percept_arrived.set)
+                                inputs=self.inputs, on_percept=self.percept_arrived.set)
         self.reporter = Reporter(self, LOGGER)
         self.service = make_service(self._set_mode, self._get_mode)
         self._session = session
@@ -77,13 +86,22 @@ class NaoqiShell:
 
     # -- the service -------------------------------------------------------------------------------
     def _set_mode(self, state: str, location: Tuple[float, float, float]) -> Tuple[bool, str]:
-        with self.lock:
+        if not self.lock.acquire(timeout=LOCK_WAIT_S):
+            return False, f"the control loop is stalled (a tick has not ended for {LOCK_WAIT_S:.2f} s)"
+        try:
             result = self.supervisor.set_mode(state, location, pose=self.inputs.latest("RobotPose"))
+        finally:
+            self.lock.release()
         return result.success, result.message
 
-    def _get_mode(self) -> Tuple[ModeName, ModeStatus]:
-        with self.lock:
-            return self.controller.mode, self.controller.status
+    def _get_mode(self, wait_s: float = 0.25) -> Tuple[ModeName, ModeStatus]:
+        """(mode, status) read under the tick lock, or the last one read when a tick holds it longer."""
+        if self.lock.acquire(timeout=wait_s) if wait_s > 0 else self.lock.acquire(blocking=False):
+            try:
+                self._known = (self.controller.mode, self.controller.status)
+            finally:
+                self.lock.release()
+        return self._known
 
     def start(self) -> None:
         self.robot.start()
@@ -115,8 +133,8 @@ class NaoqiShell:
     def retry_due(self, now_s: float) -> bool:
         return False  # head calls are not retried: the next decision sends a new one
 
-    def publish_status(self, force: bool = False) -> None:
-        self.service.publish()  # the signal is raised on a change only; getMode reads the state itself
+    def publish_status(self, force: bool = False, wait_s: float = 0.25) -> None:
+        self.service.publish(self._get_mode(wait_s))  # raised on a change only; getMode reads the state itself
 
     def publish_health(self, entries: List[Entry]) -> None:
         report = [[int(e.level), e.name, e.message, [list(kv) for kv in e.values]] for e in entries]
@@ -188,8 +206,14 @@ def run(config: Config, settings: NaoqiSettings) -> int:
         shell.start()
         while not stop.wait(0.1):
             shell.ensure_alive()
+            if shell.exit_request is not None:
+                LOGGER.critical("%s; exiting with code %d for a supervisor to start a fresh shell", shell.exit_request[1],
+                                shell.exit_request[0])
+                break
     finally:
         code = EXIT_CONNECTION_LOST if lost.is_set() else 0  # closing the session below raises disconnected
+        if shell.exit_request is not None and not lost.is_set():
+            code = shell.exit_request[0]
         shell.shutdown(connected=code == 0)
         session.close()
     return code

@@ -6,8 +6,11 @@ waits on the wall clock, runs one iteration at a time and catches whatever an it
 The control loop ticks at the configured rate and at once when a face or voice arrives: a
 snapshot of the stored inputs, one supervised controller step, the decision acted on. The
 reporter sends the status at its rate, the health report at 1 Hz and the heartbeat, and is the
-watchdog: a loop with no tick for a while is reported as stalled and the robot made safe; with the
-velocity interface a base moving without a fresh command for ``BASE_COMMAND_TIMEOUT_S`` is stopped.
+watchdog: a loop with no tick for a while is reported as stalled and the robot made safe; a loop
+that ticks again is reported running again; one stalled for ``STALL_EXIT_S`` (a tick blocked for
+good: a Python thread cannot be ended from outside) sets the shell's ``exit_request`` (code 4), for
+a supervisor such as roslaunch's respawn to start a fresh one. With the velocity interface a base
+moving without a fresh command for ``BASE_COMMAND_TIMEOUT_S`` is stopped.
 
 What differs between shells (the clock, the log, how a decision is sent, where the status and the
 health report go) comes in through :class:`Shell`; the ROS node and the NAOqi shell implement it.
@@ -38,6 +41,9 @@ DIAGNOSTICS_PERIOD_S = 1.0
 HEARTBEAT_PERIOD_S = 10.0
 #: With the velocity interface, a base moving without a fresh command for this long is stopped.
 BASE_COMMAND_TIMEOUT_S = 0.5
+#: A loop stalled for this long is given up: the shell exits (code 4) for a supervisor to restart it.
+STALL_EXIT_S = 10.0
+EXIT_LOOP_STALLED = 4
 #: The shell's clock going back by more than this is a restarted simulator or bag, not jitter.
 CLOCK_BACK_TOLERANCE_S = 1e-3
 #: The threads' messages (the ROS node routes ``overt_attention`` logging to rospy).
@@ -65,6 +71,8 @@ class Shell(Protocol):
     supervisor: TickSupervisor
     inputs: InputStore
     health: HealthMonitor
+    percept_arrived: threading.Event
+    exit_request: Optional[tuple]
     base_moving_since_wall: Optional[float]
     base_last_command_wall: float
 
@@ -74,7 +82,7 @@ class Shell(Protocol):
 
     def retry_due(self, now_s: float) -> bool: ...
 
-    def publish_status(self, force: bool = False) -> None: ...
+    def publish_status(self, force: bool = False, wait_s: float = 0.25) -> None: ...
 
     def publish_health(self, entries: List[Entry]) -> None: ...
 
@@ -149,7 +157,7 @@ class ControlLoop:
         self.shell = shell
         self.log = log
         self.period_s = 1.0 / shell.config.control_rate_hz
-        self.percept_arrived = threading.Event()
+        self.percept_arrived = shell.percept_arrived
         self._next_tick_wall = time.monotonic()
         self._last_tick_wall = -1e9
         self._last_step_wall = -1e9
@@ -223,7 +231,7 @@ class Reporter:
         if self.shell.stopping:
             return
         now = time.monotonic()
-        self.shell.publish_status(force=True)
+        self.shell.publish_status(force=True, wait_s=0.0)  # a tick in progress: the last known status
         self._watch_base(now)
         self._watch_loop(now)
         if now >= self._next_diagnostics_wall:
@@ -254,9 +262,14 @@ class Reporter:
     def _watch_loop(self, now: float) -> None:
         loop = self.shell.health.loop(now, self.started_wall)
         if not loop.stalled:
+            if self._stall_handled:
+                self.log.warning("the control loop ticks again after a stall")
             self._stall_handled = False
             return
         if self._stall_handled:
+            if (loop.since_last_tick_s or 0.0) > STALL_EXIT_S and self.shell.exit_request is None:
+                self.shell.exit_request = (EXIT_LOOP_STALLED,
+                                           f"the control loop has been stalled for {STALL_EXIT_S:.0f} s")
             return
         self._stall_handled = True
         self.stalls += 1
