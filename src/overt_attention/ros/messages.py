@@ -41,10 +41,11 @@ from control_msgs.msg import (  # noqa: E402
     FollowJointTrajectoryGoal,
     FollowJointTrajectoryResult,
 )
-from overt_attention.msg import Status, face_detection_msg_file  # noqa: E402
+from overt_attention.msg import AttentionEvent, Status, face_detection_msg_file  # noqa: E402
 from overt_attention.srv import setMode, setModeRequest, setModeResponse  # noqa: E402
 
 __all__ = [
+    "AttentionEvent",
     "FollowJointTrajectoryAction",
     "FollowJointTrajectoryFeedback",
     "FollowJointTrajectoryGoal",
