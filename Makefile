@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 PY := .venv/bin/python
 
-.PHONY: setup demo test test-unit test-ros bench clean
+.PHONY: setup setup-test demo test test-unit test-ros bench clean
 
 setup:
 	@bash tools/setup.sh
@@ -10,13 +10,17 @@ setup:
 demo: setup
 	@$(PY) -m overt_attention.cli demo
 
-test: setup
+# The tests also need Debian's chromium and the live view's rerun-sdk: `setup.sh --test` adds them.
+setup-test:
+	@bash tools/setup.sh --test
+
+test: setup-test
 	@$(PY) -m pytest -q -p no:cacheprovider tests
 
 test-unit: setup
 	@$(PY) -m pytest -q -p no:cacheprovider tests/unit
 
-test-ros: setup
+test-ros: setup-test
 	@$(PY) -m pytest -q -p no:cacheprovider tests/ros
 
 bench: setup

@@ -1,16 +1,27 @@
 #!/usr/bin/env bash
 # One idempotent set-up step: Debian's ROS1 packages, the venv, the project, generated messages.
-# A second run only checks and takes seconds. Called by `make setup` (and so by `make demo`/`make test`).
+# A second run only checks and takes seconds. Called by `make setup` (and so by `make demo`), and as
+# `tools/setup.sh --test` by `make test`, which adds what only the tests need: Debian's chromium (the
+# live view's browser test) and the optional live-view dependency rerun-sdk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+FOR_TESTS=0
+[ "${1:-}" = "--test" ] && FOR_TESTS=1
 
 APT_PACKAGES=(
   python3-rospy python3-rosmaster python3-roslaunch python3-rostopic python3-rosservice
   python3-rosnode python3-rosparam python3-rosmsg python3-genpy python3-genmsg
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs
   python3-trajectory-msgs python3-actionlib python3-actionlib-msgs python3-venv python3-yaml
+  python3-rosbag
   ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-trajectory-msgs ros-actionlib-msgs
 )
+EXTRAS="test,sim"
+if [ "$FOR_TESTS" = 1 ]; then
+  APT_PACKAGES+=(chromium)
+  EXTRAS="test,sim,view"
+fi
 
 step() { printf '[setup] %s\n' "$*"; }
 
@@ -26,9 +37,11 @@ if [ ${#missing[@]} -gt 0 ]; then
     SUDO=sudo
   fi
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  # Other installs may hold dpkg's lock for a while: wait for it rather than fail.
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get -o DPkg::Lock::Timeout=300 install -y -qq --no-install-recommends \
+    "${missing[@]}" >/dev/null
 else
-  step "Debian ROS1 packages present"
+  step "Debian packages present"
 fi
 
 if [ ! -x .venv/bin/python ]; then
@@ -37,14 +50,19 @@ if [ ! -x .venv/bin/python ]; then
 fi
 
 mkdir -p build
-deps_digest=$(cat pyproject.toml | sha256sum | cut -d' ' -f1)
-if [ ! -f build/.pip-stamp ] || [ "$(cat build/.pip-stamp)" != "$deps_digest" ]; then
-  step "installing the project and its pinned dependencies into .venv"
-  .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,sim]'
-  .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps 'qibullet>=1.4.6,<1.5'
-  echo "$deps_digest" > build/.pip-stamp
-else
+# One stamp per set of extras; the tests' set includes the plain one, so `make demo` after `make test`
+# installs nothing again.
+deps_digest=$(sha256sum < pyproject.toml | cut -d' ' -f1)
+stamp_ok() { [ -f "build/.pip-stamp-$1" ] && [ "$(cat "build/.pip-stamp-$1")" = "$deps_digest" ]; }
+wanted=plain
+[ "$FOR_TESTS" = 1 ] && wanted=tests
+if stamp_ok tests || { [ "$wanted" = plain ] && stamp_ok plain; }; then
   step "project installed in .venv"
+else
+  step "installing the project and its pinned dependencies ($EXTRAS) into .venv"
+  .venv/bin/python -m pip install -q --disable-pip-version-check -e ".[$EXTRAS]"
+  .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps 'qibullet>=1.4.6,<1.5'
+  echo "$deps_digest" > "build/.pip-stamp-$wanted"
 fi
 
 .venv/bin/python -m overt_attention.ros.msggen --repo . --out build | sed 's/^/[setup] /'

@@ -1,4 +1,5 @@
-"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``sim``, ``demo``."""
+"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``sim``, ``demo``,
+``view``, ``record``, ``replay``."""
 
 from __future__ import annotations
 
@@ -52,6 +53,24 @@ def _sim(rest: List[str]) -> int:
     return sim_node.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
 
 
+def _view(rest: List[str]) -> int:
+    from .ros import live_view
+
+    return live_view.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
+def _record(rest: List[str]) -> int:
+    from .ros import recording
+
+    return recording.record_main([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
+def _replay(rest: List[str]) -> int:
+    from . import replay
+
+    return replay.main(rest)
+
+
 def _demo(args: argparse.Namespace) -> int:
     from . import demo
 
@@ -74,6 +93,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     sub.add_parser("sim", help="run the simulated Pepper in a scenario (see `overt-attention sim -h`)",
                    add_help=False)
 
+    sub.add_parser("view", help="serve a live view of the node's attention in the browser (needs rerun-sdk)",
+                   add_help=False)
+    sub.add_parser("record", help="record the node's inputs to a rosbag", add_help=False)
+    sub.add_parser("replay", help="feed a recording through the core offline and print the decisions",
+                   add_help=False)
+
     p_demo = sub.add_parser("demo", help="start a master, the robot and the node, and drive the modes")
     p_demo.add_argument("--output", default="output", help="folder for the demo's outputs")
 
@@ -87,6 +112,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _standin_robot(args, rest)
     if args.command == "sim":
         return _sim(rest)
+    if args.command == "view":
+        return _view(rest)
+    if args.command == "record":
+        return _record(rest)
+    if args.command == "replay":
+        return _replay(rest)
     if rest:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     if args.command == "check-config":
