@@ -66,7 +66,7 @@ def _record(rest: List[str]) -> int:
 
 
 def _replay(rest: List[str]) -> int:
-    from . import replay
+    from .ros import replay
 
     return replay.main(rest)
 

@@ -1,0 +1,152 @@
+"""Running the core offline on recorded inputs, faster than real time, with the node's tick policy.
+
+The node ticks on a fixed-rate timer and, at once, when a face or a sound message arrives; when the
+active mode has nothing to do the timer ticks run at the idle rate only. :class:`OfflineRunner`
+does the same on the recording's clock, with no clock of its own and no waiting, so a recording
+replays in a fraction of its length and twice the same recording gives the same decisions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, Iterable, Iterator, List, Optional, Tuple, Union
+
+from .config import Config
+from .controller import AttentionController
+from .events import AttentionEvent, EventTracker, TickRecord
+from .types import Decision, ModeName, Percepts
+
+#: The inputs that wake a tick at once (as in the node).
+WAKING_ROLES = ("FaceDetection", "SoundLocalization")
+#: The roles of the snapshot's fields.
+SNAPSHOT_FIELDS = {"JointStates": "joints", "FaceDetection": "faces", "SoundLocalization": "sound",
+                   "RobotPose": "pose", "Camera": "image"}
+#: As in the node: with nothing to do, timer ticks run at this rate only.
+IDLE_RATE_HZ = 5.0
+
+
+@dataclass(frozen=True)
+class Arrival:
+    """An input message as the node received it: arrival time, role, converted value (None: unusable)."""
+
+    stamp_s: float
+    role: str
+    value: object
+
+
+@dataclass(frozen=True)
+class ModeCall:
+    """A ``set_mode`` request at ``stamp_s``."""
+
+    stamp_s: float
+    state: str
+    location_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class TickResult:
+    """One tick of the replay: its time, the mode, the decision and the events."""
+
+    now_s: float
+    mode: ModeName
+    decision: Decision
+    events: Tuple[AttentionEvent, ...] = field(default=())
+
+    @property
+    def acted(self) -> bool:
+        d = self.decision
+        return d.head is not None or d.base is not None or d.cancel_head
+
+    def describe(self) -> str:
+        """One line: the time, the mode, what was sent and why."""
+        d = self.decision
+        parts = [f"{self.now_s:10.3f} {self.mode.value:9s}"]
+        if d.head is not None:
+            final = d.head.final
+            parts.append(f"head -> pitch {math.degrees(final.pitch_rad):6.1f} yaw {math.degrees(final.yaw_rad):6.1f} deg"
+                         f" in {d.head.duration_s:.2f} s")
+        if d.cancel_head and d.head is None:
+            parts.append("head goal cancelled")
+        if d.base is not None:
+            if d.base.stop:
+                parts.append("base stop")
+            elif d.base.angle_rad is not None:
+                parts.append(f"base turn {math.degrees(d.base.angle_rad):+.1f} deg")
+            elif d.base.angular_vel_rad_s is not None:
+                parts.append(f"base {math.degrees(d.base.angular_vel_rad_s):+.1f} deg/s")
+        if d.reason:
+            parts.append(f"({d.reason})")
+        return "  ".join(parts)
+
+
+class OfflineRunner:
+    """Feeds arrivals and mode calls, in time order, through a controller; yields every tick."""
+
+    def __init__(self, config: Config, *, stale_after_s: Optional[Dict[str, float]] = None) -> None:
+        self.controller = AttentionController(config)
+        self.period_s = 1.0 / float(config.control_rate_hz)
+        self._tracker = EventTracker(stale_after_s)
+        self._latest: Dict[str, object] = {}
+        self._next_timer_s: Optional[float] = None
+        self._last_idle_tick_s = -math.inf
+
+    def run(self, items: Iterable[Union[Arrival, ModeCall]]) -> Iterator[TickResult]:
+        """All ticks up to the last item's time (items must come in time order)."""
+        for item in items:
+            yield from self._timer_ticks_until(item.stamp_s)
+            if isinstance(item, ModeCall):
+                self.controller.set_mode(item.state, item.location_m)
+                continue
+            if item.value is not None:
+                self._latest[item.role] = item.value
+            if item.role in WAKING_ROLES:
+                yield self._tick(item.stamp_s)
+
+    def _timer_ticks_until(self, stamp_s: float) -> Iterator[TickResult]:
+        if self._next_timer_s is None:
+            self._next_timer_s = stamp_s
+        while self._next_timer_s <= stamp_s:
+            now_s = self._next_timer_s
+            self._next_timer_s += self.period_s
+            if self.controller.idle and now_s - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
+                continue
+            self._last_idle_tick_s = now_s
+            yield self._tick(now_s)
+
+    def _snapshot(self) -> Percepts:
+        return Percepts(**{name: self._latest.get(role) for role, name in SNAPSHOT_FIELDS.items()})
+
+    def _tick(self, now_s: float) -> TickResult:
+        decision = self.controller.step(self._snapshot(), now_s)
+        mode = self.controller.active_mode.name
+        events = self._tracker.observe(TickRecord(now_s, mode, decision.status, decision,
+                                                  base_turning=self.controller.planner.active(now_s)))
+        return TickResult(now_s, mode, decision, tuple(events))
+
+
+def compare_head_goals(replayed: List[Tuple[float, float, float]], recorded: List[Tuple[float, float, float]],
+                       *, time_tolerance_s: float, angle_tolerance_rad: float) -> Tuple[int, List[str]]:
+    """Match head goals (time, pitch, yaw) in order; returns the matches and a line per mismatch.
+
+    Goals match when they are at most ``time_tolerance_s`` apart and their final angles agree within
+    ``angle_tolerance_rad``; a goal with no partner is reported.
+    """
+    matched, problems = 0, []
+    j = 0
+    for t, pitch, yaw in replayed:
+        while j < len(recorded) and recorded[j][0] < t - time_tolerance_s:
+            problems.append(f"recorded goal at {recorded[j][0]:.3f} s has no replayed partner")
+            j += 1
+        if j < len(recorded) and abs(recorded[j][0] - t) <= time_tolerance_s:
+            _, rp, ry = recorded[j]
+            if abs(rp - pitch) <= angle_tolerance_rad and abs(ry - yaw) <= angle_tolerance_rad:
+                matched += 1
+            else:
+                problems.append(f"goal at {t:.3f} s: replayed ({math.degrees(pitch):.1f}, {math.degrees(yaw):.1f}) deg, "
+                                f"recorded ({math.degrees(rp):.1f}, {math.degrees(ry):.1f}) deg")
+            j += 1
+        else:
+            problems.append(f"replayed goal at {t:.3f} s has no recorded partner")
+    problems += [f"recorded goal at {r[0]:.3f} s has no replayed partner" for r in recorded[j:]]
+    return matched, problems

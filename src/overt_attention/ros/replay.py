@@ -1,0 +1,178 @@
+"""``overt-attention replay BAG``: a recording through the core offline, faster than real time.
+
+Each recorded input is converted as the node converts it at its arrival (the bag time), the mode
+requests are taken from the recorded mode status, and the core ticks as the node does (see
+:mod:`overt_attention.offline`). Every tick that sends something is printed; at the end the head
+goals are compared with the ones the node sent during the recording (recorded on the action's goal
+topic), so a change to the core can be judged on a session recorded before it.
+
+No master is needed: the bag is read with Debian's ``python3-rosbag``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from typing import Dict, Iterator, List, Optional, Tuple, Union
+
+from ..config import DEFAULT_CONFIG_PATH, Config, ConfigError, load_config
+from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals
+from . import conversions as conv
+from .recording import CONFIG_TOPIC, STATUS_TOPIC
+
+#: A replayed and a recorded goal this close in time and in aim are the same decision. The node's
+#: ticks and snapshots differ from the replay's by the few milliseconds its messages and timer take
+#: (a joint state more or less in a snapshot), which moves a goal for a walking person by a tick
+#: (up to 0.07 s) and a degree or so; the replay itself is deterministic.
+GOAL_TIME_TOLERANCE_S = 0.1
+GOAL_ANGLE_TOLERANCE_RAD = math.radians(2.0)
+
+
+def parameter_overrides(params: Dict[str, object]) -> Dict[str, str]:
+    """Configuration overrides from the node's private parameters (as the node reads them)."""
+    return {key: str(value).lower() if isinstance(value, bool) else str(value)
+            for key, value in params.items() if key != "config"}
+
+
+def recorded_config(bag, config_path: Optional[str]) -> Config:
+    """The configuration the node ran with: its file and private parameters (the last recorded)."""
+    params: Dict[str, object] = {}
+    for _topic, msg, _t in bag.read_messages(topics=[CONFIG_TOPIC]):
+        params = json.loads(msg.data) or params
+    path = config_path or str(params.get("config", DEFAULT_CONFIG_PATH))
+    return load_config(path, parameter_overrides(params))
+
+
+class Converter:
+    """Bag messages → the core's arrivals and mode calls, as the node converts them."""
+
+    def __init__(self, config: Config) -> None:
+        topics = config.topics
+        self._face_latency_s = float(config.value("faceDetectionLatency"))
+        self._sound_latency_s = float(config.value("soundDetectionLatency"))
+        self._sound_sign = config.value("soundAngleSign")
+        self.roles = {
+            topics.joint_states: "JointStates", topics.face_detection: "FaceDetection",
+            topics.sound_localization: "SoundLocalization", topics.robot_pose: "RobotPose",
+            topics.camera: "Camera",
+        }
+        self._mode: Optional[str] = None
+
+    def convert(self, topic: str, msg, t_s: float) -> Optional[Union[Arrival, ModeCall]]:
+        if topic == STATUS_TOPIC:
+            return self._mode_call(msg, t_s)
+        role = self.roles.get(topic)
+        if role is None:
+            return None
+        return Arrival(t_s, role, self._value(role, msg, t_s))
+
+    def _value(self, role: str, msg, t_s: float):
+        if role == "JointStates":
+            return conv.joint_state_from_msg(msg, t_s)
+        if role == "FaceDetection":
+            return conv.faces_from_msg(msg, t_s - self._face_latency_s)
+        if role == "SoundLocalization":
+            return conv.sound_from_msg(msg, t_s - self._sound_latency_s, sign=self._sound_sign)
+        if role == "RobotPose":
+            return conv.pose_from_msg(msg, t_s)
+        try:
+            return conv.image_from_msg(msg, t_s)
+        except ValueError:
+            return None
+
+    def _mode_call(self, msg, t_s: float) -> Optional[ModeCall]:
+        """A request whenever the reported mode changes (the node reports a request at once)."""
+        if msg.state == self._mode:
+            return None
+        self._mode = msg.state
+        return ModeCall(t_s, msg.state)
+
+
+def read_items(bag, converter: Converter) -> Iterator[Union[Arrival, ModeCall]]:
+    topics = list(converter.roles) + [STATUS_TOPIC]
+    for topic, msg, t in bag.read_messages(topics=topics):
+        item = converter.convert(topic, msg, t.to_sec())
+        if item is not None:
+            yield item
+
+
+def recorded_head_goals(bag, config: Config) -> List[Tuple[float, float, float]]:
+    """(decision time, final pitch, final yaw) of every head goal the node sent during the recording.
+
+    The decision time is the goal's planned start (its stamp) when stamped, else its arrival.
+    """
+    goals = []
+    for _topic, msg, t in bag.read_messages(topics=[config.topics.head + "/goal"]):
+        trajectory = msg.goal.trajectory
+        if not trajectory.points:
+            continue
+        names = list(trajectory.joint_names)
+        final = trajectory.points[-1].positions
+        stamp = trajectory.header.stamp
+        when = t.to_sec() if stamp.is_zero() else stamp.to_sec()
+        goals.append((when, final[names.index("HeadPitch")], final[names.index("HeadYaw")]))
+    return goals
+
+
+def parse_args(argv: List[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="overt-attention replay", description=__doc__.splitlines()[0])
+    parser.add_argument("bag", help="a recording made with `overt-attention record`")
+    parser.add_argument("--config", help="configuration file (default: the one the node ran with)")
+    parser.add_argument("--events", action="store_true", help="print the events too")
+    parser.add_argument("--quiet", action="store_true", help="print only the summary")
+    return parser.parse_args(argv)
+
+
+def replay(bag, config: Config, *, events: bool = False, quiet: bool = False,
+           out=sys.stdout) -> Tuple[List[TickResult], List[Tuple[float, float, float]]]:
+    """Run the bag through the core; prints as it goes; returns the ticks and the replayed head goals."""
+    runner = OfflineRunner(config)
+    ticks: List[TickResult] = []
+    goals: List[Tuple[float, float, float]] = []
+    for tick in runner.run(read_items(bag, Converter(config))):
+        ticks.append(tick)
+        if tick.decision.head is not None:
+            final = tick.decision.head.final
+            goals.append((tick.now_s, final.pitch_rad, final.yaw_rad))
+        if not quiet and tick.acted:
+            print(tick.describe(), file=out)
+        if events and not quiet:
+            for event in tick.events:
+                print(f"{'':10s} event {event.describe()}", file=out)
+    return ticks, goals
+
+
+def main(argv: List[str]) -> int:
+    args = parse_args(argv)
+    import rosbag
+
+    try:
+        bag = rosbag.Bag(args.bag)
+    except (OSError, rosbag.ROSBagException) as error:
+        print(f"overt-attention replay: cannot read {args.bag}: {error}", file=sys.stderr)
+        return 1
+    with bag:
+        try:
+            config = recorded_config(bag, args.config)
+        except ConfigError as error:
+            for problem in error.problems:
+                print(f"error: {problem}", file=sys.stderr)
+            return 1
+        started = time.perf_counter()
+        ticks, goals = replay(bag, config, events=args.events, quiet=args.quiet)
+        elapsed_s = time.perf_counter() - started
+        recorded = recorded_head_goals(bag, config)
+        length_s = bag.get_end_time() - bag.get_start_time() if bag.get_message_count() else 0.0
+    matched, problems = compare_head_goals(goals, recorded, time_tolerance_s=GOAL_TIME_TOLERANCE_S,
+                                           angle_tolerance_rad=GOAL_ANGLE_TOLERANCE_RAD)
+    speed = length_s / elapsed_s if elapsed_s > 0 else math.inf
+    print(f"replayed {length_s:.1f} s of recording in {elapsed_s:.2f} s ({speed:.1f}x real time): "
+          f"{len(ticks)} ticks, {len(goals)} head goals")
+    print(f"recorded head goals: {len(recorded)}; the same decision (within {GOAL_TIME_TOLERANCE_S:.2f} s and "
+          f"{math.degrees(GOAL_ANGLE_TOLERANCE_RAD):.1f} deg): {matched}")
+    for line in problems[:20]:
+        print(f"  differs: {line}")
+    return 0
