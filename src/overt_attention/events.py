@@ -88,11 +88,21 @@ class ScoredTarget:
 
 @dataclass(frozen=True)
 class TargetChoice:
-    """What a mode chose this tick and what came second; ``winner`` None: the mode has no target."""
+    """What a mode chose this tick and what came second; ``winner`` None: the mode has no target.
+
+    ``candidates`` are all the scored candidates, best first (for the verbose lines).
+    """
 
     winner: Optional[ScoredTarget] = None
     runner_up: Optional[ScoredTarget] = None
     reason: str = ""
+    candidates: Tuple[ScoredTarget, ...] = ()
+
+    @classmethod
+    def ranked(cls, candidates, reason: str = "") -> "TargetChoice":
+        """The choice of the best-scored of ``candidates`` (NaN scores last)."""
+        order = tuple(sorted(candidates, key=lambda c: -c.score if math.isfinite(c.score) else math.inf))
+        return cls(order[0] if order else None, order[1] if len(order) > 1 else None, reason, order)
 
 
 @dataclass(frozen=True)

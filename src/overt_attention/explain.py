@@ -135,3 +135,41 @@ class AttentionObserver:
                      scores.get(face.label, math.nan), chosen=bool(chosen) and face.label == chosen)
             for face in faces.faces
         )
+
+
+def _motion_text(decision: Decision) -> str:
+    parts = []
+    if decision.head is not None:
+        final = decision.head.final
+        parts.append(f"head -> pitch {math.degrees(final.pitch_rad):.1f} yaw {math.degrees(final.yaw_rad):.1f} deg "
+                     f"in {decision.head.duration_s:.2f} s")
+    elif decision.cancel_head:
+        parts.append("head goal cancelled")
+    base = decision.base
+    if base is not None:
+        if base.stop:
+            parts.append("base stop")
+        elif base.angle_rad is not None:
+            parts.append(f"base turn {math.degrees(base.angle_rad):+.1f} deg")
+        elif base.angular_vel_rad_s is not None:
+            parts.append(f"base {math.degrees(base.angular_vel_rad_s):+.1f} deg/s")
+    return ", ".join(parts) or "no motion"
+
+
+def decision_line(now_s: float, mode: ModeName, decision: Decision, choice: Optional[TargetChoice],
+                  ages_s: Mapping[str, Optional[float]], *, max_candidates: int = 4) -> str:
+    """One terminal line per decision: candidates with scores, the winner and why, the motion, percept ages."""
+    parts = [f"{now_s:.3f} {mode.value}"]
+    if choice is not None and choice.candidates:
+        shown = ", ".join(f"{c.target_id} {c.score:.2f}" for c in choice.candidates[:max_candidates])
+        more = len(choice.candidates) - max_candidates
+        parts.append(f"candidates {shown}" + (f" (+{more})" if more > 0 else ""))
+    if choice is not None and choice.winner is not None:
+        parts.append(f"winner {choice.winner.target_id}" + (f" ({choice.reason})" if choice.reason else ""))
+    elif decision.reason:
+        parts.append(decision.reason)
+    parts.append(_motion_text(decision))
+    ages = ", ".join(f"{name} {'-' if age is None else f'{age:.2f}s'}" for name, age in ages_s.items())
+    if ages:
+        parts.append(f"ages {ages}")
+    return " | ".join(parts)

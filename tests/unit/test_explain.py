@@ -89,3 +89,20 @@ def test_a_mode_change_forgets_the_focus_and_the_target_point_is_along_it():
     frame = CameraFrame(0.1, np.zeros((24, 32, 3), dtype=np.uint8))
     assert observer.camera_overlay(frame, CameraModel.for_camera(CAMERAS["FrontCamera"], 32, 24), HeadPose(0, 0), 0.0,
                                    mode=ModeName.SCANNING, status=ModeStatus.WORKING).focus_px is None
+
+
+def test_the_decision_line_says_candidates_winner_motion_and_ages():
+    from overt_attention.explain import decision_line
+    from overt_attention.types import BaseRotation, HeadTrajectory, TrajectoryPoint
+
+    choice = TargetChoice.ranked([ScoredTarget("bob", 0.42), ScoredTarget("alice", 0.91), ScoredTarget("x", math.nan)],
+                                 "the voice's face")
+    assert (choice.winner.target_id, choice.runner_up.target_id) == ("alice", "bob")
+    head = HeadTrajectory(1.0, (TrajectoryPoint(0.0, -0.2, 0.0), TrajectoryPoint(0.5, -0.1, math.radians(20.0))))
+    decision = Decision(ModeStatus.DEFAULT, head=head, base=BaseRotation(angle_rad=math.radians(-30.0)))
+    line = decision_line(1.0, ModeName.SOCIAL, decision, choice, {"joints": 0.012, "faces": 0.134, "sound": None})
+    assert line == ("1.000 social | candidates alice 0.91, bob 0.42, x nan | winner alice (the voice's face) | "
+                    "head -> pitch -5.7 yaw 20.0 deg in 0.50 s, base turn -30.0 deg | "
+                    "ages joints 0.01s, faces 0.13s, sound -")
+    bare = decision_line(2.0, ModeName.SCANNING, Decision(ModeStatus.WORKING, reason="dwell"), None, {})
+    assert bare == "2.000 scanning | dwell | no motion"
