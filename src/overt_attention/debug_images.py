@@ -81,7 +81,7 @@ def _point(x: float, y: float) -> Tuple[int, int]:
 
 def _text(image: np.ndarray, text: str, origin: Tuple[int, int], scale: float = 0.45) -> None:
     """White text with a dark outline, readable on any background."""
-    cv2.putText(image, text, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), 3, cv2.LINE_AA)
+    cv2.putText(image, text, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), 2, cv2.LINE_AA)
     cv2.putText(image, text, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, TEXT_RGB, 1, cv2.LINE_AA)
 
 

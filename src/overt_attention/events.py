@@ -112,7 +112,8 @@ class TickRecord:
     ``input_ages_s`` maps an input name to the age of its latest message at ``now_s`` (None: never
     received); ``base_turning`` says whether the motion layer still turns the base after this tick.
     ``choice`` is the mode's target choice, or None when the mode reports none this tick (the
-    previous target stands).
+    previous target stands). ``heading_rad`` is the base heading the decision's head angles are
+    relative to (a shift's direction in the world is its final pose turned by it).
     """
 
     now_s: float
@@ -122,6 +123,7 @@ class TickRecord:
     base_turning: bool = False
     input_ages_s: Mapping[str, Optional[float]] = field(default_factory=dict)
     choice: Optional[TargetChoice] = None
+    heading_rad: float = 0.0
 
 
 def gaze_direction_world(pose: HeadPose, heading_rad: float) -> Vector3:
@@ -234,10 +236,13 @@ class EventTracker:
         if decision.head is not None:
             goal = decision.head
             final = goal.final
-            self._shift, self._shift_target = goal, self._target
+            aim = ScoredTarget(self._target.target_id if self._target else "",
+                               self._target.score if self._target else math.nan,
+                               gaze_direction_world(final, tick.heading_rad))
+            self._shift, self._shift_target = goal, aim
             reason = (f"to pitch {math.degrees(final.pitch_rad):.1f} deg, yaw {math.degrees(final.yaw_rad):.1f} deg "
                       f"in {goal.duration_s:.2f} s")
-            events.append(self._event(tick, EventKind.SHIFT_STARTED, self._target, reason))
+            events.append(self._event(tick, EventKind.SHIFT_STARTED, aim, reason))
 
     def _end_shift(self, tick: TickRecord, events: List[AttentionEvent], how: str) -> None:
         events.append(self._event(tick, EventKind.SHIFT_DONE, self._shift_target, how))

@@ -54,6 +54,20 @@ def target_point_world(focus: Focus, head_position_world: Vector3) -> Vector3:
 
 
 @dataclass(frozen=True)
+class DebugMaps:
+    """The maps a mode can show: saliency, and the attention map with habituation and inhibition.
+
+    ``winner_px`` is in the maps' pixels (x, y); all arrays have the same (H, W) shape.
+    """
+
+    saliency: Optional[np.ndarray] = None
+    attention: Optional[np.ndarray] = None
+    habituation: Optional[np.ndarray] = None
+    inhibited: Optional[np.ndarray] = None
+    winner_px: Optional[Tuple[float, float]] = None
+
+
+@dataclass(frozen=True)
 class Observation:
     """What one tick explains: its events and the focus after it (None: no target yet)."""
 

@@ -120,8 +120,10 @@ class OfflineRunner:
     def _tick(self, now_s: float) -> TickResult:
         decision = self.controller.step(self._snapshot(), now_s)
         mode = self.controller.active_mode.name
+        pose = self._latest.get("RobotPose")
         events = self._tracker.observe(TickRecord(now_s, mode, decision.status, decision,
-                                                  base_turning=self.controller.planner.active(now_s)))
+                                                  base_turning=self.controller.planner.base_active(now_s),
+                                                  heading_rad=pose.theta_rad if pose is not None else 0.0))
         return TickResult(now_s, mode, decision, tuple(events))
 
 

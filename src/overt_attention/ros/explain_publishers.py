@@ -64,6 +64,7 @@ class ExplanationPublishers:
         self.events = rospy.Publisher(EVENTS_TOPIC, AttentionEventMsg, queue_size=200)
         self._throttles = {topic: Throttle(rate_hz) for topic in DEBUG_IMAGE_TOPICS}
         self.published: Dict[str, int] = {topic: 0 for topic in DEBUG_IMAGE_TOPICS}
+        self.events_published = 0
 
     def wanted(self, topic: str, now_s: float, *, also: bool = False) -> bool:
         """True when ``topic`` has a subscriber (or ``also``: a window shows it) and its period has passed."""
@@ -88,6 +89,7 @@ class ExplanationPublishers:
     def publish_events(self, events: Iterable[AttentionEvent]) -> None:
         for event in events:
             self._publish(self.events, event_to_msg(event))
+            self.events_published += 1
 
     def publish_gaze_target(self, point_world, stamp_s: float) -> None:
         if point_world is None or not all(math.isfinite(v) for v in point_world):

@@ -27,6 +27,7 @@ from ..modes.base import CENTRE_POSE
 from ..motion import plan_head_move
 from ..types import BaseRotation, CameraFrame, Decision, Percepts
 from . import conversions as conv
+from .explainer import NodeExplainer
 from .logging_bridge import route_core_logging
 from .messages import FollowJointTrajectoryAction, Status, face_detection_msg_file, setMode, setModeResponse
 
@@ -108,6 +109,12 @@ class OvertAttentionNode:
         rospy.loginfo("%s: serving %s; publishing %s at %.0f Hz", rospy.get_name(), SERVICE_NAME,
                       STATUS_TOPIC, config.status_rate_hz)
 
+        # The explanation topics (events, gaze target, debug images on demand), beside the loop.
+        self.explainer = NodeExplainer(config, self.controller)
+        self._render_thread = threading.Thread(target=self.explainer.render_loop,
+                                               args=(lambda: self._stopping or rospy.is_shutdown(),),
+                                               name="debug-images", daemon=True)
+        self._render_thread.start()
         self._publish_status(force=True)
         self._control_timer = rospy.Timer(rospy.Duration(1.0 / config.control_rate_hz), self._on_control_tick)
         # A face or sound message wakes an extra tick at once, so a decision does not wait for the
@@ -197,7 +204,9 @@ class OvertAttentionNode:
                 if not woken and self.controller.idle and now - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
                     return
                 self._last_idle_tick_s = now
-                decision = self.controller.step(self._snapshot(), now)
+                snapshot = self._snapshot()
+                decision = self.controller.step(snapshot, now)
+                self.explainer.after_tick(now, snapshot, decision)
                 waiting = self.controller.active_mode.waiting_for
             self._act(decision, now)
         if waiting and now - self._last_wait_log_s > WAIT_LOG_PERIOD_S:
@@ -299,6 +308,8 @@ class OvertAttentionNode:
         rospy.logwarn("%s: shutting down: centring the head and stopping the base", rospy.get_name())
         for timer in (self._control_timer, self._status_timer, self._heartbeat_timer):
             timer.shutdown()
+        with self._tick_lock, self._lock:
+            self.explainer.close(rospy.get_time())
         self._publish_base(conv.base_to_twist(BaseRotation(stop=True)))
         with self._lock:
             joints = self._latest.get("JointStates")
