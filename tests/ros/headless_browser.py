@@ -57,6 +57,11 @@ class HeadlessChromium:
         os.close(from_chrome_write)
         self._buffer = b""
         self._next_id = 0
+        self.events: list = []
+        self._attach()
+
+    def _attach(self) -> None:
+        """Attach to the page (again, after a navigation that swapped its renderer)."""
         targets = self.call("Target.getTargets")["targetInfos"]
         page = next(t for t in targets if t["type"] == "page")
         self._session = self.call("Target.attachToTarget", {"targetId": page["targetId"], "flatten": True})["sessionId"]
@@ -77,6 +82,8 @@ class HeadlessChromium:
                 self._buffer += chunk
             raw, self._buffer = self._buffer.split(b"\0", 1)
             reply = json.loads(raw)
+            if "method" in reply and len(self.events) < 200:
+                self.events.append(reply["method"])
             if reply.get("id") == self._next_id:
                 if "error" in reply:
                     raise RuntimeError(f"{method}: {reply['error']}")
@@ -87,7 +94,14 @@ class HeadlessChromium:
 
     def screenshot(self) -> np.ndarray:
         """The page as an (H, W, 3) RGB array."""
-        data = base64.b64decode(self.call("Page.captureScreenshot", {"format": "png"}, session=True)["data"])
+        try:
+            result = self.call("Page.captureScreenshot", {"format": "png"}, session=True)
+        except RuntimeError as error:
+            if "Not attached" not in str(error):
+                raise
+            self._attach()
+            result = self.call("Page.captureScreenshot", {"format": "png"}, session=True)
+        data = base64.b64decode(result["data"])
         image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
         return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
 

@@ -110,3 +110,62 @@ def _save(image: np.ndarray) -> None:
     import cv2
 
     cv2.imwrite(str(ARTIFACT), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+
+
+def _main_colours(pixels: np.ndarray, count: int = 3):
+    """The most frequent saturated colours of an image (quantised to 16 levels a channel)."""
+    flat = pixels.reshape(-1, 3).astype(int)
+    saturated = flat[(flat.max(axis=1) - flat.min(axis=1)) > 60]
+    keys, freq = np.unique(saturated // 16, axis=0, return_counts=True)
+    order = np.argsort(-freq)[:count]
+    return [tuple(int(v) for v in keys[i] * 16 + 8) for i in order], freq[order] / len(flat)
+
+
+def test_the_live_view_shows_the_node_s_camera_from_the_simulator(ros_client):
+    """The whole path: simulator camera → node → /overtAttention/debug/camera → view → browser."""
+    rospy = ros_client
+    from sensor_msgs.msg import Image
+
+    from overt_attention.ros import conversions as conv
+    from overt_attention.ros.debug_topics import CAMERA_IMAGE_TOPIC
+    from overt_attention.ros.messages import setMode
+
+    from conftest import TopicWatcher
+
+    rospy.set_param("/use_sim_time", True)
+    sim = Process("sim", overt_attention("sim", "one_person", "--real-time-factor", "1.0", "--wait-for-subscribers", "0"))
+    node = view = browser = None
+    try:
+        time.sleep(2.0)
+        node = Process("node", overt_attention("node", "_platform:=simulator"))
+        rospy.wait_for_service("/overtAttention/set_mode", timeout=30)
+        assert rospy.ServiceProxy("/overtAttention/set_mode", setMode)(state="social").mode_set_success == 1
+        view = Process("view", overt_attention("view", "--duration", "240"))
+        wait_until(lambda: "open http://" in view.log() or view.popen.poll() is not None, 60.0, "the view's address")
+        url = re.search(r"open (http://127\.0\.0\.1:\d+/\?url=ws://127\.0\.0\.1:\d+)", view.log()).group(1)
+        camera = TopicWatcher(rospy, CAMERA_IMAGE_TOPIC, Image)
+        wait_until(lambda: camera.latest() is not None, 30, "the node published no debug camera image")
+        reference = conv.image_from_msg(camera.latest(), 0.0).pixels
+        camera.close()
+        colours, shares = _main_colours(reference)
+        assert shares[0] > 0.02, "the simulated camera shows no saturated colour to look for"
+
+        def shows(image: np.ndarray) -> bool:
+            return all(colour_mask(image, colour, tolerance=20).sum() > 0.25 * share * 0.3 * image.size / 3
+                       for colour, share in zip(colours[:2], shares[:2]))
+
+        browser = HeadlessChromium(BUILD / "test-artifacts" / "chromium-sim.log") if _artifacts() else None
+        browser.open(url)
+        screenshot = browser.screenshot_when(shows, timeout_s=120.0)
+        import cv2
+
+        cv2.imwrite(str(BUILD / "test-artifacts" / "live_view_sim.png"), cv2.cvtColor(screenshot, cv2.COLOR_RGB2BGR))
+        assert screenshot.std() > 10.0, "the page is blank"
+        assert shows(screenshot), f"the camera's colours {colours[:2]} are not in the page"
+    finally:
+        if browser is not None:
+            browser.close()
+        for process in (view, node, sim):
+            if process is not None:
+                process.stop()
+        rospy.set_param("/use_sim_time", False)

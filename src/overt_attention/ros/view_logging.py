@@ -48,6 +48,7 @@ class RerunLogger:
     """Turns ROS messages into rerun log calls on one recording streamed to the server at ``address``."""
 
     def __init__(self, address: str) -> None:
+        self._last_status = None
         rr.init("overt_attention", spawn=False)
         rr.connect_tcp(address, default_blueprint=blueprint())
         rr.send_blueprint(blueprint())
@@ -100,6 +101,11 @@ class RerunLogger:
         rr.log("events", rr.TextLog(line, level=level))
 
     def _on_status(self, msg) -> None:
+        """The status as a log line when it changes (it is published at 10 Hz)."""
+        status = (msg.state, int(msg.value))
+        if status == self._last_status:
+            return
+        self._last_status = status
         rr.set_time_seconds(TIMELINE, self._now_s())
         rr.log("events", rr.TextLog(f"status {msg.state} {msg.value}", level=rr.TextLogLevel.DEBUG))
 
