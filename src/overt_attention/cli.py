@@ -32,13 +32,10 @@ def _node(args: argparse.Namespace, ros_args: List[str]) -> int:
 
 
 def _standin_robot(args: argparse.Namespace, rest: List[str]) -> int:
-    from .config import ConfigError, load_config
+    from .config import load_config_for_command
 
-    try:
-        config = load_config(args.config) if args.config else load_config()
-    except ConfigError as error:
-        for problem in error.problems:
-            print(f"error: {problem}", file=sys.stderr)
+    config = load_config_for_command(args.config)
+    if config is None:
         return 1
     ros_args = [a for a in rest if ":=" in a]
     sys.argv = [sys.argv[0]] + ros_args

@@ -8,6 +8,7 @@ line, the key and what would have been accepted.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field as dataclass_field, fields
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
@@ -246,3 +247,14 @@ def shipped_configuration_text() -> str:
             value = SHIPPED_VALUES.get(spec.key, spec.default)
             lines.append(f"{spec.key + ' ':26s}{value}")
     return "\n".join(lines) + "\n"
+
+
+def load_config_for_command(path: Optional[str], overrides: Optional[Mapping[str, str]] = None, *,
+                            prefix: str = "error") -> Optional[Config]:
+    """A command's configuration (the given file, else the default), or None with every problem printed."""
+    try:
+        return load_config(path, overrides) if path else load_config(overrides=overrides)
+    except ConfigError as error:
+        for problem in error.problems:
+            print(f"{prefix}: {problem}", file=sys.stderr)
+        return None

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from overt_attention.debug_images import (
-    CHOSEN_FACE_RGB, FOCUS_RADIUS_PX, FOCUS_RGB, HABITUATION_RGB, INHIBITED_RGB, VOICE_RGB,
+    CHOSEN_FACE_RGB, FOCUS_RADIUS_PX, FOCUS_RGB, VOICE_RGB,
     CameraOverlay, FaceMark, focus_in_image, render_attention, render_camera, render_saliency,
 )
 from overt_attention.geometry import CameraModel

@@ -117,13 +117,10 @@ def run(argv: List[str], ros_args: List[str]) -> int:
         print("overt-attention view needs the optional rerun-sdk: pip install 'overt-attention[view]'",
               file=sys.stderr)
         return 2
-    from ..config import ConfigError, load_config
+    from ..config import load_config_for_command
 
-    try:
-        config = load_config(args.config) if args.config else load_config()
-    except ConfigError as error:
-        for problem in error.problems:
-            print(f"error: {problem}", file=sys.stderr)
+    config = load_config_for_command(args.config)
+    if config is None:
         return 1
     ports = [p or free_port() for p in (args.tcp_port, args.web_port, args.ws_port)]
     server = RerunServer(*ports, memory_limit=args.memory_limit)

@@ -16,9 +16,8 @@ import json
 import signal
 import sys
 import threading
-import time
 from datetime import datetime
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Tuple
 
 STATUS_TOPIC = "/overtAttention/mode"
 CONFIG_TOPIC = "/overtAttention/recorded_parameters"
@@ -113,14 +112,10 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
 def record_main(argv: List[str], ros_args: List[str]) -> int:
     """Record until SIGINT/SIGTERM or ``--duration``; prints what was written."""
     args = parse_args(argv)
-    from ..config import ConfigError, load_config
+    from ..config import load_config_for_command
 
-    overrides = {"platform": args.platform} if args.platform else None
-    try:
-        config = load_config(args.config, overrides) if args.config else load_config(overrides=overrides)
-    except ConfigError as error:
-        for problem in error.problems:
-            print(f"error: {problem}", file=sys.stderr)
+    config = load_config_for_command(args.config, {"platform": args.platform} if args.platform else None)
+    if config is None:
         return 1
     output = args.output or datetime.now().strftime("overt-attention-%Y%m%d-%H%M%S.bag")
     sys.argv = [sys.argv[0]] + ros_args
