@@ -80,8 +80,11 @@ def _point(x: float, y: float) -> Tuple[int, int]:
 
 
 def _text(image: np.ndarray, text: str, origin: Tuple[int, int], scale: float = 0.45) -> None:
-    """White text with a dark outline, readable on any background."""
-    cv2.putText(image, text, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), 2, cv2.LINE_AA)
+    """White text on a dark box, readable on any background (an outline would drift: Hershey
+    glyphs advance further at a greater thickness)."""
+    (width, height), baseline = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, scale, 1)
+    x, y = origin
+    cv2.rectangle(image, (x - 2, y - height - 2), (x + width + 2, y + baseline), (0, 0, 0), -1)
     cv2.putText(image, text, origin, cv2.FONT_HERSHEY_SIMPLEX, scale, TEXT_RGB, 1, cv2.LINE_AA)
 
 

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, Iterable, Iterator, List, Optional, Tuple, Union
+from typing import Callable, Dict, Iterable, Iterator, List, Optional, Tuple, Union
 
 from .config import Config
 from .controller import AttentionController
-from .events import AttentionEvent, EventTracker, TickRecord
+from .events import AttentionEvent, TickRecord
+from .explain import AttentionObserver
 from .types import Decision, ModeName, Percepts
 
 #: The inputs that wake a tick at once (as in the node).
@@ -83,10 +84,12 @@ class TickResult:
 class OfflineRunner:
     """Feeds arrivals and mode calls, in time order, through a controller; yields every tick."""
 
-    def __init__(self, config: Config, *, stale_after_s: Optional[Dict[str, float]] = None) -> None:
+    def __init__(self, config: Config, *, stale_after_s: Optional[Dict[str, float]] = None,
+                 on_arrival: Optional[Callable[["OfflineRunner", Arrival], None]] = None) -> None:
         self.controller = AttentionController(config)
         self.period_s = 1.0 / float(config.control_rate_hz)
-        self._tracker = EventTracker(stale_after_s)
+        self.observer = AttentionObserver(stale_after_s)
+        self._on_arrival = on_arrival
         self._latest: Dict[str, object] = {}
         self._next_timer_s: Optional[float] = None
         self._last_idle_tick_s = -math.inf
@@ -100,6 +103,8 @@ class OfflineRunner:
                 continue
             if item.value is not None:
                 self._latest[item.role] = item.value
+            if self._on_arrival is not None:
+                self._on_arrival(self, item)
             if item.role in WAKING_ROLES:
                 yield self._tick(item.stamp_s)
 
@@ -114,6 +119,10 @@ class OfflineRunner:
             self._last_idle_tick_s = now_s
             yield self._tick(now_s)
 
+    def snapshot(self) -> Percepts:
+        """The latest inputs, as the next tick will see them."""
+        return self._snapshot()
+
     def _snapshot(self) -> Percepts:
         return Percepts(**{name: self._latest.get(role) for role, name in SNAPSHOT_FIELDS.items()})
 
@@ -121,10 +130,11 @@ class OfflineRunner:
         decision = self.controller.step(self._snapshot(), now_s)
         mode = self.controller.active_mode.name
         pose = self._latest.get("RobotPose")
-        events = self._tracker.observe(TickRecord(now_s, mode, decision.status, decision,
-                                                  base_turning=self.controller.planner.base_active(now_s),
-                                                  heading_rad=pose.theta_rad if pose is not None else 0.0))
-        return TickResult(now_s, mode, decision, tuple(events))
+        heading = pose.theta_rad if pose is not None else 0.0
+        tick = TickRecord(now_s, mode, decision.status, decision,
+                          base_turning=self.controller.planner.base_active(now_s), heading_rad=heading,
+                          choice=getattr(self.controller.active_mode, "target_choice", None))
+        return TickResult(now_s, mode, decision, self.observer.observe(tick, heading).events)
 
 
 def compare_head_goals(replayed: List[Tuple[float, float, float]], recorded: List[Tuple[float, float, float]],

@@ -104,13 +104,29 @@ def test_replay_gives_the_same_decisions_faster_than_real_time(recording):
     assert elapsed_s < length_s / 2.0
 
 
-def test_the_replay_command_prints_the_decisions(recording):
+def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, tmp_path):
+    import imageio_ffmpeg
+    import numpy as np
+    import rosbag
+
+    from overt_attention.debug_images import FOCUS_RGB
+
     bag_path, _ = recording
-    result = subprocess.run(overt_attention("replay", str(bag_path), "--events"), capture_output=True, text=True,
-                            timeout=120, env=child_env())
+    video = tmp_path / "replay.mp4"
+    result = subprocess.run(overt_attention("replay", str(bag_path), "--events", "--video", str(video)),
+                            capture_output=True, text=True, timeout=120, env=child_env())
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
     assert any(re.search(r"social\s+head -> pitch\s+-?\d+\.\d yaw\s+-?\d+\.\d deg", line) for line in lines), result.stdout
     assert any("event" in line and "shift_started" in line for line in lines)
     summary = re.search(r"recorded head goals: (\d+); the same decision \(.*\): (\d+)", result.stdout)
     assert summary and int(summary.group(2)) >= 0.8 * int(summary.group(1)) > 0, result.stdout[-2000:]
+    with rosbag.Bag(str(bag_path)) as bag:
+        images = bag.get_message_count("/naoqi_driver/camera/front/image_raw")
+    reader = imageio_ffmpeg.read_frames(str(video))
+    meta = next(reader)
+    frames = [np.frombuffer(f, dtype=np.uint8).reshape(meta["size"][1], meta["size"][0], 3) for f in reader]
+    assert f"wrote {len(frames)} frames" in result.stdout and 0.9 * images <= len(frames) <= images
+    # once social mode has decided, the focus ring is drawn (green, allowing for the video's compression)
+    ringed = [np.all(np.abs(f.astype(int) - FOCUS_RGB) < 60, axis=2).sum() > 30 for f in frames[len(frames) // 2:]]
+    assert sum(ringed) > 0.8 * len(ringed)

@@ -21,10 +21,12 @@ import rospy
 from ..debug_images import CameraOverlay, render_attention, render_camera, render_saliency
 from ..debug_windows import DebugWindows
 from ..events import TargetChoice, TickRecord
-from ..explain import AttentionObserver, DebugMaps, decision_line, target_point_world
-from ..geometry import CameraModel, head_joint_in_base_m
+from ..explain import (
+    AttentionObserver, DebugMaps, decision_line, face_image_size_of, overlay_for_frame, target_point_world,
+)
+from ..geometry import head_joint_in_base_m
 from ..throttle import Throttle
-from ..types import Decision, HeadPose, ModeName, ModeStatus, Percepts
+from ..types import Decision, ModeName, ModeStatus, Percepts
 from .debug_topics import ATTENTION_IMAGE_TOPIC, CAMERA_IMAGE_TOPIC, DEBUG_IMAGE_RATE_HZ, SALIENCY_IMAGE_TOPIC
 from .explain_publishers import ExplanationPublishers
 
@@ -70,8 +72,7 @@ class NodeExplainer:
         self._job_ready = threading.Event()
         self._errors = 0
         self._error_throttle = Throttle(0.2)
-        size = str(config.value("faceImageSize"))
-        self._face_image_size = None if size == "camera" else tuple(int(v) for v in size.split("x"))
+        self._face_image_size = face_image_size_of(config)
 
     # -- in the tick ------------------------------------------------------------------------
     def after_tick(self, now_s: float, percepts: Percepts, decision: Decision) -> None:
@@ -136,16 +137,8 @@ class NodeExplainer:
         frame = percepts.image
         overlay = None
         if frame is not None:
-            camera = CameraModel.for_camera(self.controller.context.camera, frame.width_px, frame.height_px,
-                                            projection=self.config.camera_projection)
-            history = self.controller.context.history
-            head = history.head_at(frame.stamp_s)
-            heading = history.heading_at(frame.stamp_s)
-            head_pose = head.pose if head is not None else (percepts.joints.pose if percepts.joints else HeadPose(0, 0))
-            heading_rad = heading.theta_rad if heading is not None else (percepts.pose.theta_rad if percepts.pose else 0.0)
-            overlay = self.observer.camera_overlay(frame, camera, head_pose, heading_rad, mode=mode, status=status,
-                                                   faces=percepts.faces, face_image_size=self._face_image_size,
-                                                   sound=percepts.sound)
+            overlay = overlay_for_frame(self.observer, frame, self.controller.context, percepts, mode=mode,
+                                        status=status, face_image_size=self._face_image_size)
         maps = getattr(self.controller.active_mode, "debug_maps", None)
         return RenderJob(frame.stamp_s if frame is not None else now_s, now_s,
                          frame.pixels if frame is not None else None, overlay, maps)

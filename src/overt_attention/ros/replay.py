@@ -19,6 +19,8 @@ import time
 from typing import Dict, Iterator, List, Optional, Tuple, Union
 
 from ..config import DEFAULT_CONFIG_PATH, Config, ConfigError, load_config
+from ..debug_images import render_camera
+from ..explain import face_image_size_of, overlay_for_frame
 from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals
 from . import conversions as conv
 from .recording import CONFIG_TOPIC, STATUS_TOPIC
@@ -123,13 +125,14 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
     parser.add_argument("--config", help="configuration file (default: the one the node ran with)")
     parser.add_argument("--events", action="store_true", help="print the events too")
     parser.add_argument("--quiet", action="store_true", help="print only the summary")
+    parser.add_argument("--video", help="also write the camera with the replayed focus, faces and mode to this .mp4")
     return parser.parse_args(argv)
 
 
-def replay(bag, config: Config, *, events: bool = False, quiet: bool = False,
-           out=sys.stdout) -> Tuple[List[TickResult], List[Tuple[float, float, float]]]:
+def replay(bag, config: Config, *, events: bool = False, quiet: bool = False, out=sys.stdout,
+           video: Optional["ReplayVideo"] = None) -> Tuple[List[TickResult], List[Tuple[float, float, float]]]:
     """Run the bag through the core; prints as it goes; returns the ticks and the replayed head goals."""
-    runner = OfflineRunner(config)
+    runner = OfflineRunner(config, on_arrival=video.on_arrival if video is not None else None)
     ticks: List[TickResult] = []
     goals: List[Tuple[float, float, float]] = []
     for tick in runner.run(read_items(bag, Converter(config))):
@@ -143,6 +146,45 @@ def replay(bag, config: Config, *, events: bool = False, quiet: bool = False,
             for event in tick.events:
                 print(f"{'':10s} event {event.describe()}", file=out)
     return ticks, goals
+
+
+class ReplayVideo:
+    """The camera frames of a replay with the replayed core's overlay, as an H.264 video."""
+
+    def __init__(self, path: str, config: Config) -> None:
+        self.path = path
+        self.frames = 0
+        self._writer = None
+        self._face_image_size = face_image_size_of(config)
+        self._last_stamp_s = -math.inf
+
+    def on_arrival(self, runner: OfflineRunner, arrival: Arrival) -> None:
+        if arrival.role != "Camera" or arrival.value is None or arrival.value.stamp_s <= self._last_stamp_s:
+            return
+        frame = arrival.value
+        self._last_stamp_s = frame.stamp_s
+        controller = runner.controller
+        overlay = overlay_for_frame(runner.observer, frame, controller.context, runner.snapshot(),
+                                    mode=controller.active_mode.name, status=controller.status,
+                                    face_image_size=self._face_image_size)
+        self._write(render_camera(frame.pixels, overlay))
+
+    def _write(self, picture) -> None:
+        import imageio_ffmpeg
+        import numpy as np
+
+        if self._writer is None:
+            height, width = picture.shape[:2]
+            self._writer = imageio_ffmpeg.write_frames(self.path, (width, height), fps=15, codec="libx264",
+                                                       pix_fmt_out="yuv420p", macro_block_size=8, quality=7,
+                                                       ffmpeg_log_level="error")
+            self._writer.send(None)
+        self._writer.send(np.ascontiguousarray(picture))
+        self.frames += 1
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
 
 
 def main(argv: List[str]) -> int:
@@ -161,8 +203,13 @@ def main(argv: List[str]) -> int:
             for problem in error.problems:
                 print(f"error: {problem}", file=sys.stderr)
             return 1
+        video = ReplayVideo(args.video, config) if args.video else None
         started = time.perf_counter()
-        ticks, goals = replay(bag, config, events=args.events, quiet=args.quiet)
+        try:
+            ticks, goals = replay(bag, config, events=args.events, quiet=args.quiet, video=video)
+        finally:
+            if video is not None:
+                video.close()
         elapsed_s = time.perf_counter() - started
         recorded = recorded_head_goals(bag, config)
         length_s = bag.get_end_time() - bag.get_start_time() if bag.get_message_count() else 0.0
@@ -175,4 +222,6 @@ def main(argv: List[str]) -> int:
           f"{math.degrees(GOAL_ANGLE_TOLERANCE_RAD):.1f} deg): {matched}")
     for line in problems[:20]:
         print(f"  differs: {line}")
+    if video is not None:
+        print(f"wrote {video.frames} frames to {video.path}")
     return 0
