@@ -15,6 +15,8 @@ EXPECTED_MD5 = {
     "overt_attention/Status": "14f48fc5467cd57e2fed677327127beb",
     "overt_attention/setMode": "6b429c994e2d4c561fbf8e50b20b7da9",
     "overt_attention/face_detection_msg_file": "a597e3b06c47c64945965f179fe34189",
+    # the project's own events type: a change of its definition changes this on purpose
+    "overt_attention/AttentionEvent": "015c5de28b2efc56fc6a043af1d13254",
     "control_msgs/FollowJointTrajectoryAction": "bc4f9b743838566551c0390c65f1a248",
     "control_msgs/FollowJointTrajectoryActionGoal": "cff5c1d533bf2f82dd0138d57f4304bb",
     "control_msgs/FollowJointTrajectoryGoal": "69636787b6ecbde4d61d711979bc7ecb",
