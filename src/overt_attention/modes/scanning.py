@@ -34,6 +34,8 @@ from ..memory import (
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
 from ..targets import FACE_WIDTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
+from ..events import ScoredTarget, TargetChoice
+from ..explain import DebugMaps
 from .base import Mode, ModeRequest
 
 LOGGER = logging.getLogger(__name__)
@@ -182,6 +184,8 @@ class ScanningMode(Mode):
         self._faces_wait_since_s: Optional[float] = None
         self._next_shift_s = -math.inf
         self._last_now_s: Optional[float] = None
+        self.target_choice: Optional[TargetChoice] = None
+        """The last shift's winner and runner-up with their salience, for the events."""
 
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._reset()
@@ -306,11 +310,41 @@ class ScanningMode(Mode):
             self.memory.attend(yaw_world, pitch, label=label)
         focus = ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
         self.shifts.append(focus)
+        self.target_choice = self._choice(label, salience, direction, winner, boxes, frame)
         self._next_shift_s = now_s + self.settings.dwell_s
         self.state = "dwelling"
         reason = (f"scanning: {label}, salience {salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
                   f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
         return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
+
+    def _choice(self, label: str, salience: float, direction: np.ndarray, winner: Tuple[int, int],
+                boxes: List[FaceBox], frame: "_Frame") -> TargetChoice:
+        """The shift's winner, and the best place outside its memory patch as the runner-up."""
+        final = self.last_map
+        patch_cos = math.cos(math.radians(self.memory.config.patch_radius_deg))
+        outside = frame.rays_world @ np.asarray(direction, dtype=float) < patch_cos
+        runner_up = None
+        if final is not None and outside.any():
+            index = int(np.argmax(np.where(outside, final, -np.inf)))
+            row, col = divmod(index, final.shape[1])
+            if final[row, col] > 0.0:
+                box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
+                name = f"face {box.face.label}" if box is not None else f"map ({col}, {row})"
+                runner_up = ScoredTarget(name, float(final[row, col]), tuple(float(v) for v in frame.rays_world[row, col]))
+        d = tuple(float(v) for v in direction)
+        return TargetChoice(ScoredTarget(label, salience, d), runner_up, "most salient in the scan range")
+
+    @property
+    def debug_maps(self) -> Optional[DebugMaps]:
+        """The latest image's saliency, the map the winner is taken from, habituation and inhibition."""
+        frame = self._frame
+        if frame is None or self.last_map is None:
+            return None
+        penalty, blocked = self.memory.render(frame.rays_world)
+        shift = self.shifts[-1] if self.shifts else None
+        winner = (shift.map_px[1] + 0.5, shift.map_px[0] + 0.5) if shift is not None else None
+        return DebugMaps(saliency=frame.saliency, attention=self.last_map, habituation=penalty, inhibited=blocked,
+                         winner_px=winner)
 
     # -- helpers -------------------------------------------------------------------------------
     def _rays_camera(self, model: CameraModel, map_shape: Tuple[int, int]) -> np.ndarray:
