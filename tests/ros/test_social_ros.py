@@ -92,11 +92,11 @@ class SimRun:
 
     def __init__(self, rospy, scenario: str, *node_params: str) -> None:
         from geometry_msgs.msg import Twist
-        from rosgraph_msgs.msg import Log
         from std_msgs.msg import String
 
         from control_msgs.msg import FollowJointTrajectoryActionGoal
-        from overt_attention.ros.messages import Status, setMode
+        from overt_attention.ros.debug_topics import EVENTS_TOPIC
+        from overt_attention.ros.messages import AttentionEvent, Status, setMode
 
         self.scenario = load_scenario(scenario)
         rospy.set_param("/use_sim_time", True)
@@ -108,7 +108,7 @@ class SimRun:
         self.status = Recorder(rospy, "/overtAttention/mode", Status, self.clock)
         self.goals = Recorder(rospy, TOPICS.head + "/goal", FollowJointTrajectoryActionGoal, self.clock)
         self.wheels = Recorder(rospy, TOPICS.wheels, Twist, self.clock)
-        self.rosout = Recorder(rospy, "/rosout", Log, self.clock)
+        self.events = Recorder(rospy, EVENTS_TOPIC, AttentionEvent, self.clock)
         self.sim = Process(f"sim-{self.scenario.name}", overt_attention(
             "sim", scenario, "--real-time-factor", str(REAL_TIME_FACTOR),
             "--ground-truth-rate", str(GROUND_TRUTH_RATE_HZ)))
@@ -145,14 +145,10 @@ class SimRun:
                         HeadPose(final[names.index("HeadPitch")], final[names.index("HeadYaw")])))
         return out
 
-    def reasons(self) -> List[Tuple[float, str]]:
-        """The node's decision reasons (``verboseMode``) with the simulation time of their decision."""
-        out = []
-        for _, m in self.rosout.all():
-            if m.name == "/overtAttention" and ": social: " in m.msg:
-                text, _, when = m.msg.rpartition(" [decided at ")
-                out.append((float(when.rstrip("] s")), text))
-        return out
+    def target_changes(self) -> List[Tuple[float, str, str]]:
+        """(simulation time of the decision, target id, reason) of the node's ``target_changed`` events."""
+        return [(m.header.stamp.to_sec(), m.target_id, m.reason) for _, m in self.events.all()
+                if m.kind == "target_changed"]
 
     def node_lag_s(self) -> List[float]:
         """How far the node's clock trailed the simulator's when each head goal arrived here."""
@@ -162,7 +158,7 @@ class SimRun:
         wall_s = time.monotonic() - self.wall_start_s
         self.factor = (self.clock.now_s - self.sim_start_s) / wall_s if wall_s > 0 else math.nan
         self.set_mode.close()
-        for recorder in (self.truth, self.status, self.goals, self.wheels, self.rosout):
+        for recorder in (self.truth, self.status, self.goals, self.wheels, self.events):
             recorder.close()
         self.clock.close()
         node_code, sim_code = self.node.stop(), self.sim.stop()
@@ -248,7 +244,7 @@ def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group
     assert reached, "the head never reached the speaker"
     print(f"speaker reached {reached[0] - onset_s:.2f} s after speech onset "
           f"(was {person(at_onset, 'kofi')['angle_from_axis_deg']:.1f} deg away)")
-    decisions = [f"{t:.3f} {reason}" for t, reason in group.reasons() if t <= reached[0]]
+    decisions = [f"{t:.3f} {target}: {reason}" for t, target, reason in group.target_changes() if t <= reached[0]]
     assert reached[0] - onset_s <= 1.0, "the node's decisions up to the reach:\n" + "\n".join(decisions)
     stays = [person(g, "kofi")["angle_from_axis_deg"] for g in truths if reached[0] + 0.2 <= g["stamp_s"] <= onset_s + 3.0]
     assert len(stays) >= 0.9 * GROUND_TRUTH_RATE_HZ * (onset_s + 2.8 - reached[0])
@@ -322,14 +318,9 @@ def test_mutual_gaze_gives_success_within_half_a_second(visitor):
 def test_no_face_switch_faster_than_min_fixation(quiet_group):
     min_fixation_s = float(CONFIG.value("minFixationTime"))
     assert min_fixation_s == pytest.approx(1.5)
-    switches = []  # (simulation time of the decision, face label), from the node's own reasons
-    previous = None
-    for t, reason in quiet_group.reasons():
-        if " wins with " in reason and "; stays" not in reason:
-            label = reason.split(" face ", 1)[1].split(" ", 1)[0]
-            if label != previous:
-                switches.append((t, label))
-                previous = label
+    # (simulation time of the decision, face label), from the node's own target_changed events
+    switches = [(t, target.split(" ", 1)[1]) for t, target, _ in quiet_group.target_changes()
+                if target.startswith("face ")]
     gaps = [b[0] - a[0] for a, b in zip(switches, switches[1:])]
     print(f"quiet group: {len(switches)} switches {[(round(t, 2), n) for t, n in switches]}; "
           f"shortest fixation {min(gaps):.3f} s")

@@ -216,9 +216,7 @@ class OvertAttentionNode:
         self._publish_status()
 
     def _act(self, decision: Decision, now_s: float) -> None:
-        if decision.reason and self.config.verbose:
-            # The tick's own time: the log record's stamp is taken later, after the step.
-            rospy.loginfo("%s: %s [decided at %.3f s]", rospy.get_name(), decision.reason, now_s)
+        # verboseMode's per-decision lines come from the explainer (throttled), with the tick's time.
         if decision.cancel_head and decision.head is None:
             self._pending_goal = None
             if self._head.gh is not None:
