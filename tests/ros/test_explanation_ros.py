@@ -88,6 +88,12 @@ def test_events_in_order_and_every_head_goal_bracketed(system):
     kinds = [e.kind for e in events]
     modes = [e.mode for e in events if e.kind == "mode_changed"]
     assert modes == ["social", "disabled"], kinds
+    # social engages the person (one_person's face label is "1") before its first shift toward them
+    social_events = [e for e in events if e.mode == "social"]
+    first_target = next(i for i, e in enumerate(social_events) if e.kind == "target_changed")
+    first_shift = next(i for i, e in enumerate(social_events) if e.kind == "shift_started")
+    assert first_target < first_shift and social_events[first_target].target_id == "face 1"
+    assert social_events[first_target].score > 0.0 and social_events[first_shift].target_id == "face 1"
     assert len(goals) >= 2  # to the person, and back to the centre
     shifts = [e for e in events if e.kind in ("shift_started", "shift_done")]
     assert [e.kind for e in shifts] == ["shift_started", "shift_done"] * (len(shifts) // 2), [e.kind for e in shifts]

@@ -8,7 +8,8 @@ from typing import Optional
 
 import numpy as np
 
-from ..geometry import point_to_head_angles, world_to_base
+from ..events import ScoredTarget, TargetChoice
+from ..geometry import head_joint_in_base_m, point_to_head_angles, world_to_base
 from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, RobotPose
 from .base import Mode, ModeRequest
 
@@ -55,6 +56,10 @@ class LocationMode(Mode):
         self._turn_end_s = -math.inf
         self.last_goal = None
         self.waiting_for = ()
+        x, y, z = (float(v) for v in self._target_world_m)
+        self.target_choice: Optional[TargetChoice] = None
+        """The requested point as the events' target (no score: nothing competes)."""
+        self._target_id = f"location ({x:.2f}, {y:.2f}, {z:.2f}) m"
 
     @property
     def idle(self) -> bool:
@@ -80,12 +85,19 @@ class LocationMode(Mode):
         safe = self.context.envelope.head.clamp(goal)
         self.last_goal = safe
         saturated = "" if safe == goal else " (saturated at the head's range)"
+        self.target_choice = self._choice(percepts.pose)
         return Decision(
             ModeStatus.DEFAULT,
             gaze=GazeRequest(goal, allow_base=True),
             reason=f"location: yaw {math.degrees(goal.yaw_rad):.1f} deg, pitch {math.degrees(goal.pitch_rad):.1f} deg"
                    f"{saturated}",
         )
+
+    def _choice(self, pose: RobotPose) -> TargetChoice:
+        offset = self._target_world_m - np.array([pose.x_m, pose.y_m, head_joint_in_base_m()[2]])
+        distance = float(np.linalg.norm(offset))
+        direction = tuple(float(v) for v in offset / distance) if distance > 0.0 else None
+        return TargetChoice(ScoredTarget(self._target_id, math.nan, direction, distance), reason="requested point")
 
     def _request(self, pose: RobotPose, now_s: float) -> HeadPose:
         """Head angles to the point relative to the base now, for the motion layer."""
