@@ -181,6 +181,48 @@ def test_debug_camera_only_with_a_subscriber_at_its_rate_with_the_focus_where_th
     cv2.imwrite(str(BUILD / "test-artifacts" / "debug_camera.png"), cv2.cvtColor(frame.pixels, cv2.COLOR_RGB2BGR))
 
 
+def test_scanning_publishes_its_maps_with_attended_places_marked(system, ros_client):
+    rospy = ros_client
+    from sensor_msgs.msg import Image
+
+    from overt_attention.debug_images import HABITUATION_RGB, INHIBITED_RGB
+    from overt_attention.ros import conversions as conv
+    from overt_attention.ros.debug_topics import ATTENTION_IMAGE_TOPIC, SALIENCY_IMAGE_TOPIC
+
+    start = time.monotonic()
+    _mode(system, "scanning")
+    saliency = TopicWatcher(rospy, SALIENCY_IMAGE_TOPIC, Image)
+    attention = TopicWatcher(rospy, ATTENTION_IMAGE_TOPIC, Image)
+    try:
+        def marked() -> bool:
+            latest = attention.latest()
+            if latest is None:
+                return False
+            pixels = conv.image_from_msg(latest, 0.0).pixels.astype(int)
+            tinted = [np.all(np.abs(pixels - np.array(colour)) < 90, axis=2).sum() for colour in (HABITUATION_RGB,
+                                                                                                 INHIBITED_RGB)]
+            return max(tinted) > 100
+
+        wait_until(marked, 30, "the attention map never showed an attended place")
+        assert saliency.latest() is not None
+        shown = conv.image_from_msg(saliency.latest(), 0.0).pixels
+        assert shown.shape[1] >= 320 and shown.std() > 5.0  # a map, scaled up, not a flat picture
+        import cv2
+
+        from conftest import BUILD
+
+        (BUILD / "test-artifacts").mkdir(parents=True, exist_ok=True)
+        for name, watcher in (("saliency", saliency), ("attention", attention)):
+            pixels = conv.image_from_msg(watcher.latest(), 0.0).pixels
+            cv2.imwrite(str(BUILD / "test-artifacts" / f"debug_{name}.png"), cv2.cvtColor(pixels, cv2.COLOR_RGB2BGR))
+        shifts = [e for e in system.events.since(start) if e.kind == "target_changed" and e.mode == "scanning"]
+        assert shifts and shifts[-1].score > 0.0 and shifts[-1].runner_up_id
+    finally:
+        saliency.close()
+        attention.close()
+        _mode(system, "disabled")
+
+
 def test_verbose_without_a_display_notes_it_once_and_runs(system):
     log = system.node.log()
     assert log.count("no display (DISPLAY is not set)") == 1, log[-3000:]
