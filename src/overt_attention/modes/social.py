@@ -36,9 +36,8 @@ from ..social_saliency import (
 )
 from ..targets import base_turn_since, face_camera_model, face_target, heading_now_rad, sound_target
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
-from ..events import ScoredTarget, TargetChoice, gaze_direction_world
-from ..explain import DebugMaps
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
+from .social_choice import SocialChoice
 
 LOGGER = logging.getLogger(__name__)
 
@@ -180,11 +179,11 @@ class SocialMode(Mode):
         self._avert_until_s = -math.inf
         self._avert_side = 1.0
         self.waiting_for = ()
-        self.target_choice: Optional[TargetChoice] = None
-        """The engaged target and the runner-up with their scores, for the events (see :mod:`..events`)."""
-        self.debug_maps: Optional[DebugMaps] = None
-        """The last social saliency map and its winner, for the debug images."""
-        self._scores: Dict[str, float] = {}
+        self.choice, self.target_choice = SocialChoice(), None  # for the events and the debug images
+
+    @property
+    def debug_maps(self):
+        return self.choice.debug_maps
 
     def exit(self, now_s: float) -> None:
         self.target = None
@@ -224,22 +223,8 @@ class SocialMode(Mode):
         reason = "; ".join(part for part in (reason, aversion_reason) if part)
         if status is ModeStatus.SUCCESS and reason:
             reason += "; engaged visitor (mutual gaze)"
-        self.target_choice = self._choice(reason, now_s)
+        self.target_choice = self.choice.choice(self.target, self._heading_now(now_s), reason)
         return Decision(status, gaze=gaze, reason=f"social: {reason}" if reason else "")
-
-    def _choice(self, reason: str, now_s: float) -> TargetChoice:
-        """The engaged target as the events report it: id, the last decision's scores, world direction."""
-        target = self.target
-        if target is None:
-            return TargetChoice(None, reason=reason or "nobody to attend")
-        target_id = _target_id(target.kind, target.label)
-        others = [ScoredTarget(key, value) for key, value in self._scores.items() if key != target_id]
-        runner_up = max(others, key=lambda c: c.score, default=None)
-        direction = gaze_direction_world(target.pose, self._heading_now(now_s))
-        distance = target.distance_m if math.isfinite(target.distance_m) else None
-        winner = ScoredTarget(target_id, self._scores.get(target_id, math.nan), direction, distance)
-        return TargetChoice(winner, runner_up, reason, tuple(sorted(
-            [ScoredTarget(k, v) for k, v in self._scores.items()], key=lambda c: -c.score)))
 
     # -- inputs --------------------------------------------------------------------------------
     def _fresh_faces(self, percepts: Percepts, now_s: float) -> Optional[FaceFrame]:
@@ -460,11 +445,8 @@ class SocialMode(Mode):
         salience, owner, band = social_saliency_map((model.height_px, model.width_px), map_faces,
                                                     voice_columns_px=columns, voice_salience=VOICE_WEIGHT * voice_factor)
         win = winner_take_all(salience, owner, band)
-        self._scores = {_target_id("face", c.label): float(salience[owner == i].max(initial=0.0))
-                        for i, c in enumerate(self._view)}
-        if columns is not None:
-            self._scores["voice"] = float(salience[owner == VOICE_OWNER].max(initial=0.0))
-        self.debug_maps = DebugMaps(saliency=salience, winner_px=(win.x_px, win.y_px) if win else None)
+        self.choice.scored([c.label for c in self._view], salience, owner, columns is not None,
+                           (win.x_px, win.y_px) if win else None)
         if win is None:  # cannot happen with faces in view; keep the engagement
             return self._engage_face(self._view[0], now_s, why="saliency: empty map")
         outside = "" if voice is None or columns is not None else ", voice outside the view ignored"
@@ -585,11 +567,6 @@ class SocialMode(Mode):
         depth = f"depth {candidate.depth_m:.2f} m{' (from box size)' if candidate.depth_estimated else ''}"
         gaze = ", mutual gaze" if candidate.mutual_gaze else ""
         return f"yaw {math.degrees(candidate.pose.yaw_rad):.1f} deg, {depth}{gaze}"
-
-
-def _target_id(kind: str, label: str) -> str:
-    """A target's id in the events: ``face LABEL`` or ``voice``."""
-    return "voice" if kind == "voice" else f"face {label or '?'}"
 
 
 def _wrap(angle_rad: float) -> float:
