@@ -179,8 +179,8 @@ def decision_line(now_s: float, mode: ModeName, decision: Decision, choice: Opti
         more = len(choice.candidates) - max_candidates
         parts.append(f"candidates {shown}" + (f" (+{more})" if more > 0 else ""))
     if choice is not None and choice.winner is not None:
-        parts.append(f"winner {choice.winner.target_id}" + (f" ({choice.reason})" if choice.reason else ""))
-    elif decision.reason:
+        parts.append(f"winner {choice.winner.target_id}")
+    if decision.reason:
         parts.append(decision.reason)
     parts.append(_motion_text(decision))
     ages = ", ".join(f"{name} {'-' if age is None else f'{age:.2f}s'}" for name, age in ages_s.items())

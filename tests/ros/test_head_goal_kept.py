@@ -28,7 +28,12 @@ def test_a_goal_kept_for_a_late_action_server_is_sent_to_start_on_arrival(ros_cl
     from geometry_msgs.msg import Pose2D
     from sensor_msgs.msg import JointState
 
-    node = Process("node-late-server", overt_attention("node", "_verboseMode:=true"))
+    from conftest import TopicWatcher
+    from overt_attention.ros.debug_topics import EVENTS_TOPIC
+    from overt_attention.ros.messages import AttentionEvent
+
+    node = Process("node-late-server", overt_attention("node"))
+    events = TopicWatcher(ros_client, EVENTS_TOPIC, AttentionEvent)
     joints = ros_client.Publisher("/joint_states", JointState, queue_size=10)
     pose = ros_client.Publisher("/robotLocalization/pose", Pose2D, queue_size=10)
     received = []
@@ -45,7 +50,7 @@ def test_a_goal_kept_for_a_late_action_server_is_sent_to_start_on_arrival(ros_cl
 
         assert set_mode("location", 3.0, 1.0, 1.2).mode_set_success == 1
         deadline = time.monotonic() + 20
-        while "shift to (" not in node.log():  # the location goal is planned (verbose reason)
+        while not any(e.kind == "shift_started" for e in events.since(0)):  # the location goal is planned
             assert time.monotonic() < deadline, "the node planned nothing\n" + node.log()
             publish_inputs()
             time.sleep(0.05)
@@ -74,5 +79,6 @@ def test_a_goal_kept_for_a_late_action_server_is_sent_to_start_on_arrival(ros_cl
             server.stop()
         joints.unregister()
         pose.unregister()
+        events.close()
         code = node.stop()
     assert code == 0, node.log()

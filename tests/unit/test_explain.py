@@ -99,9 +99,10 @@ def test_the_decision_line_says_candidates_winner_motion_and_ages():
                                  "the voice's face")
     assert (choice.winner.target_id, choice.runner_up.target_id) == ("alice", "bob")
     head = HeadTrajectory(1.0, (TrajectoryPoint(0.0, -0.2, 0.0), TrajectoryPoint(0.5, -0.1, math.radians(20.0))))
-    decision = Decision(ModeStatus.DEFAULT, head=head, base=BaseRotation(angle_rad=math.radians(-30.0)))
+    decision = Decision(ModeStatus.DEFAULT, head=head, base=BaseRotation(angle_rad=math.radians(-30.0)),
+                        reason="social: the voice's face")
     line = decision_line(1.0, ModeName.SOCIAL, decision, choice, {"joints": 0.012, "faces": 0.134, "sound": None})
-    assert line == ("1.000 social | candidates alice 0.91, bob 0.42, x nan | winner alice (the voice's face) | "
+    assert line == ("1.000 social | candidates alice 0.91, bob 0.42, x nan | winner alice | social: the voice's face | "
                     "head -> pitch -5.7 yaw 20.0 deg in 0.50 s, base turn -30.0 deg | "
                     "ages joints 0.01s, faces 0.13s, sound -")
     bare = decision_line(2.0, ModeName.SCANNING, Decision(ModeStatus.WORKING, reason="dwell"), None, {})
