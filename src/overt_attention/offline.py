@@ -162,3 +162,20 @@ def compare_head_goals(replayed: List[Tuple[float, float, float]], recorded: Lis
             problems.append(f"replayed goal at {t:.3f} s has no recorded partner")
     problems += [f"recorded goal at {r[0]:.3f} s has no replayed partner" for r in recorded[j:]]
     return matched, problems
+
+
+def compare_targets(replayed: List[Tuple[float, str]], recorded: List[Tuple[float, str]], *,
+                    time_tolerance_s: float) -> Tuple[int, List[str]]:
+    """Match target changes (time, target id) in order; returns the matches and a line per mismatch."""
+    matched, problems = 0, []
+    for k in range(max(len(replayed), len(recorded))):
+        if k >= len(replayed):
+            problems.append(f"recorded {recorded[k][1]} at {recorded[k][0]:.3f} s has no replayed partner")
+        elif k >= len(recorded):
+            problems.append(f"replayed {replayed[k][1]} at {replayed[k][0]:.3f} s has no recorded partner")
+        elif replayed[k][1] != recorded[k][1] or abs(replayed[k][0] - recorded[k][0]) > time_tolerance_s:
+            problems.append(f"change {k}: replayed {replayed[k][1]} at {replayed[k][0]:.3f} s, "
+                            f"recorded {recorded[k][1]} at {recorded[k][0]:.3f} s")
+        else:
+            matched += 1
+    return matched, problems

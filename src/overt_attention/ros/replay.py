@@ -21,10 +21,15 @@ from typing import Dict, Iterator, List, Optional, Tuple, Union
 from ..config import DEFAULT_CONFIG_PATH, Config, ConfigError, load_config
 from ..debug_images import render_camera
 from ..explain import face_image_size_of, overlay_for_frame
-from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals
+from ..events import EventKind
+from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals, compare_targets
 from . import conversions as conv
 from .recording import CONFIG_TOPIC, STATUS_TOPIC
 
+#: A replayed and a recorded change of target this close in time are the same decision: a change is
+#: decided on a face message, and the replay may take it one message later or earlier than the node
+#: (face messages come at 5 Hz or more).
+TARGET_TIME_TOLERANCE_S = 0.25
 #: A replayed and a recorded goal this close in time and in aim are the same decision. The node's
 #: ticks and snapshots differ from the replay's by the few milliseconds its messages and timer take
 #: (a joint state more or less in a snapshot), which moves a goal for a walking person by a tick
@@ -117,6 +122,18 @@ def recorded_head_goals(bag, config: Config) -> List[Tuple[float, float, float]]
         when = t.to_sec() if stamp.is_zero() else stamp.to_sec()
         goals.append((when, final[names.index("HeadPitch")], final[names.index("HeadYaw")]))
     return goals
+
+
+def recorded_target_changes(bag) -> List[Tuple[float, str]]:
+    """(time, target id) of the node's ``target_changed`` events during the recording."""
+    from .debug_topics import EVENTS_TOPIC
+
+    return [(msg.header.stamp.to_sec(), msg.target_id) for _topic, msg, _t in bag.read_messages(topics=[EVENTS_TOPIC])
+            if msg.kind == EventKind.TARGET_CHANGED.value]
+
+
+def replayed_target_changes(ticks: List[TickResult]) -> List[Tuple[float, str]]:
+    return [(e.stamp_s, e.target_id) for tick in ticks for e in tick.events if e.kind is EventKind.TARGET_CHANGED]
 
 
 def parse_args(argv: List[str]) -> argparse.Namespace:
@@ -212,15 +229,20 @@ def main(argv: List[str]) -> int:
                 video.close()
         elapsed_s = time.perf_counter() - started
         recorded = recorded_head_goals(bag, config)
+        recorded_targets = recorded_target_changes(bag)
         length_s = bag.get_end_time() - bag.get_start_time() if bag.get_message_count() else 0.0
     matched, problems = compare_head_goals(goals, recorded, time_tolerance_s=GOAL_TIME_TOLERANCE_S,
                                            angle_tolerance_rad=GOAL_ANGLE_TOLERANCE_RAD)
+    targets = replayed_target_changes(ticks)
+    same_targets, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=TARGET_TIME_TOLERANCE_S)
     speed = length_s / elapsed_s if elapsed_s > 0 else math.inf
     print(f"replayed {length_s:.1f} s of recording in {elapsed_s:.2f} s ({speed:.1f}x real time): "
           f"{len(ticks)} ticks, {len(goals)} head goals")
     print(f"recorded head goals: {len(recorded)}; the same decision (within {GOAL_TIME_TOLERANCE_S:.2f} s and "
           f"{math.degrees(GOAL_ANGLE_TOLERANCE_RAD):.1f} deg): {matched}")
-    for line in problems[:20]:
+    print(f"recorded target changes: {len(recorded_targets)}; the same (in order, within "
+          f"{TARGET_TIME_TOLERANCE_S:.2f} s): {same_targets}")
+    for line in (target_problems + problems)[:20]:
         print(f"  differs: {line}")
     if video is not None:
         print(f"wrote {video.frames} frames to {video.path}")
