@@ -216,11 +216,13 @@ class EventTracker:
         winner = choice.winner
         if winner is None:
             if self._target is not None:
-                events.append(self._event(tick, EventKind.TARGET_LOST, self._target, choice.reason or "no target"))
+                reason = choice.reason or tick.decision.reason or "no target"
+                events.append(self._event(tick, EventKind.TARGET_LOST, self._target, reason))
             self._target = None
             return
         if self._target is None or winner.target_id != self._target.target_id:
-            events.append(self._event(tick, EventKind.TARGET_CHANGED, winner, choice.reason, choice.runner_up))
+            reason = choice.reason or tick.decision.reason
+            events.append(self._event(tick, EventKind.TARGET_CHANGED, winner, reason, choice.runner_up))
         self._target = winner
 
     def _head(self, tick: TickRecord, events: List[AttentionEvent]) -> None:

@@ -37,7 +37,7 @@ from ..social_saliency import (
 from ..targets import base_turn_since, face_camera_model, face_target, heading_now_rad, sound_target
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
-from .social_choice import SocialChoice
+from .social_choice import SocialExplanation
 
 LOGGER = logging.getLogger(__name__)
 
@@ -122,7 +122,7 @@ class Win:
     voice: bool
 
 
-class SocialMode(Mode):
+class SocialMode(SocialExplanation, Mode):
     """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
 
     name = ModeName.SOCIAL
@@ -179,11 +179,6 @@ class SocialMode(Mode):
         self._avert_until_s = -math.inf
         self._avert_side = 1.0
         self.waiting_for = ()
-        self.choice, self.target_choice = SocialChoice(), None  # for the events and the debug images
-
-    @property
-    def debug_maps(self):
-        return self.choice.debug_maps
 
     def exit(self, now_s: float) -> None:
         self.target = None
@@ -223,7 +218,6 @@ class SocialMode(Mode):
         reason = "; ".join(part for part in (reason, aversion_reason) if part)
         if status is ModeStatus.SUCCESS and reason:
             reason += "; engaged visitor (mutual gaze)"
-        self.target_choice = self.choice.choice(self.target, self._heading_now(now_s), reason)
         return Decision(status, gaze=gaze, reason=f"social: {reason}" if reason else "")
 
     # -- inputs --------------------------------------------------------------------------------
@@ -445,8 +439,7 @@ class SocialMode(Mode):
         salience, owner, band = social_saliency_map((model.height_px, model.width_px), map_faces,
                                                     voice_columns_px=columns, voice_salience=VOICE_WEIGHT * voice_factor)
         win = winner_take_all(salience, owner, band)
-        self.choice.scored([c.label for c in self._view], salience, owner, columns is not None,
-                           (win.x_px, win.y_px) if win else None)
+        self.choice.scored([c.label for c in self._view], salience, owner, columns is not None, win)
         if win is None:  # cannot happen with faces in view; keep the engagement
             return self._engage_face(self._view[0], now_s, why="saliency: empty map")
         outside = "" if voice is None or columns is not None else ", voice outside the view ignored"
