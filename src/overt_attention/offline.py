@@ -23,8 +23,13 @@ WAKING_ROLES = ("FaceDetection", "SoundLocalization")
 #: The roles of the snapshot's fields.
 SNAPSHOT_FIELDS = {"JointStates": "joints", "FaceDetection": "faces", "SoundLocalization": "sound",
                    "RobotPose": "pose", "Camera": "image"}
-#: As in the node: with nothing to do, timer ticks run at this rate only.
+#: As in the node's loop (``ros/loop.py``): with nothing to do, timer ticks run at this rate only,
+#: and ticks woken by a face or sound message come at most once per ``MIN_WOKEN_INTERVAL_S``.
 IDLE_RATE_HZ = 5.0
+MIN_WOKEN_INTERVAL_S = 0.01
+#: As in the node's inputs (``ros/inputs.py``): an input older than this is left out of a snapshot.
+MAX_INPUT_AGE_S = {"JointStates": 1.0, "FaceDetection": 2.0, "SoundLocalization": 2.0, "RobotPose": 1.0,
+                   "Camera": 2.0}
 
 
 @dataclass(frozen=True)
@@ -90,46 +95,55 @@ class OfflineRunner:
         self.period_s = 1.0 / float(config.control_rate_hz)
         self.observer = AttentionObserver(stale_after_s)
         self._on_arrival = on_arrival
-        self._latest: Dict[str, object] = {}
+        self._latest: Dict[str, Tuple[float, object]] = {}
         self._next_timer_s: Optional[float] = None
-        self._last_idle_tick_s = -math.inf
+        self._woken_at_s: Optional[float] = None
+        self._last_step_s = -math.inf
 
     def run(self, items: Iterable[Union[Arrival, ModeCall]]) -> Iterator[TickResult]:
         """All ticks up to the last item's time (items must come in time order)."""
         for item in items:
-            yield from self._timer_ticks_until(item.stamp_s)
+            yield from self._ticks_until(item.stamp_s)
             if isinstance(item, ModeCall):
                 self.controller.set_mode(item.state, item.location_m)
                 continue
             if item.value is not None:
-                self._latest[item.role] = item.value
+                self._latest[item.role] = (item.stamp_s, item.value)
             if self._on_arrival is not None:
                 self._on_arrival(self, item)
-            if item.role in WAKING_ROLES:
-                yield self._tick(item.stamp_s)
+            if item.role in WAKING_ROLES and self._woken_at_s is None:
+                self._woken_at_s = max(item.stamp_s, self._last_step_s + MIN_WOKEN_INTERVAL_S)
+                yield from self._ticks_until(item.stamp_s)
 
-    def _timer_ticks_until(self, stamp_s: float) -> Iterator[TickResult]:
+    def _ticks_until(self, stamp_s: float) -> Iterator[TickResult]:
+        """The timer's ticks and a woken tick due at or before ``stamp_s``, in time order."""
         if self._next_timer_s is None:
             self._next_timer_s = stamp_s
-        while self._next_timer_s <= stamp_s:
-            now_s = self._next_timer_s
-            self._next_timer_s += self.period_s
-            if self.controller.idle and now_s - self._last_idle_tick_s < 1.0 / IDLE_RATE_HZ:
-                continue
-            self._last_idle_tick_s = now_s
+        while True:
+            woken = self._woken_at_s is not None and self._woken_at_s <= min(self._next_timer_s, stamp_s)
+            if woken:
+                now_s, self._woken_at_s = self._woken_at_s, None
+            elif self._next_timer_s <= stamp_s:
+                now_s = self._next_timer_s
+                self._next_timer_s += self.period_s
+                if self.controller.idle and now_s - self._last_step_s < 1.0 / IDLE_RATE_HZ:
+                    continue
+            else:
+                return
+            self._last_step_s = now_s
             yield self._tick(now_s)
 
-    def snapshot(self) -> Percepts:
-        """The latest inputs, as the next tick will see them."""
-        return self._snapshot()
-
-    def _snapshot(self) -> Percepts:
-        return Percepts(**{name: self._latest.get(role) for role, name in SNAPSHOT_FIELDS.items()})
+    def snapshot(self, now_s: float = math.inf) -> Percepts:
+        """The inputs a tick at ``now_s`` sees: the latest of each, unless older than its age limit."""
+        fields = {name: self._latest[role][1] for role, name in SNAPSHOT_FIELDS.items()
+                  if role in self._latest and now_s - self._latest[role][0] <= MAX_INPUT_AGE_S[role]}
+        return Percepts(**fields)
 
     def _tick(self, now_s: float) -> TickResult:
-        decision = self.controller.step(self._snapshot(), now_s)
+        percepts = self.snapshot(now_s)
+        decision = self.controller.step(percepts, now_s)
         mode = self.controller.active_mode.name
-        pose = self._latest.get("RobotPose")
+        pose = percepts.pose
         heading = pose.theta_rad if pose is not None else 0.0
         tick = TickRecord(now_s, mode, decision.status, decision,
                           base_turning=self.controller.planner.base_active(now_s), heading_rad=heading,

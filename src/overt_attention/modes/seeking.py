@@ -16,10 +16,12 @@ the person with ordinary gaze requests.
 
 from __future__ import annotations
 
+import enum
 import logging
 import math
+from collections import deque
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Tuple
+from typing import Deque, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -51,6 +53,9 @@ from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 
 LOGGER = logging.getLogger(__name__)
 
+#: How many of the latest planned shifts the mode keeps in :attr:`SeekingMode.visits` (bounded memory).
+VISITS_KEPT = 256
+
 #: Heading error at which a base turn counts as done.
 TURN_DONE_TOLERANCE_RAD = math.radians(3.0)
 #: Extra time allowed beyond a planned turn before the mode goes on anyway.
@@ -62,6 +67,21 @@ CONFIRMATION_GAP_S = 0.5
 YAW_MARGIN_RAD = math.radians(2.0)
 #: Sample period of the head-range check of a planned motion.
 CHECK_PERIOD_S = 0.02
+
+
+class SeekState(str, enum.Enum):
+    """The states of :class:`SeekingMode` (the value is the name used in logs and tests)."""
+
+    START = "start"
+    """Waiting for the first joint state; then the first shift is planned."""
+    SWEEP = "sweep"
+    """Visiting the yaw list, fixating each yaw; a base turn between sweeps."""
+    RETURN = "return"
+    """The last turn back to the start heading, the head centring."""
+    FOUND = "found"
+    """SUCCESS: following the person found."""
+    FAILED = "failed"
+    """FAILURE, final until the next request."""
 
 
 @dataclass(frozen=True)
@@ -148,7 +168,7 @@ class SeekingMode(Mode):
         super().__init__(context)
         self.settings = SeekSettings.from_config(context.config)
         self.motion_config = motion_config_from(context.config)
-        self._state = "start"
+        self._state = SeekState.START
         self._start_s = 0.0
         self._start_heading_rad: Optional[float] = None
         self._sweep = 0
@@ -164,9 +184,9 @@ class SeekingMode(Mode):
         self._last_face_stamp_s: Optional[float] = None
         self._runs: Dict[str, Tuple[float, float]] = {}
         self._found_label: Optional[str] = None
-        self.visits: List[Tuple[float, int, int, float]] = []
+        self.visits: Deque[Tuple[float, int, int, float]] = deque(maxlen=VISITS_KEPT)
         """(time, sweep, yaw index, head yaw goal) of every shift planned (for tests and the log)."""
-        self.arrivals: List[float] = []
+        self.arrivals: Deque[float] = deque(maxlen=VISITS_KEPT)
         """When the gaze of each shift in :attr:`visits` arrives (its fixation starts)."""
         self.result_s: Optional[float] = None
         """When SUCCESS or FAILURE was decided."""
@@ -193,10 +213,10 @@ class SeekingMode(Mode):
 
     @property
     def idle(self) -> bool:
-        return self._state == "failed" and not self._stop_pending and not self._streaming
+        return self._state is SeekState.FAILED and not self._stop_pending and not self._streaming
 
     @property
-    def state(self) -> str:
+    def state(self) -> "SeekState":
         return self._state
 
     def _take_pending_stop(self) -> Optional[BaseRotation]:
@@ -211,9 +231,9 @@ class SeekingMode(Mode):
 
     # -- the tick ------------------------------------------------------------------------------
     def step(self, percepts: Percepts, now_s: float) -> Decision:
-        if self._state == "failed":
+        if self._state is SeekState.FAILED:
             return self._with_base(Decision(ModeStatus.FAILURE), now_s)
-        if self._state == "found":
+        if self._state is SeekState.FOUND:
             return self._follow(percepts, now_s)
         if self._start_heading_rad is None and percepts.pose is not None:
             self._start_heading_rad = percepts.pose.theta_rad
@@ -221,17 +241,17 @@ class SeekingMode(Mode):
             return self._succeed(percepts, now_s)
         if self.settings.timeout_s is not None and now_s - self._start_s >= self.settings.timeout_s:
             return self._fail(now_s, f"seeking: no mutual gaze within seekTimeout {self.settings.timeout_s:g} s", percepts)
-        if self._state == "start":
+        if self._state is SeekState.START:
             if percepts.joints is None:
                 self.waiting_for = ("JointStates",)
                 return self._with_base(Decision(ModeStatus.WORKING, reason="seeking: waiting for the head's joint state"),
                                        now_s)
             self.waiting_for = ()
             self._motion = None
-            self._state = "sweep"
+            self._state = SeekState.SWEEP
             head = self._plan_shift(self._target_pose(0), now_s, percepts)
             return self._with_base(Decision(ModeStatus.WORKING, head=head, reason=self._visit_reason()), now_s)
-        if self._state == "return":
+        if self._state is SeekState.RETURN:
             return self._returning(percepts, now_s)
         return self._sweeping(percepts, now_s)
 
@@ -261,7 +281,7 @@ class SeekingMode(Mode):
         if self.settings.rotations == 0:
             return self._fail(now_s, "seeking: the sweep found no mutual gaze (no base turns configured)", percepts)
         base = self._begin_turn(0, percepts, now_s)
-        self._state = "return"
+        self._state = SeekState.RETURN
         self._motion = None
         head = self._plan_shift(CENTRE_POSE, now_s, percepts, stabilise=False)
         decision = Decision(ModeStatus.WORKING, head=head, base=base,
@@ -420,7 +440,7 @@ class SeekingMode(Mode):
     # -- results -------------------------------------------------------------------------------
     def _fail(self, now_s: float, reason: str, percepts: Percepts, *, returned: bool = False) -> Decision:
         """Report FAILURE for good; unless ``returned`` (the last turn done, the head centred), stop and centre."""
-        self._state = "failed"
+        self._state = SeekState.FAILED
         self.result_s = now_s
         self._runs = {}
         LOGGER.info("%s", reason)
@@ -435,7 +455,7 @@ class SeekingMode(Mode):
         return Decision(ModeStatus.FAILURE, head=head, base=base, reason=reason)
 
     def _succeed(self, percepts: Percepts, now_s: float) -> Decision:
-        self._state = "found"
+        self._state = SeekState.FOUND
         self.result_s = now_s
         LOGGER.info("seeking: mutual gaze with face %s confirmed", self._found_label)
         return self._follow(percepts, now_s, first=True)
@@ -455,10 +475,10 @@ class SeekingMode(Mode):
         face = self._person(frame)
         if face is None:
             return self._with_base(Decision(ModeStatus.SUCCESS, reason="seeking: found; the person is out of view"), now_s)
-        target = face_target(face, frame.stamp_s, self.context, percepts)
+        target = face_target(face, frame.stamp_s, self.context, percepts, now_s=now_s)
         if target is None:
             return self._with_base(Decision(ModeStatus.SUCCESS), now_s)
-        pose = self._base_relative_now(target.pose, frame.stamp_s, percepts)
+        pose = target.pose  # relative to the base now: the turn since the capture is already taken out
         reason = (f"seeking: following face {face.label} (mutual gaze, depth {target.depth_m:.2f} m"
                   f"{' estimated' if target.depth_estimated else ''})")
         if self._turn is not None and now_s < self._turn.end_s:
@@ -469,11 +489,3 @@ class SeekingMode(Mode):
             return self._with_base(Decision(ModeStatus.SUCCESS, head=head, reason=reason), now_s)
         self._motion = None
         return self._with_base(Decision(ModeStatus.SUCCESS, gaze=GazeRequest(pose, allow_base=True), reason=reason), now_s)
-
-    def _base_relative_now(self, pose: HeadPose, stamp_s: float, percepts: Percepts) -> HeadPose:
-        """A head pose relative to the base at ``stamp_s``, re-expressed relative to the base now."""
-        then = self.context.history.heading_at(stamp_s)
-        if then is None or percepts.pose is None:
-            return pose
-        turned = wrap_angle_rad(percepts.pose.theta_rad - then.theta_rad)
-        return HeadPose(pose.pitch_rad, wrap_angle_rad(pose.yaw_rad - turned))

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass
-from typing import Dict, Optional
+from typing import Dict, Mapping, Optional
 
 import numpy as np
 import rospy
@@ -32,8 +32,11 @@ from .explain_publishers import ExplanationPublishers
 
 #: Verbose decision lines: at most this many a second (the rest are counted and the count shown).
 VERBOSE_LINES_HZ = 2.0
-#: An input whose latest message is older than this (seconds) is reported stale by an event.
-STALE_AFTER_S = {"joints": 1.0, "pose": 1.0, "image": 2.0}
+#: The inputs whose staleness is reported by an event (snapshot fields, by their topic role):
+#: those that stream; faces and sound come only when there is something to report.
+STALE_WATCHED = {"JointStates": "joints", "RobotPose": "pose", "Camera": "image"}
+#: Their age limits when the node gives none (seconds).
+STALE_AFTER_S = {"JointStates": 1.0, "RobotPose": 1.0, "Camera": 2.0}
 _SNAPSHOT_STAMPS = ("joints", "faces", "sound", "pose", "image")
 
 
@@ -58,10 +61,12 @@ def input_ages_s(percepts: Percepts, now_s: float) -> Dict[str, Optional[float]]
 class NodeExplainer:
     """Everything the node says about its choices; see the module docstring for the threads."""
 
-    def __init__(self, config, controller, *, rate_hz: float = DEBUG_IMAGE_RATE_HZ) -> None:
+    def __init__(self, config, controller, *, rate_hz: float = DEBUG_IMAGE_RATE_HZ,
+                 stale_after_s: Optional[Mapping[str, float]] = None) -> None:
         self.config = config
         self.controller = controller
-        self.observer = AttentionObserver(STALE_AFTER_S)
+        limits = dict(STALE_AFTER_S, **(stale_after_s or {}))
+        self.observer = AttentionObserver({field: limits[role] for role, field in STALE_WATCHED.items()})
         self.publishers = ExplanationPublishers(rate_hz)
         self.verbose = bool(config.verbose)
         self.windows = DebugWindows(self.verbose, lambda text: rospy.loginfo("%s: %s", rospy.get_name(), text))
@@ -75,25 +80,27 @@ class NodeExplainer:
         self._face_image_size = face_image_size_of(config)
 
     # -- in the tick ------------------------------------------------------------------------
-    def after_tick(self, now_s: float, percepts: Percepts, decision: Decision) -> None:
+    def after_tick(self, now_s: float, percepts: Percepts, decision: Decision,
+                   ages_s: Optional[Mapping[str, Optional[float]]] = None) -> None:
         """Observe one tick and publish its events; call under the node's lock, after the step.
 
         Nothing it raises reaches the tick: an explanation that fails is logged (throttled) and
         the control goes on.
         """
         try:
-            self._after_tick(now_s, percepts, decision)
+            self._after_tick(now_s, percepts, decision, ages_s)
         except Exception as error:  # the explanation must never stop or disturb the control
             self._errors += 1
             if self._error_throttle.ready(now_s):
                 rospy.logerr("%s: explanation failed (%d so far): %s: %s", rospy.get_name(), self._errors,
                              type(error).__name__, error)
 
-    def _after_tick(self, now_s: float, percepts: Percepts, decision: Decision) -> None:
+    def _after_tick(self, now_s: float, percepts: Percepts, decision: Decision,
+                    ages_s: Optional[Mapping[str, Optional[float]]]) -> None:
         controller = self.controller
         mode = controller.active_mode.name
         choice = self._choice()
-        ages = input_ages_s(percepts, now_s)
+        ages = dict(ages_s) if ages_s is not None else input_ages_s(percepts, now_s)
         heading = percepts.pose.theta_rad if percepts.pose is not None else 0.0
         tick = TickRecord(now_s, mode, decision.status, decision, base_turning=self._base_turning(now_s),
                           input_ages_s=ages, choice=choice, heading_rad=heading)
@@ -144,17 +151,6 @@ class NodeExplainer:
                          frame.pixels if frame is not None else None, overlay, maps)
 
     # -- on the render thread -----------------------------------------------------------------
-    def render_loop(self, stopping) -> None:
-        """The render thread's body: iterations until ``stopping()``; nothing raised ends it."""
-        while not stopping():
-            try:
-                self.render_iteration()
-            except Exception as error:
-                self._errors += 1
-                if self._error_throttle.ready(rospy.get_time()):
-                    rospy.logerr("%s: rendering the debug images failed (%d so far): %s: %s", rospy.get_name(),
-                                 self._errors, type(error).__name__, error)
-
     def render_iteration(self, timeout_s: float = 0.5) -> None:
         """Wait for a render job, then draw and publish the images that are wanted."""
         if not self._job_ready.wait(timeout_s):

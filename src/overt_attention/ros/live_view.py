@@ -28,18 +28,12 @@ from pathlib import Path
 from typing import List, Optional
 
 from .debug_topics import ATTENTION_IMAGE_TOPIC, CAMERA_IMAGE_TOPIC, EVENTS_TOPIC, SALIENCY_IMAGE_TOPIC
+from .loopback import free_port
 
 NODE_NAME = "overtAttentionView"
 BIND_ADDRESS = "127.0.0.1"
 SERVER_START_TIMEOUT_S = 20.0
 APPLICATION_ID = "overt_attention"
-
-
-def free_port(host: str = BIND_ADDRESS) -> int:
-    """A TCP port free on ``host`` now (the OS's choice)."""
-    with socket.socket() as sock:
-        sock.bind((host, 0))
-        return int(sock.getsockname()[1])
 
 
 def viewer_url(web_port: int, ws_port: int, host: str = BIND_ADDRESS) -> str:

@@ -21,6 +21,7 @@ from typing import Dict, Iterator, List, Optional, Tuple, Union
 from ..config import DEFAULT_CONFIG_PATH, Config, ConfigError, load_config
 from ..debug_images import render_camera
 from ..explain import face_image_size_of, overlay_for_frame
+from ..runtime.validation import InputValidator
 from ..events import EventKind
 from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals, compare_targets
 from . import conversions as conv
@@ -67,6 +68,11 @@ class Converter:
             topics.camera: "Camera",
         }
         self._mode: Optional[str] = None
+        # The node's checks: a message it refuses is not used (its last good value stays).
+        self._validator = InputValidator(face_image_size=face_image_size_of(config))
+        self._checks = {"JointStates": self._validator.joints, "FaceDetection": self._validator.faces,
+                        "SoundLocalization": self._validator.sound, "RobotPose": self._validator.pose,
+                        "Camera": self._validator.image}
 
     def convert(self, topic: str, msg, t_s: float) -> Optional[Union[Arrival, ModeCall]]:
         if topic == STATUS_TOPIC:
@@ -74,7 +80,13 @@ class Converter:
         role = self.roles.get(topic)
         if role is None:
             return None
-        return Arrival(t_s, role, self._value(role, msg, t_s))
+        try:
+            value = self._value(role, msg, t_s)
+        except Exception:  # the node refuses a message its conversion cannot read
+            value = None
+        if value is not None:
+            value = self._checks[role](value, t_s).value
+        return Arrival(t_s, role, value)
 
     def _value(self, role: str, msg, t_s: float):
         if role == "JointStates":
@@ -85,10 +97,7 @@ class Converter:
             return conv.sound_from_msg(msg, t_s - self._sound_latency_s, sign=self._sound_sign)
         if role == "RobotPose":
             return conv.pose_from_msg(msg, t_s)
-        try:
-            return conv.image_from_msg(msg, t_s)
-        except ValueError:
-            return None
+        return conv.image_from_msg(msg, t_s)
 
     def _mode_call(self, msg, t_s: float) -> Optional[ModeCall]:
         """A request whenever the reported mode changes (the node reports a request at once)."""
@@ -181,7 +190,7 @@ class ReplayVideo:
         frame = arrival.value
         self._last_stamp_s = frame.stamp_s
         controller = runner.controller
-        overlay = overlay_for_frame(runner.observer, frame, controller.context, runner.snapshot(),
+        overlay = overlay_for_frame(runner.observer, frame, controller.context, runner.snapshot(arrival.stamp_s),
                                     mode=controller.active_mode.name, status=controller.status,
                                     face_image_size=self._face_image_size)
         self._write(render_camera(frame.pixels, overlay))
