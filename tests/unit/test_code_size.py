@@ -1,7 +1,7 @@
 """Small rooms: no module under src/ over 500 lines, no function over 60.
 
-One exception is listed, with its reason, and the list may only shrink: an entry that is no longer
-over the limit fails the test until it is removed.
+Exceptions would be listed with their reason, and the list may only shrink: an entry that is no
+longer over the limit fails the test until it is removed. The node's ``__init__`` was the last one.
 """
 
 from __future__ import annotations
@@ -14,9 +14,7 @@ MAX_MODULE_LINES = 500
 MAX_FUNCTION_LINES = 60
 
 #: (path relative to the package, function name): why it is allowed for now.
-KNOWN_LONG_FUNCTIONS = {
-    ("ros/node.py", "__init__"): "the ROS shell is being restructured by the supervision work (issue 11)",
-}
+KNOWN_LONG_FUNCTIONS: dict = {}
 
 
 def _python_files():
