@@ -1,7 +1,7 @@
 """Small rooms: no module under src/ over 500 lines, no function over 60.
 
-Exceptions would be listed with their reason, and the list may only shrink: an entry that is no
-longer over the limit fails the test until it is removed. The node's ``__init__`` was the last one.
+Exceptions would be listed with their reasons, and the list may only shrink: an entry that is no
+longer over the limit fails the test until it is removed. There are none.
 """
 
 from __future__ import annotations
