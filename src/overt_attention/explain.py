@@ -144,11 +144,13 @@ class AttentionObserver:
                 if target is not None:
                     scores[target.target_id] = target.score
             chosen = self.choice.winner.target_id if self.choice.winner is not None else ""
-        return tuple(
-            FaceMark(face.x_px * sx, face.y_px * sy, face.width_px * sx, face.height_px * sy, face.label,
-                     scores.get(face.label, math.nan), chosen=bool(chosen) and face.label == chosen)
-            for face in faces.faces
-        )
+        marks = []
+        for face in faces.faces:
+            ids = (face.label, f"face {face.label or '?'}")  # a mode's target id is the label or "face LABEL"
+            score = next((scores[i] for i in ids if i in scores), math.nan)
+            marks.append(FaceMark(face.x_px * sx, face.y_px * sy, face.width_px * sx, face.height_px * sy, face.label,
+                                  score, chosen=bool(chosen) and chosen in ids))
+        return tuple(marks)
 
 
 def _motion_text(decision: Decision) -> str:

@@ -59,7 +59,7 @@ def test_the_focus_is_drawn_where_the_core_aimed():
 
 def test_faces_get_the_choice_scores_scaled_to_the_camera():
     observer = AttentionObserver()
-    choice = TargetChoice(ScoredTarget("2", 0.9), ScoredTarget("7", 0.4), "")
+    choice = TargetChoice(ScoredTarget("face 2", 0.9), ScoredTarget("7", 0.4), "")  # social's ids, or labels
     observer.observe(_tick(0.0, Decision(ModeStatus.DEFAULT, gaze=GazeRequest(HeadPose(0.0, 0.0))), choice=choice), 0.0)
     faces = FaceFrame(0.95, (Face("2", 100, 50, 1.5, 20, 24), Face("7", 500, 200, 2.0, 18, 20), Face("9", 10, 10, 3.0)))
     frame = CameraFrame(1.0, np.zeros((240, 320, 3), dtype=np.uint8))
