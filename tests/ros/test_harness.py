@@ -96,6 +96,7 @@ def test_a_node_that_answers_but_never_moves_fails_the_behaviour_checks(tmp_path
         for process in (standin, driver, sim):
             process.stop()
         ros_client.delete_param("/use_sim_time") if ros_client.has_param("/use_sim_time") else None
+    assert report.is_file(), app.stdout[-3000:] + app.stderr[-3000:]
     text = report.read_text()
     blocks = parse_report(text)
     assert app.returncode == 1, app.stdout[-2000:] + app.stderr[-2000:]

@@ -16,14 +16,14 @@ import time
 from pathlib import Path
 from typing import List, Optional, Tuple
 
+from ...config import CONFIG_DIR, DATA_DIR
 from . import checks
 from .checks import FAILED, SKIPPED, ModeResult, Stimulus
 from .report import append_block, finish_report, start_report
 from .settings import load_test_configuration
 
-PACKAGE_DIR = Path(__file__).resolve().parents[3]
-DEFAULT_TEST_CONFIG = PACKAGE_DIR / "config" / "overtAttentionTestConfiguration.ini"
-DEFAULT_REPORT = PACKAGE_DIR / "data" / "overtAttentionTestOutput.dat"
+DEFAULT_TEST_CONFIG = CONFIG_DIR / "overtAttentionTestConfiguration.ini"
+DEFAULT_REPORT = DATA_DIR / "overtAttentionTestOutput.dat"
 SERVICE = "/overtAttention/set_mode"
 STATUS_TOPIC = "/overtAttention/mode"
 #: How long each mode runs (s), and when its still/settled window starts.
