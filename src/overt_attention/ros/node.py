@@ -247,8 +247,11 @@ class OvertAttentionNode:
         for thread in self.threads:
             thread.join(1.0)
         self.stop_base()
-        with self.lock:
-            self.explainer.close(rospy.get_time())
+        if self.lock.acquire(timeout=0.2):  # a hung tick may hold it: then the last events are not sent
+            try:
+                self.explainer.close(rospy.get_time())
+            finally:
+                self.lock.release()
         joints = self.inputs.latest("JointStates")
         if self.head.connected():
             goal = self.controller.envelope.enforce_head(plan_head_move(CENTRE_POSE, rospy.get_time(), joints))
