@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 PY := .venv/bin/python
 
-.PHONY: setup demo test test-unit test-ros bench clean
+.PHONY: setup demo test test-unit test-ros bench bench-strict clean
 
 setup:
 	@bash tools/setup.sh
@@ -19,8 +19,13 @@ test-unit: setup
 test-ros: setup
 	@$(PY) -m pytest -q -p no:cacheprovider tests/ros
 
+# Every benchmark to the end, one table (output/bench/results.{json,md}); a missed target is a row,
+# not a failure. bench-strict: the same, exit 1 when a target is missed.
 bench: setup
-	@for b in bench/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+	@$(PY) bench/run_suite.py
+
+bench-strict: setup
+	@$(PY) bench/run_suite.py --strict
 
 clean:
 	rm -rf build output

@@ -21,14 +21,11 @@ The script prints; everything it measures comes from the simulated plants, deter
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-
+from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
 from overt_attention.geometry import CameraModel, wrap_angle_rad  # noqa: E402
 from overt_attention.motion import GazeMotionPlanner, MotionConfig  # noqa: E402
 from overt_attention.motion_metrics import ShiftMetrics, shift_metrics_from_samples  # noqa: E402
@@ -141,7 +138,8 @@ def shifts_table() -> None:
     print("   decisions per second: ours up to 10 (every tick), original <= 0.67 (0.5 s goal + 1 s sleep)")
 
 
-def step_30() -> bool:
+def step_30() -> Tuple[float, float]:
+    """Overshoot (deg) and settling time (s) of a step to 30 deg."""
     print("\n== 2. Step to a target 30 deg off-axis (planner + simulated head)")
     schedule = [(0.0, 30.0)]
     metrics = measure(run_ours(schedule), schedule)
@@ -149,7 +147,7 @@ def step_30() -> bool:
     ok = over < 1.0 and settle < 0.8
     print(f"   overshoot {over:.3f} deg (required < 1), settled within +/-1 deg after {settle:.2f} s (required < 0.8)"
           f"  -> {'PASS' if ok else 'FAIL'}")
-    return ok
+    return over, settle
 
 
 def delayed_percepts(compensate: bool, *, delay_s: float = 0.2, target_deg: float = 25.0,
@@ -196,7 +194,8 @@ def delayed_percepts(compensate: bool, *, delay_s: float = 0.2, target_deg: floa
     return metrics, samples
 
 
-def delay_case() -> bool:
+def delay_case() -> float:
+    """Overshoot (deg) with the pose at capture time under a 200 ms percept delay."""
     print("\n== 3. 200 ms percept delay while the head moves (face at 25 deg, pinhole 56.3 deg camera, ~14 Hz frames)")
     results: Dict[str, ShiftMetrics] = {}
     for name, compensate in (("pose at capture (history)", True), ("pose at arrival", False)):
@@ -207,7 +206,7 @@ def delay_case() -> bool:
               f"final error {math.degrees(metrics.final_error_rad):+.2f} deg")
     ok = math.degrees(results["pose at capture (history)"].overshoot_rad) < 2.0
     print(f"   compensated overshoot < 2 deg -> {'PASS' if ok else 'FAIL'}")
-    return ok
+    return math.degrees(results["pose at capture (history)"].overshoot_rad)
 
 
 def realignment() -> None:
@@ -237,13 +236,18 @@ def realignment() -> None:
               f"base at {math.degrees(base.heading_unwrapped_rad):.2f} deg; base turns: {len(turn_s)}")
 
 
-def main() -> int:
+def run(quick: bool) -> List[Row]:
+    """Deterministic (simulated plants): the quick run is the full run."""
     shifts_table()
-    ok = step_30()
-    ok = delay_case() and ok
+    over_deg, settle_s = step_30()
+    delayed_over_deg = delay_case()
     realignment()
-    return 0 if ok else 1
+    return [
+        Row("motion", "30 deg step: overshoot", over_deg, "deg", target_max=1.0),
+        Row("motion", "30 deg step: settling within 1 deg", settle_s, "s", target_max=0.8),
+        Row("motion", "200 ms percept delay: overshoot", delayed_over_deg, "deg", target_max=2.0),
+    ]
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)

@@ -1,67 +1,74 @@
 #!/usr/bin/env python3
-"""Time the simulator's camera rendering with pybullet's built-in renderer (issue 3 targets).
+"""Time the simulator's camera frames (busy_room, the robot's top camera).
 
-Usage::
+    .venv/bin/python bench/bench_render.py [--quick]
 
-    python bench/bench_render.py [--scenario busy_room] [--frames 30]
-
-For 320 x 240 and 640 x 480 it prints the median time to render one frame of the scenario from the
-robot's top camera (target <= 25 ms and <= 100 ms), and, measured in the same run as baselines, the
-time of a plain numpy fill of an image of the same size and of one face-detector stand-in step
-(projection, occlusion rays, message), with the ratios between them.
+Per image size, the median wall time of one frame while the head moves (every frame from a new
+camera pose, as in a scanning or social run) and while it is still, next to the baseline measured
+in the same run: pybullet's software renderer drawing an empty scene of the same size (its fixed
+cost per frame: clearing and copying the buffers). Target: <= 15 ms at 320 x 240 (the frames set
+the pace of every end-to-end test and of the demo); <= 100 ms at 640 x 480.
 """
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import sys
-import time
 from dataclasses import replace
-from typing import Callable, List
+from typing import List
 
 import numpy as np
+import pybullet as pb
 
+from _harness import Row, cli, median_call_ms  # noqa: E402  (the bench folder is on sys.path)
+from overt_attention.sim.render import CameraRenderer
 from overt_attention.sim.scenario import load_scenario
 from overt_attention.sim.world import SimWorld
+from overt_attention.types import HeadTrajectory, TrajectoryPoint
 
-TARGETS_MS = {(320, 240): 25.0, (640, 480): 100.0}
-
-
-def _median_ms(fn: Callable[[], object], repeats: int) -> float:
-    fn()  # warm up
-    times: List[float] = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - start) * 1000.0)
-    return statistics.median(times)
+SIZES = ((320, 240), (640, 480), (1280, 960))
+TARGETS_MS = {(320, 240): 15.0, (640, 480): 100.0}
 
 
-def main(argv: List[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--scenario", default="busy_room")
-    parser.add_argument("--frames", type=int, default=30)
-    args = parser.parse_args(argv)
-    base = load_scenario(args.scenario)
-    failed = False
-    print(f"scenario {args.scenario}: median of {args.frames} frames, built-in renderer (TinyRenderer)")
-    for (width, height), target in TARGETS_MS.items():
+def empty_scene_ms(width: int, height: int, hfov_rad: float, vfov_rad: float, frames: int) -> float:
+    client = pb.connect(pb.DIRECT)
+    try:
+        renderer = CameraRenderer(client, width, height, hfov_rad, vfov_rad)
+        return median_call_ms(lambda: renderer.render(0.0, np.zeros(3), np.eye(3)), frames)
+    finally:
+        pb.disconnect(client)
+
+
+def moving_frames_ms(world: SimWorld, frames: int) -> float:
+    """Median time of frames rendered while the head sweeps (a new camera pose for every frame)."""
+    t = world.now_s
+    world.apply_head_goal(HeadTrajectory(t, (TrajectoryPoint(1.0, -0.25, 0.6), TrajectoryPoint(2.0, 0.1, -0.6))))
+    samples = []
+    for k in range(frames):
+        world.step(t + (k + 1) * 2.0 / frames)
+        samples.append(median_call_ms(world.render, 1, warmup=0))
+    return float(np.median(samples))
+
+
+def run(quick: bool) -> List[Row]:
+    frames = 1 if quick else 30
+    base = load_scenario("busy_room")
+    rows: List[Row] = []
+    for width, height in SIZES:
         scenario = replace(base, camera=replace(base.camera, width_px=width, height_px=height))
         with SimWorld(scenario, seed=0) as world:
             world.step(10.0)
-            render_ms = _median_ms(world.render, args.frames)
-            fill_ms = _median_ms(lambda: np.full((height, width, 3), 127, dtype=np.uint8), args.frames)
-            detect_ms = _median_ms(lambda: world.face_detector.detect(world.now_s, world.face_views()), args.frames)
-        verdict = "ok" if render_ms <= target else "OVER TARGET"
-        failed |= render_ms > target
-        print(
-            f"  {width}x{height}: render {render_ms:7.2f} ms (target <= {target:.0f} ms: {verdict}); "
-            f"numpy fill {fill_ms:.3f} ms (render/fill {render_ms / fill_ms:,.0f}x); "
-            f"face-detector step {detect_ms:.3f} ms (render/detect {render_ms / detect_ms:,.1f}x)"
-        )
-    return 1 if failed else 0
+            still_ms = median_call_ms(world.render, frames)
+            moving_ms = moving_frames_ms(world, frames)
+            model = world.camera_model
+            empty_ms = empty_scene_ms(width, height, model.hfov_rad, model.vfov_rad, frames)
+        target = TARGETS_MS.get((width, height))
+        size = f"{width}x{height}"
+        print(f"{size}: head moving {moving_ms:.2f} ms, head still {still_ms:.2f} ms, empty scene {empty_ms:.2f} ms")
+        rows.append(Row("render", f"frame {size}, head moving", moving_ms, "ms", empty_ms, "empty scene",
+                        target_max=target))
+        rows.append(Row("render", f"frame {size}, head still", still_ms, "ms", empty_ms, "empty scene",
+                        target_max=target))
+    return rows
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Time per frame of every saliency model at 320 x 240 and 640 x 480, on one core.
 
-    .venv/bin/python bench/bench_saliency.py [--frames N]
+    .venv/bin/python bench/bench_saliency.py [--quick]
 
 Ratios are against OpenCV's spectral residual measured in the same run (the absolute times depend
 on the machine; the ratios travel better). The last lines give the CPU share of one core that the
@@ -10,18 +10,14 @@ default model needs at the camera's 30 Hz, alone and with the motion channel.
 
 from __future__ import annotations
 
-import argparse
 import statistics
-import sys
 import time
-from pathlib import Path
-from typing import Callable, Dict
+from typing import Callable, Dict, List
 
 import cv2
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
-
+from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
 from overt_attention.saliency import CombinedSaliency, MotionSaliency, make_saliency_model  # noqa: E402
 
 SIZES = ((320, 240), (640, 480))
@@ -54,10 +50,8 @@ def _time_ms(fn: Callable[[np.ndarray], object], frames: list, repeats: int) -> 
     return statistics.median(samples)
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=200, help="timed frames per model and size")
-    args = parser.parse_args()
+def run(quick: bool) -> List[Row]:
+    frames_per_model = 4 if quick else 200
     cv2.setNumThreads(1)
 
     ocv_sr = cv2.saliency.StaticSaliencySpectralResidual_create()
@@ -80,7 +74,7 @@ def main() -> int:
         frames = [_natural_like(size[0], size[1], seed) for seed in range(8)]
         for name, fn in models.items():
             slow = name in ("fineGrained", "aim", "ittiKoch")
-            results[name][size] = _time_ms(fn, frames, max(20, args.frames // (4 if slow else 1)))
+            results[name][size] = _time_ms(fn, frames, max(2 if quick else 20, frames_per_model // (4 if slow else 1)))
 
     header = f"{'model':28s}" + "".join(f"{f'{w}x{h} ms':>14s}{'ratio':>8s}" for w, h in SIZES)
     print(header)
@@ -89,13 +83,13 @@ def main() -> int:
     for name, per in results.items():
         row = f"{name:28s}" + "".join(f"{per[s]:14.3f}{per[s] / base[s]:8.2f}" for s in SIZES)
         print(row)
-    print()
+    rows = []
     for name in ("spectralResidual", "spectralResidual+motion"):
         for s in SIZES:
-            share = results[name][s] * CAMERA_RATE_HZ / 1000.0
-            print(f"CPU share of one core at {CAMERA_RATE_HZ:.0f} Hz, {name} at {s[0]}x{s[1]}: {100 * share:.1f} %")
-    return 0
+            rows.append(Row("saliency", f"{name} {s[0]}x{s[1]}", results[name][s], "ms",
+                            base[s], "OpenCV spectral residual"))
+    return rows
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)

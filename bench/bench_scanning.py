@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Time of the whole scanning step per camera frame at 320 x 240 and 640 x 480, on one core.
 
-    .venv/bin/python bench/bench_scanning.py [--frames N] [--model NAME]
+    .venv/bin/python bench/bench_scanning.py [--quick]
 
 One step = ``AttentionController.step`` with a new image, two faces and the scanning mode active:
 saliency (the configured model plus the motion channel), viewing rays, memory aging and
@@ -13,18 +13,13 @@ of one core at the camera's 30 Hz (the issue's budget: under 20 %).
 
 from __future__ import annotations
 
-import argparse
 import statistics
-import sys
 import time
-from pathlib import Path
 from typing import List
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "src"))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
+from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
 from bench_saliency import _natural_like  # noqa: E402
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
@@ -32,7 +27,8 @@ from overt_attention.controller import AttentionController  # noqa: E402
 from overt_attention.modes.scanning import ScanConfig, make_scan_saliency  # noqa: E402
 from overt_attention.types import CameraFrame, Face, FaceFrame, JointStateSample, Percepts, RobotPose  # noqa: E402
 
-SIZES = ((320, 240), (640, 480))
+SIZES = ((320, 240), (640, 480), (1280, 960))
+MODEL = "spectralResidual"
 CAMERA_RATE_HZ = 30.0
 
 
@@ -77,33 +73,32 @@ def time_scanning(images: List[np.ndarray], overrides: dict, frames: int) -> tup
     return _median_ms(samples), cpu_s / frames * 1e3, shifts
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=300, help="timed frames per size")
-    parser.add_argument("--model", default="spectralResidual", help="saliencyModel to time")
-    args = parser.parse_args()
+def run(quick: bool) -> List[Row]:
+    frames = 5 if quick else 300
     try:
         import cv2
 
         cv2.setNumThreads(1)
     except ImportError:  # pragma: no cover - OpenCV is a dependency
         pass
-    overrides = {"saliencyModel": args.model}
+    overrides = {"saliencyModel": MODEL}
     settings = ScanConfig.from_config(load_config(DEFAULT_CONFIG_PATH, overrides))
-    print(f"scanning step, saliencyModel={args.model}, motion weight {settings.motion_weight:g}, "
-          f"{args.frames} frames per size")
+    print(f"scanning step, saliencyModel={MODEL}, motion weight {settings.motion_weight:g}, {frames} frames per size")
     print(f"{'size':10s} {'saliency ms':>12s} {'step ms':>9s} {'ratio':>6s} {'cpu ms/frame':>13s} "
           f"{'core at 30 Hz':>14s} {'shifts':>7s}")
     print("-" * 78)
+    rows = []
     for width, height in SIZES:
         images = [_natural_like(width, height, seed) for seed in range(4)]
-        base_ms = time_saliency(images, settings, args.frames)
-        step_ms, cpu_ms, shifts = time_scanning(images, overrides, args.frames)
+        base_ms = time_saliency(images, settings, frames)
+        step_ms, cpu_ms, shifts = time_scanning(images, overrides, frames)
         share = cpu_ms * CAMERA_RATE_HZ / 1e3 * 100.0
         print(f"{width}x{height:<6d} {base_ms:12.3f} {step_ms:9.3f} {step_ms / base_ms:6.2f} {cpu_ms:13.3f} "
               f"{share:13.1f}% {shifts:7d}")
-    return 0
+        rows.append(Row("scanning", f"core step {width}x{height}", step_ms, "ms", base_ms, "saliency alone",
+                        note=f"{share:.1f} % of a core at 30 Hz"))
+    return rows
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)

@@ -7,19 +7,20 @@ followed by a 3 s sleep, 4 base rotations each followed by a 4 s sleep, so failu
 at least 84 s, and the face stream is sampled once per 4 s step, so success is reported at the end
 of the step in which the person is first seen.
 
-Run: ``.venv/bin/python bench/bench_seeking.py`` (needs ``make setup`` for the simulator model).
+Run: ``.venv/bin/python bench/bench_seeking.py [--quick]`` (needs ``make setup`` for the simulator
+model; ``--quick`` runs one scenario). The rows compare simulated times with the original's.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 import time
 from dataclasses import dataclass
-from typing import Dict, Optional
+from typing import Dict, List, Optional
 
 import numpy as np
 
+from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path)
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
 from overt_attention.geometry import wrap_angle_rad
@@ -95,10 +96,7 @@ def original_success_s(first_seen_step: int) -> float:
     return first_seen_step * ORIGINAL_STEP_S + rotations * ORIGINAL_ROTATION_S
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
+def run(quick: bool) -> List[Row]:
     # person_behind (135 deg): the original's first view is step 8 (+40 deg after the first
     # rotation: 130 deg, the person 5 deg off the axis); the others never succeed.
     original = {"person_behind": ("success", original_success_s(8)), "empty_room": ("failure", ORIGINAL_FAILURE_S),
@@ -106,15 +104,19 @@ def main() -> None:
                 "seeking_far_person": ("failure", ORIGINAL_FAILURE_S)}
     print(f"{'scenario':22s} {'result':8s} {'time s':>7s} {'original s':>10s} {'ratio':>6s} "
           f"{'heading err deg':>15s} {'centre err deg':>14s} {'wall s':>6s}")
-    for name in SCENARIOS:
-        run = run_seek(name, seed=args.seed)
+    rows = []
+    for name in SCENARIOS[:1] if quick else SCENARIOS:
+        run = run_seek(name, seed=0)
         kind, original_s = original[name]
         ratio = original_s / run.result_s if run.result_s else float("nan")
         centre = f"{run.centre_error_deg:.2f}" if run.centre_error_deg is not None else "-"
         result = f"{run.result_s:.2f}" if run.result_s is not None else "none"
         print(f"{name:22s} {run.status.value:8s} {result:>7s} {'>= ' if kind == 'failure' else ''}{original_s:>7.0f} "
               f"{ratio:6.2f} {run.heading_error_deg:15.2f} {centre:>14s} {run.wall_s:6.1f}")
+        rows.append(Row("seeking", f"{name}: {run.status.value} after (simulated)", run.result_s or float("nan"), "s",
+                        original_s, f"original{' at least' if kind == 'failure' else ''}"))
+    return rows
 
 
 if __name__ == "__main__":
-    main()
+    cli(run, __doc__)

@@ -3,10 +3,10 @@
 
 Usage::
 
-    python bench/bench_sim.py [--scenario busy_room] [--seconds 10] [--step-s 0.005]
+    .venv/bin/python bench/bench_sim.py [--quick]
 
-Steps a :class:`SimWorld` through ``--seconds`` of simulation time in steps of ``--step-s`` (the
-ROS node's default), with the head following a goal and the base turning, as the simulator node
+Steps a :class:`SimWorld` (busy_room) through 10 s of simulation time (1 s with ``--quick``) in
+steps of 5 ms (the ROS node's default), with the head following a goal and the base turning, as the simulator node
 does: once without rendering (plants, people, face detector on every camera frame, sound) and once
 rendering every camera frame at 320 x 240. It prints simulation seconds per wall second (the
 real-time factor; > 1 is faster than real time) and, as the baseline measured in the same run,
@@ -15,10 +15,11 @@ the ratio of the two runs' wall times.
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
 from dataclasses import replace
+from typing import List
+
+from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path)
 
 from overt_attention.sim.scenario import load_scenario
 from overt_attention.sim.world import SimWorld
@@ -46,24 +47,22 @@ def run_once(scenario, *, render: bool, seconds: float, step_s: float) -> float:
     return elapsed
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", default="busy_room")
-    parser.add_argument("--seconds", type=float, default=10.0, help="simulation time per run (s)")
-    parser.add_argument("--step-s", type=float, default=0.005, help="simulation step (s)")
-    args = parser.parse_args(argv)
-    scenario = load_scenario(args.scenario)
+def run(quick: bool) -> List[Row]:
+    seconds, step_s = (1.0 if quick else 10.0), 0.005
+    scenario = load_scenario("busy_room")
     scenario = replace(scenario, camera=replace(scenario.camera, width_px=320, height_px=240))
-    print(f"scenario {scenario.name}: {args.seconds:g} s of simulation time in steps of {args.step_s * 1000:g} ms, "
+    print(f"scenario {scenario.name}: {seconds:g} s of simulation time in steps of {step_s * 1000:g} ms, "
           f"camera {scenario.camera.rate_hz:g} Hz, {len(scenario.people)} people")
-    plain = run_once(scenario, render=False, seconds=args.seconds, step_s=args.step_s)
-    images = run_once(scenario, render=True, seconds=args.seconds, step_s=args.step_s)
-    print(f"  without images:        {plain:6.2f} s wall  -> {args.seconds / plain:6.1f}x real time")
-    print(f"  with 320x240 images:   {images:6.2f} s wall  -> {args.seconds / images:6.1f}x real time")
-    print(f"  images cost {images / plain:.1f}x the wall time of the run without them "
-          f"({(images - plain) / (args.seconds * scenario.camera.rate_hz) * 1000:.1f} ms per frame)")
-    return 0
+    plain = run_once(scenario, render=False, seconds=seconds, step_s=step_s)
+    images = run_once(scenario, render=True, seconds=seconds, step_s=step_s)
+    print(f"  without images:        {plain:6.2f} s wall  -> {seconds / plain:6.1f}x real time")
+    print(f"  with 320x240 images:   {images:6.2f} s wall  -> {seconds / images:6.1f}x real time")
+    per_frame_ms = (images - plain) / (seconds * scenario.camera.rate_hz) * 1000
+    return [
+        Row("sim", "busy_room wall time per simulated s, 320x240 images", images / seconds, "s/s",
+            plain / seconds, "without images", note=f"images add {per_frame_ms:.1f} ms per frame"),
+    ]
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)

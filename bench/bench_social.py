@@ -7,50 +7,38 @@ stand-in robot reports, so the node retargets on most messages. A subscriber on 
 goal topic pairs each goal with the face message published just before it. The face message has
 no header, so its "stamp" is its publish time on this machine's clock.
 
-Baseline, measured in the same run: a plain topic echo (a rospy node that republishes each message
-on another topic), the same two hops (bench -> node -> bench). Target: median <= 10 ms.
+Baseline, measured in the same run: a bare topic echo (a rospy node that republishes each message
+on another topic), the same two hops (bench -> node -> bench) with the same messages, sent between
+the face messages. Targets: median <= 2x the echo's median, p99 <= 5x the echo's p99.
 
-Run: ``.venv/bin/python bench/bench_social.py [--control-rate HZ]`` (the node's ``controlRate``;
-the node steps its controller on a timer, so half a period adds to the latency on average).
+Run: ``.venv/bin/python bench/bench_social.py [--quick]``.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
-import textwrap
 import threading
 import time
+from typing import List
 
 import numpy as np
 
-from _ros_stack import VENV_BIN, RosStack  # noqa: E402  (the bench folder is on sys.path)
+from _harness import BARE_ECHO, RosStack, Row, cli, percentiles  # noqa: E402  (the bench folder is on sys.path)
+
 FACE_RATE_HZ = 15.0
-SECONDS_PER_COUNT = 12.0
+SECONDS_PER_COUNT = {1: 20.0, 5: 10.0, 10: 10.0}
 FACE_COUNTS = (1, 5, 10)
+MEDIAN_RATIO_TARGET, P99_RATIO_TARGET = 2.0, 5.0
 WIDTH_PX, HEIGHT_PX = 640, 480  # the node's nominal FrontCamera size (no camera images in this bench)
 HFOV_DEG = 56.3
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--control-rate", type=float, default=50.0, help="the node's controlRate (Hz); 50 is the shipped default")
-    args = parser.parse_args(argv)
-    echo = textwrap.dedent(
-        """
-        import rospy
-        import overt_attention.ros.messages as m
-        rospy.init_node("baseline_echo")
-        out = rospy.Publisher("/baseline/echo_out", m.face_detection_msg_file, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber("/baseline/echo_in", m.face_detection_msg_file, out.publish, queue_size=1, tcp_nodelay=True)
-        rospy.spin()
-        """
-    )
+def run(quick: bool) -> List[Row]:
+    rows: List[Row] = []
     with RosStack("bench-social") as stack:
-        stack.start([str(VENV_BIN / "overt-attention"), "standin-robot"])
-        stack.start([str(VENV_BIN / "overt-attention"), "node", f"_controlRate:={args.control_rate:g}"])
-        stack.start([str(VENV_BIN / "python"), "-c", echo])
+        stack.start_standin_robot()
+        stack.start_node()
+        stack.start_baseline(BARE_ECHO)
 
         import rospy
         from geometry_msgs.msg import Point
@@ -99,10 +87,10 @@ def main(argv=None) -> int:
             return msg
 
         print(f"social mode decision latency, face message published -> head goal received, ms "
-              f"(node controlRate {args.control_rate:g} Hz, faces at {FACE_RATE_HZ:g} Hz):")
-        print(f"{'':26s}{'n':>6s}{'median':>8s}{'p95':>8s}{'max':>8s}")
-        medians = {}
+              f"(faces at {FACE_RATE_HZ:g} Hz):")
+        print(f"{'':26s}{'n':>6s}{'median':>8s}{'p95':>8s}{'p99':>8s}{'max':>8s}")
         for count in FACE_COUNTS:
+            seconds = 1.0 if quick else SECONDS_PER_COUNT[count]
             sent, echo_sent = [], {}
             with lock:
                 goals.clear()
@@ -110,7 +98,7 @@ def main(argv=None) -> int:
             period = 1.0 / FACE_RATE_HZ
             t0 = time.perf_counter()
             k = 0
-            while time.perf_counter() - t0 < SECONDS_PER_COUNT:
+            while time.perf_counter() - t0 < seconds:
                 target = t0 + k * period
                 while time.perf_counter() < target:
                     time.sleep(0.0005)
@@ -132,20 +120,18 @@ def main(argv=None) -> int:
                 if index >= 0 and g - sent_arr[index] < 0.030:  # a goal caused by that message
                     node_ms.append((g - sent_arr[index]) * 1000.0)
             base_ms = np.array([(t - echo_sent[key]) * 1000.0 for t, key in echo_times if key in echo_sent])
-            node_ms = np.array(node_ms)
-            for label, values in ((f"baseline echo, {count} face(s)", base_ms), (f"social node, {count} face(s)", node_ms)):
-                if values.size:
-                    print(f"{label:26s}{values.size:6d}{np.median(values):8.2f}{np.percentile(values, 95):8.2f}{values.max():8.2f}")
-                else:
-                    print(f"{label:26s}{0:6d}   (no samples)")
-            if node_ms.size and base_ms.size:
-                medians[count] = float(np.median(node_ms))
-                print(f"{'':26s}ratio node/baseline (median) {np.median(node_ms) / np.median(base_ms):.2f}; "
-                      f"{node_ms.size} goals for {len(sent)} face messages")
-        met = bool(medians) and all(m <= 10.0 for m in medians.values()) and len(medians) == len(FACE_COUNTS)
-        print(f"target: median <= 10 ms for 1-10 faces -> {'met' if met else 'NOT met'}")
-        return 0
+            node, bare = percentiles(node_ms), percentiles(base_ms)
+            for label, stats in ((f"bare echo, {count} face(s)", bare), (f"social node, {count} face(s)", node)):
+                print(f"{label:26s}{stats['n']:6d}{stats['median']:8.2f}{stats['p95']:8.2f}{stats['p99']:8.2f}"
+                      f"{stats['max']:8.2f}")
+            print(f"{'':26s}{node['n']} goals for {len(sent)} face messages")
+            note = f"{node['n']} goals for {len(sent)} face messages"
+            rows.append(Row("social", f"decision latency median, {count} face(s)", node["median"], "ms",
+                            bare["median"], "bare echo", target_max=MEDIAN_RATIO_TARGET, target_on="ratio", note=note))
+            rows.append(Row("social", f"decision latency p99, {count} face(s)", node["p99"], "ms",
+                            bare["p99"], "bare echo", target_max=P99_RATIO_TARGET, target_on="ratio"))
+    return rows
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)
