@@ -153,15 +153,20 @@ def percentiles(values: Iterable[float]) -> Dict[str, float]:
             "p99": float(np.percentile(data, 99)), "max": float(data.max())}
 
 
-def median_call_ms(fn: Callable[[], object], repeats: int, *, warmup: int = 1) -> float:
-    """Median wall time of ``fn()`` in ms."""
+def median_call_ms(fn: Callable[[], object], repeats: int, *, warmup: int = 1, clock: str = "wall") -> float:
+    """Median time of ``fn()`` in ms: wall time, or (``clock="cpu"``) this process's CPU time.
+
+    On a machine shared with other work, wall time includes the waits for a core; CPU time is
+    what the code itself costs.
+    """
+    timer = time.perf_counter if clock == "wall" else time.process_time
     for _ in range(warmup):
         fn()
     samples = []
     for _ in range(max(1, repeats)):
-        start = time.perf_counter()
+        start = timer()
         fn()
-        samples.append((time.perf_counter() - start) * 1e3)
+        samples.append((timer() - start) * 1e3)
     return float(np.median(samples))
 
 

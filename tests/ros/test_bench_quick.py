@@ -41,7 +41,7 @@ def test_quick_suite_runs_every_benchmark_to_the_end(tmp_path):
     markdown = (tmp_path / "results.md").read_text()
     assert markdown.count("\n| ") == len(rows) + 1  # the header and one line per row
     for measure in ("set_mode median", "CPU, disabled mode", "decision latency p99, 1 face(s)",
-                    "frame 320x240, head moving", "faces per message: 1000 face(s)", "attention memory: 1000 entries"):
+                    "frame 320x240, head moving, cpu", "faces per message: 1000 face(s)", "attention memory: 1000 entries"):
         assert any(r["measure"] == measure for r in rows), measure
     assert "verdict" in process.stdout and "rows," in process.stdout
 

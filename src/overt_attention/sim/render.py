@@ -6,6 +6,9 @@ from photos that ship inside installed packages (scikit-image's ``astronaut`` an
 matplotlib's ``grace_hopper``). pybullet loads textures from files, so they are written as PNG into
 a temporary folder owned by the :class:`Scene` and removed by :meth:`Scene.close`.
 
+The walls, floor and ceiling are bodies for ray tests but are drawn by :mod:`.shell`, not by
+pybullet (they covered every pixel and cost most of a frame).
+
 Camera convention: the camera frame is REP-103 (x along the optical axis, y left, z up); the image
 is rendered with an exact pinhole projection whose focal lengths come from the horizontal and
 vertical fields of view, so that pixel (x, y) of the rendered image matches
@@ -23,7 +26,7 @@ import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, Iterator, List, Sequence, Tuple
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 import cv2
 import numpy as np
@@ -32,6 +35,7 @@ import pybullet as pb
 from ..types import CameraFrame
 from .people import BODY_RADIUS_M, FACE_SIZE_M, HEAD_RADIUS_M, PersonState
 from .scenario import ObjectSpec, PosterSpec, RoomSpec, Scenario, Surface
+from .shell import ShellPainter, ShellQuad, make_shell_quad
 
 LOGGER = logging.getLogger(__name__)
 
@@ -39,6 +43,9 @@ NEAR_M = 0.05
 FAR_M = 30.0
 WALL_THICKNESS_M = 0.05
 FACE_THICKNESS_M = 0.004
+#: pybullet's depth buffer where nothing was drawn holds its clear value (just below 1); anything
+#: drawn within FAR_M is well below this.
+EMPTY_DEPTH = 0.99999
 #: Pixels per metre of the baked wall and floor textures (capped at 1024 px a side).
 TEXTURE_PX_PER_M = 96
 
@@ -249,6 +256,7 @@ class Scene:
         self.static_ids: Dict[str, int] = {}
         self.people: Dict[str, PersonBodies] = {}
         self.body_owner: Dict[int, str] = {}  # body id -> person name
+        self.shell: List[ShellQuad] = []  # walls, floor, ceiling: drawn by CameraRenderer (see shell.py)
         self._seed = seed
         self._quad_obj = self._dir / "quad.obj"
         self._quad_obj.write_text(QUAD_OBJ, encoding="ascii")
@@ -278,15 +286,32 @@ class Scene:
     def _textured_quad(self, key: str, image: np.ndarray, width_m: float, height_m: float,
                        position: Sequence[float], rotation: np.ndarray, *, thickness_m: float) -> int:
         visual = _quad_visual(self.client, self._quad_obj, width_m, height_m)
+        body = self._quad_body(visual, width_m, height_m, position, rotation, thickness_m)
+        pb.changeVisualShape(body, -1, textureUniqueId=self._texture(key, image), physicsClientId=self.client)
+        return body
+
+    def _quad_body(self, visual: int, width_m: float, height_m: float, position: Sequence[float],
+                   rotation: np.ndarray, thickness_m: float) -> int:
         collision = pb.createCollisionShape(
             pb.GEOM_BOX, halfExtents=[thickness_m / 2, width_m / 2, height_m / 2],
             collisionFramePosition=[-thickness_m / 2, 0, 0], physicsClientId=self.client,
         )
-        body = pb.createMultiBody(
+        return pb.createMultiBody(
             0, collision, visual, basePosition=list(position),
             baseOrientation=quaternion_from_matrix(rotation), physicsClientId=self.client,
         )
-        pb.changeVisualShape(body, -1, textureUniqueId=self._texture(key, image), physicsClientId=self.client)
+
+    def _shell_quad(self, image: np.ndarray, width_m: float, height_m: float, position: Sequence[float],
+                    rotation: np.ndarray) -> int:
+        """A wall, the floor or the ceiling: drawn by CameraRenderer, so pybullet must not draw it.
+
+        pybullet draws the collision shape of a body without a visual one, so the body gets a
+        speck of a visual shape beyond the far plane instead (never drawn, a few vertices).
+        """
+        speck = pb.createVisualShape(pb.GEOM_SPHERE, radius=1e-4, visualFramePosition=[2 * FAR_M, 0.0, 0.0],
+                                     physicsClientId=self.client)
+        body = self._quad_body(speck, width_m, height_m, position, rotation, WALL_THICKNESS_M)
+        self.shell.append(make_shell_quad(body, image, position, rotation, width_m, height_m))
         return body
 
     # -- room ----------------------------------------------------------------------------------
@@ -304,19 +329,16 @@ class Scene:
         for i, (name, (position, normal, width)) in enumerate(walls.items()):
             surface = room.walls[name]
             image = surface_texture(surface, width, h, seed=self._seed + i)
-            self.static_ids[f"wall:{name}"] = self._textured_quad(
-                f"wall:{name}", image, width, h, position, frame_from_normal(normal, up), thickness_m=WALL_THICKNESS_M,
-            )
+            self.static_ids[f"wall:{name}"] = self._shell_quad(image, width, h, position, frame_from_normal(normal, up))
         floor_image = surface_texture(room.floor, x1 - x0, y1 - y0, seed=self._seed + 10)
         # The floor quad faces up (+z); its "up" in the picture is +x.
-        self.static_ids["floor"] = self._textured_quad(
-            "floor", floor_image, y1 - y0, x1 - x0, (cx, cy, 0.0),
-            frame_from_normal(up, np.array([1.0, 0.0, 0.0])), thickness_m=WALL_THICKNESS_M,
+        self.static_ids["floor"] = self._shell_quad(
+            floor_image, y1 - y0, x1 - x0, (cx, cy, 0.0), frame_from_normal(up, np.array([1.0, 0.0, 0.0])),
         )
         ceiling = Surface("plain", (0.95, 0.95, 0.95))
-        self.static_ids["ceiling"] = self._textured_quad(
-            "ceiling", surface_texture(ceiling, 1.0, 1.0, seed=0), y1 - y0, x1 - x0, (cx, cy, h),
-            frame_from_normal(-up, np.array([1.0, 0.0, 0.0])), thickness_m=WALL_THICKNESS_M,
+        self.static_ids["ceiling"] = self._shell_quad(
+            surface_texture(ceiling, 1.0, 1.0, seed=0), y1 - y0, x1 - x0, (cx, cy, h),
+            frame_from_normal(-up, np.array([1.0, 0.0, 0.0])),
         )
 
     def _add_object(self, obj: ObjectSpec) -> int:
@@ -429,7 +451,10 @@ class Rendered:
 class CameraRenderer:
     """Renders the camera view of a pybullet client with a fixed image size and field of view.
 
-    Only pybullet's built-in software renderer (TinyRenderer) is used. pybullet's EGL plugin loads
+    pybullet's built-in software renderer (TinyRenderer) draws every body; the room's shell
+    (walls, floor, ceiling, given by :meth:`set_shell`) is then painted into the pixels it left
+    empty, by :class:`~overt_attention.sim.shell.ShellPainter` (the same picture at a third of the
+    cost; see ``docs/simulator.md``). pybullet's EGL plugin loads
     on this kind of machine (Mesa llvmpipe, no GPU) but is not used: it crashes on in-memory meshes,
     renders moved bodies at wrong places, and is no faster in software (see ``docs/simulator.md``).
     ``renderer="auto"`` therefore means the built-in renderer.
@@ -443,16 +468,26 @@ class CameraRenderer:
         self.width_px = int(width_px)
         self.height_px = int(height_px)
         self._projection = projection_matrix(self.width_px, self.height_px, hfov_rad, vfov_rad)
+        self._fov_rad = (hfov_rad, vfov_rad)
+        self._shell: Optional[ShellPainter] = None
         self.renderer = "tiny"
+
+    def set_shell(self, quads: Sequence[ShellQuad]) -> None:
+        """The walls, floor and ceiling this renderer draws itself (pybullet draws every other body)."""
+        self._shell = ShellPainter(quads, self.width_px, self.height_px, *self._fov_rad, near_m=NEAR_M)
 
     def render(self, stamp_s: float, position_m: np.ndarray, rotation: np.ndarray, *,
                segmentation: bool = False) -> Rendered:
         """Render the view from a camera pose (world frame); the frame is stamped ``stamp_s``."""
         flags = 0 if segmentation else pb.ER_NO_SEGMENTATION_MASK
-        _, _, rgba, _, seg = pb.getCameraImage(
+        _, _, rgba, depth, seg = pb.getCameraImage(
             self.width_px, self.height_px, view_matrix(position_m, rotation), self._projection,
             renderer=pb.ER_TINY_RENDERER, flags=flags, shadow=0, physicsClientId=self.client,
         )
-        pixels = np.asarray(rgba, dtype=np.uint8).reshape(self.height_px, self.width_px, 4)[:, :, :3]
-        mask = np.asarray(seg).reshape(self.height_px, self.width_px) if segmentation else np.zeros((0, 0), int)
-        return Rendered(CameraFrame(stamp_s=stamp_s, pixels=np.ascontiguousarray(pixels)), mask)
+        shape = (self.height_px, self.width_px)
+        pixels = np.ascontiguousarray(np.asarray(rgba, dtype=np.uint8).reshape(*shape, 4)[:, :, :3])
+        mask = np.array(seg).reshape(shape) if segmentation else np.zeros((0, 0), int)
+        if self._shell is not None:
+            empty = np.asarray(depth).reshape(shape) >= EMPTY_DEPTH
+            self._shell.paint(pixels, empty, position_m, rotation, mask if segmentation else None)
+        return Rendered(CameraFrame(stamp_s=stamp_s, pixels=pixels), mask)

@@ -183,6 +183,7 @@ class SimWorld:
             if joint in self._joints:
                 pb.resetJointState(self.robot_id, self._joints[joint], angle, physicsClientId=c)
         self.scene = Scene(c, sc, seed=seed)
+        self._renderer.set_shell(self.scene.shell)
         self._motions = [PersonMotion(p) for p in sc.people]
         start = sc.robot
         self.head = HeadPlant(initial=HeadPose(start.head_pitch_rad, start.head_yaw_rad))
