@@ -40,7 +40,7 @@ mkdir -p build
 deps_digest=$(cat pyproject.toml | sha256sum | cut -d' ' -f1)
 if [ ! -f build/.pip-stamp ] || [ "$(cat build/.pip-stamp)" != "$deps_digest" ]; then
   step "installing the project and its pinned dependencies into .venv"
-  .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,sim]'
+  .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,sim,profile]'
   .venv/bin/python -m pip install -q --disable-pip-version-check --no-deps 'qibullet>=1.4.6,<1.5'
   echo "$deps_digest" > build/.pip-stamp
 else
