@@ -79,7 +79,7 @@ class Row:
 
 def error_row(bench: str, message: str) -> Row:
     """A benchmark that crashed or ran out of time: a row whose target is missed."""
-    return Row(bench, "benchmark did not finish", float("nan"), "", target_max=0.0, note=message[-200:])
+    return Row(bench.replace("bench_", ""), "benchmark did not finish", float("nan"), "", target_max=0.0, note=message[-200:])
 
 
 def row_from_dict(data: Dict) -> Row:

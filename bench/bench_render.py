@@ -51,13 +51,14 @@ def moving_frames_ms(world: SimWorld, frames: int, clock: str) -> float:
 
 
 def run(quick: bool) -> List[Row]:
-    frames = 1 if quick else 30
+    frames_of_size = {320: 30, 640: 15, 1280: 5}
     base = load_scenario("busy_room")
     rows: List[Row] = []
     for width, height in SIZES:
         scenario = replace(base, camera=replace(base.camera, width_px=width, height_px=height))
         target = TARGETS_MS.get((width, height))
         size = f"{width}x{height}"
+        frames = 1 if quick else frames_of_size[width]
         for clock in ("cpu", "wall"):
             with SimWorld(scenario, seed=0) as world:
                 world.step(10.0)

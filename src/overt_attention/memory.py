@@ -31,6 +31,9 @@ from .types import HeadPose
 
 LOGGER = logging.getLogger(__name__)
 
+#: Entries rendered per matrix product (a temporary of map pixels x this many booleans).
+_RENDER_CHUNK = 64
+
 
 @dataclass(frozen=True)
 class MemoryConfig:
@@ -254,12 +257,19 @@ class AttentionMemory:
             raise ValueError(f"`rays_world` must have shape (h, w, 3); got {rays.shape}")
         penalty = np.zeros(rays.shape[:2], np.float32)
         blocked = np.zeros(rays.shape[:2], bool)
-        for entry in self._entries:
-            inside = rays @ entry.direction >= self._cos_radius
-            if entry.blocked_frame is not None:
-                blocked |= inside
-            else:
-                np.maximum(penalty, np.where(inside, np.float32(self._penalty(entry)), np.float32(0.0)), out=penalty)
+        flat_rays = rays.reshape(-1, 3)
+        flat_penalty, flat_blocked = penalty.reshape(-1), blocked.reshape(-1)
+        # All entries at once, a chunk at a time (one matrix product instead of a pass per entry;
+        # the chunk bounds the pixels x entries temporary).
+        for start in range(0, len(self._entries), _RENDER_CHUNK):
+            entries = self._entries[start:start + _RENDER_CHUNK]
+            inside = flat_rays @ np.array([e.direction for e in entries]).T >= self._cos_radius
+            is_blocked = np.array([e.blocked_frame is not None for e in entries])
+            if is_blocked.any():
+                flat_blocked |= inside[:, is_blocked].any(axis=1)
+            if not is_blocked.all():
+                values = np.array([self._penalty(e) for e, b in zip(entries, is_blocked) if not b], np.float32)
+                np.maximum(flat_penalty, (inside[:, ~is_blocked] * values).max(axis=1), out=flat_penalty)
         return penalty, blocked
 
     def suppress(self, saliency: np.ndarray, rays_world: np.ndarray) -> np.ndarray:
