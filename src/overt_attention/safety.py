@@ -14,12 +14,11 @@ Nothing the node sends to the robot may leave this envelope. The numbers and the
 
 from __future__ import annotations
 
+import bisect
 import logging
 import math
-from dataclasses import dataclass, replace
-from typing import List, Optional, Tuple
-
-import numpy as np
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
 
 from .types import BaseRotation, HeadPose, HeadTrajectory, TrajectoryPoint
 
@@ -33,6 +32,23 @@ PITCH_ENVELOPE_DEG: Tuple[Tuple[float, float, float], ...] = (
     (91.4, -35.1, 13.5),
     (119.5, -35.0, 13.5),
 )
+
+
+_BREAKS_DEG = tuple(b[0] for b in PITCH_ENVELOPE_DEG)
+_LOW_DEG = tuple(b[1] for b in PITCH_ENVELOPE_DEG)
+_HIGH_DEG = tuple(b[2] for b in PITCH_ENVELOPE_DEG)
+
+
+def _interp(x: float, xs: Sequence[float], ys: Sequence[float]) -> float:
+    """``numpy.interp`` for one value, with its arithmetic (the envelope is checked for every point of
+    every head goal: numpy's call overhead on a scalar was most of a social tick's time)."""
+    if x <= xs[0]:
+        return float(ys[0])
+    if x >= xs[-1]:
+        return float(ys[-1])
+    j = bisect.bisect_right(xs, x) - 1
+    slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+    return slope * (x - xs[j]) + ys[j]
 
 
 @dataclass(frozen=True)
@@ -49,9 +65,8 @@ class HeadLimits:
     def pitch_range_at_yaw(self, yaw_rad: float) -> Tuple[float, float]:
         """Return (min, max) pitch in radians allowed at ``yaw_rad`` (the anti-collision envelope)."""
         abs_yaw_deg = min(abs(math.degrees(yaw_rad)), PITCH_ENVELOPE_DEG[-1][0])
-        breaks = np.array([b[0] for b in PITCH_ENVELOPE_DEG])
-        low_deg = float(np.interp(abs_yaw_deg, breaks, [b[1] for b in PITCH_ENVELOPE_DEG]))
-        high_deg = float(np.interp(abs_yaw_deg, breaks, [b[2] for b in PITCH_ENVELOPE_DEG]))
+        low_deg = _interp(abs_yaw_deg, _BREAKS_DEG, _LOW_DEG)
+        high_deg = _interp(abs_yaw_deg, _BREAKS_DEG, _HIGH_DEG)
         return (
             max(math.radians(low_deg), self.pitch_min_rad),
             min(math.radians(high_deg), self.pitch_max_rad),
@@ -139,16 +154,9 @@ class SafetyEnvelope:
             yaw_vel, yaw_acc = 0.0, 0.0
         pitch_vel = _clip(pitch_vel, self.pitch_vel_max_rad_s)
         yaw_vel = _clip(yaw_vel, self.yaw_vel_max_rad_s)
-        return replace(
-            point,
-            pitch_rad=safe.pitch_rad,
-            yaw_rad=safe.yaw_rad,
-            pitch_vel_rad_s=pitch_vel,
-            yaw_vel_rad_s=yaw_vel,
-            pitch_acc_rad_s2=pitch_acc,
-            yaw_acc_rad_s2=yaw_acc,
-            time_from_start_s=max(0.0, point.time_from_start_s),
-        )
+        # The constructor, not dataclasses.replace: this runs for every point of every goal.
+        return TrajectoryPoint(max(0.0, point.time_from_start_s), safe.pitch_rad, safe.yaw_rad, pitch_vel, yaw_vel,
+                               pitch_acc, yaw_acc)
 
     def _limit_speed(self, points: List[TrajectoryPoint]) -> List[TrajectoryPoint]:
         """Stretch the time between points where the mean speed would exceed the limits.
@@ -166,16 +174,10 @@ class SafetyEnvelope:
             )
             dt_out = max(dt_in, need)
             scale = min(1.0, dt_in / dt_out) if dt_in > 0 else 1.0
-            out.append(
-                replace(
-                    cur,
-                    time_from_start_s=out[-1].time_from_start_s + dt_out,
-                    pitch_vel_rad_s=cur.pitch_vel_rad_s * scale,
-                    yaw_vel_rad_s=cur.yaw_vel_rad_s * scale,
-                    pitch_acc_rad_s2=cur.pitch_acc_rad_s2 * scale * scale,
-                    yaw_acc_rad_s2=cur.yaw_acc_rad_s2 * scale * scale,
-                )
-            )
+            out.append(TrajectoryPoint(
+                out[-1].time_from_start_s + dt_out, cur.pitch_rad, cur.yaw_rad, cur.pitch_vel_rad_s * scale,
+                cur.yaw_vel_rad_s * scale, cur.pitch_acc_rad_s2 * scale * scale, cur.yaw_acc_rad_s2 * scale * scale,
+            ))
         return out
 
     def violations(self, trajectory: HeadTrajectory) -> List[str]:
