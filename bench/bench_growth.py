@@ -12,7 +12,8 @@ In-process, one core, the node's own code without the transport:
   (``image_from_msg``).
 
 Each row's baseline is the smallest size of its series measured in the same run, so the ratio is
-the growth; the note gives the size ratio (the ratio of a linear cost).
+the growth; the note gives the size ratio (the ratio of a linear cost). Times are this process's
+CPU time (the code's own cost; on a shared machine wall time also counts the waits for a core).
 """
 
 from __future__ import annotations
@@ -82,7 +83,7 @@ def social_per_message_ms(count: int, repeats: int) -> float:
         controller.step(Percepts(joints=JointStateSample(now, -0.2, 0.0), pose=RobotPose(now, 0.0, 0.0, 0.0),
                                  faces=faces), now)
 
-    return median_call_ms(one, repeats, warmup=3)
+    return median_call_ms(one, repeats, warmup=3, clock="cpu")
 
 
 def memory_render_ms(entries: int, repeats: int) -> float:
@@ -95,14 +96,14 @@ def memory_render_ms(entries: int, repeats: int) -> float:
     rays = map_rays_camera(model, MEMORY_MAP_SHAPE)
     if len(memory) != entries:
         raise RuntimeError(f"the memory holds {len(memory)} entries, not {entries}")
-    return median_call_ms(lambda: memory.render(rays), repeats)
+    return median_call_ms(lambda: memory.render(rays), repeats, clock="cpu")
 
 
 def image_conversion_ms(width: int, height: int, repeats: int) -> float:
     msg = Image(height=height, width=width, encoding="rgb8", step=width * 3)
     msg.data = np.random.default_rng(0).integers(0, 255, (height, width, 3), dtype=np.uint8).tobytes()
     wire = _serialised(msg)
-    return median_call_ms(lambda: conv.image_from_msg(Image().deserialize(wire), 0.0), repeats)
+    return median_call_ms(lambda: conv.image_from_msg(Image().deserialize(wire), 0.0), repeats, clock="cpu")
 
 
 def growth_rows(series: str, labels: Sequence[str], sizes: Sequence[float], fn: Callable[[int], float]) -> List[Row]:

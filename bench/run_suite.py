@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import subprocess
 import sys
@@ -31,6 +32,11 @@ BENCHMARKS = {
 }
 
 
+#: The benchmarks run as the node runs: numpy's OpenBLAS on one thread (its threads cost 10-100x on a
+#: busy two-core machine for the core's small products; ``overt_attention.cli`` sets the same).
+BENCH_ENV = dict(os.environ, OPENBLAS_NUM_THREADS=os.environ.get("OPENBLAS_NUM_THREADS", "1"))
+
+
 def machine_description() -> str:
     """CPU model, logical cores and memory, from /proc."""
     model = "unknown CPU"
@@ -42,8 +48,6 @@ def machine_description() -> str:
         mem_kb = next(int(l.split()[1]) for l in Path("/proc/meminfo").read_text().splitlines() if l.startswith("MemTotal"))
     except (OSError, StopIteration):
         mem_kb = 0
-    import os
-
     return (f"{model}, {os.cpu_count()} logical cores, {mem_kb / 1e6:.1f} GB RAM, {platform.system()} "
             f"{platform.release()}, Python {platform.python_version()}")
 
@@ -56,7 +60,8 @@ def run_one(name: str, limit_s: float, quick: bool, logs: Path) -> List[Row]:
         command.append("--quick")
     with open(logs / f"{name}.log", "w") as log:
         try:
-            process = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, timeout=limit_s, cwd=str(REPO))
+            process = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT, timeout=limit_s, cwd=str(REPO),
+                                     env=BENCH_ENV)
         except subprocess.TimeoutExpired:
             return [error_row(name, f"no result within {limit_s:.0f} s")]
     if process.returncode != 0 or not json_path.exists():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import List, Optional
 
@@ -23,8 +24,23 @@ def _check_config(args: argparse.Namespace) -> int:
     return 0
 
 
+def single_threaded_numerics() -> None:
+    """One thread for numpy's OpenBLAS and for OpenCV in this process (call before numpy is imported).
+
+    The node's matrices and images are small: on a robot's few cores, shared with its other
+    nodes, the libraries' worker threads cost more than they save (a small matrix product from
+    OpenBLAS's threads took 10-100x its single-thread time on a busy two-core machine). An
+    explicit ``OPENBLAS_NUM_THREADS`` in the environment is kept.
+    """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    import cv2
+
+    cv2.setNumThreads(1)
+
+
 def _node(args: argparse.Namespace, ros_args: List[str]) -> int:
     sys.argv = [sys.argv[0]] + ros_args  # rospy reads remappings (name:=value) from sys.argv
+    single_threaded_numerics()
     from .ros import node
 
     return node.main(args.config)

@@ -259,8 +259,8 @@ class AttentionMemory:
         blocked = np.zeros(rays.shape[:2], bool)
         flat_rays = rays.reshape(-1, 3)
         flat_penalty, flat_blocked = penalty.reshape(-1), blocked.reshape(-1)
-        # All entries at once, a chunk at a time (one matrix product instead of a pass per entry;
-        # the chunk bounds the pixels x entries temporary).
+        # All entries at once, one matrix product per chunk (the chunk bounds the pixels x entries
+        # temporary).
         for start in range(0, len(self._entries), _RENDER_CHUNK):
             entries = self._entries[start:start + _RENDER_CHUNK]
             inside = flat_rays @ np.array([e.direction for e in entries]).T >= self._cos_radius
