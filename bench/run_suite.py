@@ -76,6 +76,8 @@ def main() -> int:
     parser.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
     parser.add_argument("--only", nargs="+", choices=sorted(BENCHMARKS), help="run only these benchmarks")
     parser.add_argument("--out", type=Path, default=REPO / "output" / "bench", help="where results and logs go")
+    parser.add_argument("--update-readme", action="store_true",
+                        help="put the table into README.md (between its bench-table markers)")
     args = parser.parse_args()
     logs = args.out / "logs"
     logs.mkdir(parents=True, exist_ok=True)
@@ -103,7 +105,22 @@ def main() -> int:
     (args.out / "results.md").write_text(f"Benchmarks of {stamp} on {machine}"
                                          f"{' (quick run)' if args.quick else ''}.\n\n{markdown_table(rows)}\n")
     print(f"written: {args.out / 'results.json'}, {args.out / 'results.md'}")
+    if args.update_readme and not args.quick:
+        update_readme(f"Measured {stamp} on {machine} (`make bench`; each figure next to its baseline measured "
+                      f"in the same run, see [performance](docs/performance.md)):\n\n{markdown_table(rows)}")
     return 1 if args.strict and missed else 0
+
+
+def update_readme(text: str, readme: Path = REPO / "README.md") -> None:
+    """Replace what lies between the README's ``<!-- bench-table -->`` markers."""
+    start, end = "<!-- bench-table -->", "<!-- /bench-table -->"
+    content = readme.read_text(encoding="utf-8")
+    if start not in content or end not in content:
+        raise SystemExit(f"{readme} has no {start} ... {end} markers")
+    head, rest = content.split(start, 1)
+    _, tail = rest.split(end, 1)
+    readme.write_text(f"{head}{start}\n{text}\n{end}{tail}", encoding="utf-8")
+    print(f"written: the table in {readme}")
 
 
 if __name__ == "__main__":
