@@ -20,6 +20,8 @@ import math
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
+import numpy as np
+
 from .types import BaseRotation, HeadPose, HeadTrajectory, TrajectoryPoint
 
 LOGGER = logging.getLogger(__name__)
@@ -79,6 +81,15 @@ class HeadLimits:
         pitch = min(max(pose.pitch_rad, low), high)
         return HeadPose(pitch, yaw)
 
+    def clamp_arrays(self, pitch_rad: np.ndarray, yaw_rad: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """:meth:`clamp` for arrays of poses, with the same arithmetic (the same floats, pose by pose)."""
+        yaw = np.minimum(np.maximum(np.asarray(yaw_rad, dtype=float), self.yaw_min_rad), self.yaw_max_rad)
+        abs_yaw_deg = np.minimum(np.abs(np.degrees(yaw)), PITCH_ENVELOPE_DEG[-1][0])
+        low = np.maximum(np.radians(np.interp(abs_yaw_deg, _BREAKS_DEG, _LOW_DEG)), self.pitch_min_rad)
+        high = np.minimum(np.radians(np.interp(abs_yaw_deg, _BREAKS_DEG, _HIGH_DEG)), self.pitch_max_rad)
+        pitch = np.minimum(np.maximum(np.asarray(pitch_rad, dtype=float), low), high)
+        return pitch, yaw
+
     def contains(self, pose: HeadPose, tolerance_rad: float = 1e-9) -> bool:
         """True when ``pose`` lies inside the envelope (within ``tolerance_rad``)."""
         if not (math.isfinite(pose.yaw_rad) and math.isfinite(pose.pitch_rad)):
@@ -132,31 +143,29 @@ class SafetyEnvelope:
         """Return a trajectory inside the envelope, or ``None`` when it cannot be made safe."""
         if not trajectory.points:
             return None
-        for point in trajectory.points:
-            values = (
-                point.time_from_start_s, point.pitch_rad, point.yaw_rad, point.pitch_vel_rad_s,
-                point.yaw_vel_rad_s, point.pitch_acc_rad_s2, point.yaw_acc_rad_s2,
-            )
-            if not all(math.isfinite(v) for v in values):
-                LOGGER.error("rejected a head goal with a non-finite value: %s", point)
-                return None
-        clamped = [self._clamp_point(p) for p in trajectory.points]
+        # Every point at once (this runs for every head goal): (time, pitch, yaw, pitch vel, yaw
+        # vel, pitch acc, yaw acc) per row.
+        values = np.array([(p.time_from_start_s, p.pitch_rad, p.yaw_rad, p.pitch_vel_rad_s, p.yaw_vel_rad_s,
+                             p.pitch_acc_rad_s2, p.yaw_acc_rad_s2) for p in trajectory.points], dtype=float)
+        finite = np.isfinite(values).all(axis=1)
+        if not finite.all():
+            LOGGER.error("rejected a head goal with a non-finite value: %s", trajectory.points[int(np.argmin(finite))])
+            return None
+        clamped = self._clamp_points(values)
         timed = self._limit_speed(clamped)
         return HeadTrajectory(start_s=trajectory.start_s, points=tuple(timed))
 
-    def _clamp_point(self, point: TrajectoryPoint) -> TrajectoryPoint:
-        safe = self.head.clamp(HeadPose(point.pitch_rad, point.yaw_rad))
-        pitch_vel, pitch_acc = point.pitch_vel_rad_s, point.pitch_acc_rad_s2
-        yaw_vel, yaw_acc = point.yaw_vel_rad_s, point.yaw_acc_rad_s2
-        if safe.pitch_rad != point.pitch_rad:
-            pitch_vel, pitch_acc = 0.0, 0.0  # saturated: the joint rests at the bound
-        if safe.yaw_rad != point.yaw_rad:
-            yaw_vel, yaw_acc = 0.0, 0.0
-        pitch_vel = _clip(pitch_vel, self.pitch_vel_max_rad_s)
-        yaw_vel = _clip(yaw_vel, self.yaw_vel_max_rad_s)
-        # The constructor, not dataclasses.replace: this runs for every point of every goal.
-        return TrajectoryPoint(max(0.0, point.time_from_start_s), safe.pitch_rad, safe.yaw_rad, pitch_vel, yaw_vel,
-                               pitch_acc, yaw_acc)
+    def _clamp_points(self, values: np.ndarray) -> List[TrajectoryPoint]:
+        """Positions into the envelope (a saturated joint rests at the bound), speeds into the limits."""
+        pitch, yaw = self.head.clamp_arrays(values[:, 1], values[:, 2])
+        pitch_moving, yaw_moving = pitch == values[:, 1], yaw == values[:, 2]
+        pitch_vel = np.clip(np.where(pitch_moving, values[:, 3], 0.0), -self.pitch_vel_max_rad_s, self.pitch_vel_max_rad_s)
+        yaw_vel = np.clip(np.where(yaw_moving, values[:, 4], 0.0), -self.yaw_vel_max_rad_s, self.yaw_vel_max_rad_s)
+        pitch_acc = np.where(pitch_moving, values[:, 5], 0.0)
+        yaw_acc = np.where(yaw_moving, values[:, 6], 0.0)
+        times = np.maximum(values[:, 0], 0.0)
+        columns = (times, pitch, yaw, pitch_vel, yaw_vel, pitch_acc, yaw_acc)
+        return [TrajectoryPoint(*row) for row in zip(*(c.tolist() for c in columns))]
 
     def _limit_speed(self, points: List[TrajectoryPoint]) -> List[TrajectoryPoint]:
         """Stretch the time between points where the mean speed would exceed the limits.

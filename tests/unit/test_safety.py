@@ -109,3 +109,17 @@ def test_malformed_base_command_becomes_a_stop():
 def test_velocity_fraction_is_validated():
     with pytest.raises(ValueError, match="velocity_fraction"):
         SafetyEnvelope(velocity_fraction=0.0)
+
+
+def test_clamp_arrays_gives_the_same_floats_as_clamp_pose_by_pose():
+    import numpy as np
+
+    from overt_attention.safety import PEPPER_HEAD_LIMITS
+
+    rng = np.random.default_rng(7)
+    pitch = np.concatenate([rng.uniform(-1.5, 1.5, 5000), [0.0, -0.7068, 0.4451]])
+    yaw = np.concatenate([rng.uniform(-3.0, 3.0, 5000), [0.0, 2.0857, -0.5817]])
+    clamped_pitch, clamped_yaw = PEPPER_HEAD_LIMITS.clamp_arrays(pitch, yaw)
+    for p, y, cp, cy in zip(pitch, yaw, clamped_pitch, clamped_yaw):
+        one = PEPPER_HEAD_LIMITS.clamp(HeadPose(float(p), float(y)))
+        assert (one.pitch_rad, one.yaw_rad) == (float(cp), float(cy))
