@@ -13,7 +13,6 @@ import argparse
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -30,6 +29,8 @@ REPO = Path(__file__).resolve().parents[1]
 VENV_BIN = REPO / ".venv" / "bin"
 if str(REPO / "src") not in sys.path:
     sys.path.insert(0, str(REPO / "src"))
+
+from overt_attention.ros.loopback import free_port  # noqa: E402
 
 
 # ------------------------------------------------------------------------------------------------
@@ -196,12 +197,6 @@ def cpu_shares(pids: Sequence[int], window_s: float) -> List[float]:
 # ------------------------------------------------------------------------------------------------
 # A private ROS master and the processes of one benchmark
 # ------------------------------------------------------------------------------------------------
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
 
 
 class RosStack:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -22,19 +21,15 @@ from typing import Callable, List, Optional
 
 import pytest
 
+from overt_attention.ros.loopback import free_port
+
 REPO = Path(__file__).resolve().parents[2]
 BUILD = REPO / "build"
 VENV_BIN = REPO / ".venv" / "bin"
 _TMP = Path(tempfile.mkdtemp(prefix="overt-attention-ros-"))
 
 
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-PORT = _free_port()
+PORT = free_port()
 os.environ.update(
     ROS_MASTER_URI=f"http://127.0.0.1:{PORT}",
     ROS_HOSTNAME="127.0.0.1",
@@ -98,11 +93,10 @@ def wait_until(predicate: Callable[[], bool], timeout_s: float, message: str, pe
     raise AssertionError(f"timed out after {timeout_s:.1f} s: {message}")
 
 
-@pytest.fixture(scope="session")
-def ros_master():
-    """A bare rosmaster on a free port (with /run_id set, so roslaunch works without --wait)."""
-    master = Process("rosmaster", ["rosmaster", "--core", "-p", str(PORT)])
-    proxy = xmlrpc.client.ServerProxy(os.environ["ROS_MASTER_URI"])
+def start_master(name: str, port: int) -> Process:
+    """A bare rosmaster on ``port``, once it answers."""
+    master = Process(name, ["rosmaster", "--core", "-p", str(port)])
+    proxy = xmlrpc.client.ServerProxy(f"http://127.0.0.1:{port}")
 
     def up() -> bool:
         try:
@@ -112,7 +106,14 @@ def ros_master():
             return False
 
     wait_until(up, 20.0, "the ROS master did not come up")
-    proxy.setParam("/test", "/run_id", "overt-attention-tests")
+    return master
+
+
+@pytest.fixture(scope="session")
+def ros_master():
+    """A bare rosmaster on a free port (with /run_id set, so roslaunch works without --wait)."""
+    master = start_master("rosmaster", PORT)
+    xmlrpc.client.ServerProxy(os.environ["ROS_MASTER_URI"]).setParam("/test", "/run_id", "overt-attention-tests")
     yield os.environ["ROS_MASTER_URI"]
     master.stop()
 

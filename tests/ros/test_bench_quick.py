@@ -31,7 +31,7 @@ def test_quick_suite_runs_every_benchmark_to_the_end(tmp_path):
     finished = [r for r in rows if r["measure"] == "benchmark did not finish"]
     assert not finished, finished
     assert {r["bench"] for r in rows} >= {"motion", "render", "sim", "saliency", "scanning", "growth", "seeking",
-                                         "node", "social"}
+                                         "soak", "node", "social"}
     assert len({f"{name}.json" for name in BENCHMARKS} - {p.name for p in (tmp_path / "logs").iterdir()}) == 0
     for row in rows:
         if row["baseline"] is not None and row["baseline"] > 0:
