@@ -74,6 +74,8 @@ class Mode(abc.ABC):
     #: The dead zone of this mode's gaze requests (degrees); ``None`` uses ``gazeDeadZone``. A mode
     #: aiming at a static point can afford a small one; one following noisy percepts cannot.
     gaze_dead_zone_deg: Optional[float] = None
+    #: Whether the mode reads camera images: a shell receives them only while such a mode runs.
+    reads_images: bool = False
 
     def __init__(self, context: ModeContext) -> None:
         self.context = context

@@ -169,6 +169,8 @@ class ScanningMode(Mode):
     mutual gaze until the next :meth:`enter`.
     """
 
+    reads_images = True
+
     name = ModeName.SCANNING
     initial_status = ModeStatus.WORKING
 

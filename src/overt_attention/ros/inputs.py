@@ -92,6 +92,11 @@ class InputStore:
                 fields[ROLE_FIELDS[role]] = value
         return Percepts(**fields)
 
+    def forget(self, role: str) -> None:
+        """Drop the stored value of ``role`` (its topic is no longer received)."""
+        with self._lock:
+            self._latest.pop(role, None)
+
     def latest(self, role: str):
         entry = self._latest.get(role)
         return entry[1] if entry is not None else None

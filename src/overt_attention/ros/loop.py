@@ -12,10 +12,11 @@ no base command has come for ``BASE_COMMAND_TIMEOUT_S``.
 
 from __future__ import annotations
 
+import collections
 import threading
 import time
 import traceback
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Callable, Deque, Tuple
 
 import rospy
 
@@ -88,6 +89,7 @@ class ControlLoop:
         self.percept_arrived = threading.Event()
         self._next_tick_wall = time.monotonic()
         self._last_tick_wall = -1e9
+        self._last_woken_wall = -1e9
         self._last_step_wall = -1e9
         self._last_now_s = None
         self._last_wait_log_wall = -1e9
@@ -96,9 +98,12 @@ class ControlLoop:
         woken = self.percept_arrived.wait(max(0.0, self._next_tick_wall - time.monotonic()))
         if woken:
             self.percept_arrived.clear()
-            rest = MIN_WOKEN_INTERVAL_S - (time.monotonic() - self._last_tick_wall)
+            # Only against the last woken tick: a face arriving just after a timed tick is decided
+            # at once (waiting out the interval added up to 10 ms to the decision latency).
+            rest = MIN_WOKEN_INTERVAL_S - (time.monotonic() - self._last_woken_wall)
             if rest > 0:
                 time.sleep(rest)
+            self._last_woken_wall = time.monotonic()
         else:
             self._next_tick_wall = max(self._next_tick_wall + self.period_s, time.monotonic())
         if self.node.stopping:
@@ -149,13 +154,33 @@ class Reporter:
         self._next_heartbeat_wall = self.started_wall + HEARTBEAT_PERIOD_S
         self._stall_handled = False
         self.stalls = 0
+        self._woken = threading.Event()
+        self._later: Deque[Tuple[Callable[..., None], tuple]] = collections.deque()
+
+    def later(self, log: Callable[..., None], *args) -> None:
+        """Log from this thread, soon: for a caller that must not wait for rospy's logging (0.6 ms)."""
+        self._later.append((log, args))
+
+    def wake(self) -> None:
+        """Publish the status (and what :meth:`later` holds) now, not at the next period."""
+        self._woken.set()
 
     def iteration(self) -> None:
-        self._next_wall = max(self._next_wall + self.period_s, time.monotonic())
-        time.sleep(max(0.0, self._next_wall - time.monotonic()))
+        woken = self._woken.wait(max(0.0, self._next_wall - time.monotonic()))
+        if woken:
+            self._woken.clear()
         if self.node.stopping:
             return
+        self.node.update_camera_subscription(time.monotonic())
+        if woken:
+            self.node.publish_status(force=True)
+        while self._later:
+            log, args = self._later.popleft()
+            log(*args)
         now = time.monotonic()
+        if now < self._next_wall:
+            return
+        self._next_wall = max(self._next_wall + self.period_s, now)
         self.node.publish_status(force=True)
         self._watch_base(now)
         self._watch_loop(now)

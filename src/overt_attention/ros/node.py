@@ -42,6 +42,8 @@ NODE_NAME = "overtAttention"
 SERVICE_NAME = "/overtAttention/set_mode"
 STATUS_TOPIC = "/overtAttention/mode"
 IMAGE_BUFF_SIZE = 2**24
+#: The camera subscription is dropped when no mode has read images for this long.
+CAMERA_RELEASE_S = 2.0
 SHUTDOWN_CENTRE_TIMEOUT_S = 2.5
 #: The exit code when the ROS master was restarted under the node (roslaunch's respawn restarts it).
 EXIT_MASTER_RESTARTED = 3
@@ -94,12 +96,12 @@ class OvertAttentionNode:
                       config.base_interface)
         self._status = rospy.Publisher(STATUS_TOPIC, Status, queue_size=1, latch=True)
         self._diagnostics = rospy.Publisher(DIAGNOSTICS_TOPIC, DiagnosticArray, queue_size=10)
+        self.reporter = Reporter(self)  # before the service: a request hands its log line to it
         self._service = rospy.Service(SERVICE_NAME, setMode, self._on_set_mode)
         rospy.loginfo("%s: serving %s; publishing %s at %.0f Hz and %s at 1 Hz", rospy.get_name(), SERVICE_NAME,
                       STATUS_TOPIC, config.status_rate_hz, DIAGNOSTICS_TOPIC)
         self.publish_status(force=True)
         self.loop = ControlLoop(self)
-        self.reporter = Reporter(self)
         self.threads = [SupervisedThread("control-loop", self.loop.iteration, lambda: self.stopping),
                         SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping)]
         rospy.loginfo("%s: initialisation complete; mode disabled", rospy.get_name())
@@ -110,11 +112,39 @@ class OvertAttentionNode:
             rospy.Subscriber(topics.face_detection, face_detection_msg_file, self._on_faces, queue_size=1),
             rospy.Subscriber(topics.sound_localization, Float32, self._on_sound, queue_size=1),
             rospy.Subscriber(topics.robot_pose, Pose2D, self._on_pose, queue_size=1),
-            rospy.Subscriber(topics.camera, Image, self._on_image, queue_size=1, buff_size=IMAGE_BUFF_SIZE),
         ]
         for role in INPUT_ROLES:
-            rospy.loginfo("%s: subscribed to %s (%s), waiting for its first message",
-                          rospy.get_name(), self.topic_of_role[role], role)
+            when = " while a mode that reads images runs" if role == "Camera" else ", waiting for its first message"
+            rospy.loginfo("%s: subscribed to %s (%s)%s", rospy.get_name(), self.topic_of_role[role], role, when)
+        self._camera: Optional[rospy.Subscriber] = None
+        self._camera_unread_since: Optional[float] = None
+        self.health.input_subscribed("Camera", False)
+
+    def update_camera_subscription(self, now_wall: float) -> None:
+        """Receive camera images only while the mode in use reads them (the reporter thread calls this).
+
+        Images are the node's largest input by far (27 MB/s at 640 x 480 and 30 Hz) and only some
+        modes read them. A mode that does subscribes at once; the subscription is dropped once no
+        mode has read images for ``CAMERA_RELEASE_S`` (a quick succession of modes keeps it).
+        """
+        with self.lock:
+            wanted = self.controller.active_mode.reads_images
+        if wanted:
+            self._camera_unread_since = None
+            if self._camera is None:
+                self._camera = rospy.Subscriber(self.topic_of_role["Camera"], Image, self._on_image, queue_size=1,
+                                                buff_size=IMAGE_BUFF_SIZE)
+                self.health.input_subscribed("Camera", True)
+            return
+        if self._camera is None:
+            return
+        if self._camera_unread_since is None:
+            self._camera_unread_since = now_wall
+        elif now_wall - self._camera_unread_since >= CAMERA_RELEASE_S:
+            self._camera.unregister()
+            self._camera = None
+            self.health.input_subscribed("Camera", False)
+            self.inputs.forget("Camera")
 
     # -- callbacks: convert, check and store ---------------------------------------------------
     def _on_joint_state(self, msg: JointState) -> None:
@@ -146,12 +176,14 @@ class OvertAttentionNode:
         with self.lock:
             result = self.supervisor.set_mode(request.state, location, pose=self.inputs.latest("RobotPose"))
             mode = self.controller.mode.value
+        # The log line (0.6 ms in rospy) and the status (0.1 ms) go out from the reporter thread,
+        # woken now: the answer does not wait for them.
         if result.success:
-            rospy.loginfo("%s: set_mode(%r): %s", rospy.get_name(), request.state, result.message)
+            self.reporter.later(rospy.loginfo, "%s: set_mode(%r): %s", rospy.get_name(), request.state, result.message)
         else:
-            rospy.logerr("%s: set_mode(%r) refused: %s; the mode stays %s", rospy.get_name(), request.state,
-                         result.message, mode)
-        self.publish_status(force=True)
+            self.reporter.later(rospy.logerr, "%s: set_mode(%r) refused: %s; the mode stays %s", rospy.get_name(),
+                                request.state, result.message, mode)
+        self.reporter.wake()
         return setModeResponse(mode_set_success=1 if result.success else 0)
 
     # -- acting ----------------------------------------------------------------------------------

@@ -50,6 +50,7 @@ class InputRecord:
     refused: int = 0
     last_received_s: Optional[float] = None
     last_problem: str = ""
+    subscribed: bool = True
     arrivals: Deque[float] = field(default_factory=lambda: collections.deque(maxlen=RATE_WINDOW))
 
     def rate_hz(self, now_s: float) -> float:
@@ -104,6 +105,11 @@ class HealthMonitor:
             record.arrivals.append(now_s)
             return record.received == 1
 
+    def input_subscribed(self, role: str, subscribed: bool) -> None:
+        """Note that the shell receives this input now, or not (no mode in use reads it)."""
+        with self._lock:
+            self._inputs[role].subscribed = subscribed
+
     def input_refused(self, role: str, problem: str) -> None:
         with self._lock:
             record = self._inputs[role]
@@ -157,7 +163,9 @@ class HealthMonitor:
 
     def _input_entry(self, role: str, record: InputRecord, now_s: float) -> Entry:
         age = None if record.last_received_s is None else now_s - record.last_received_s
-        if age is None:
+        if not record.subscribed:
+            level, message = Level.OK, "not subscribed: the mode in use does not read it"
+        elif age is None:
             level, message = Level.WARN, "no message yet"
         elif record.max_age_s is not None and age > record.max_age_s:
             level, message = Level.STALE, f"stale: last message {age:.1f} s ago"
