@@ -5,9 +5,10 @@
 
 The node runs over a private master with the stand-in robot and the input streams of
 ``bench_node.py`` (camera 640 x 480 at 30 Hz, one moving face at 15 Hz, joint states at 50 Hz);
-for each mode py-spy records the node for ``--seconds`` and this script prints the functions with
-the most samples, by their own time and including what they call (the share of all samples of the
-node's threads, idle waits left out), and the node's CPU over the same window. The raw stacks go to
+for each mode py-spy records the node for ``--seconds`` (only the thread holding the GIL: Python
+work, not a thread blocked in a socket read) and this script prints the functions with the most
+samples, by their own time and including what they call (shares of all samples), and the node's
+CPU over the same window. The raw stacks go to
 ``DIR/profile-MODE.txt`` (py-spy's collapsed format, for flame graphs).
 """
 
@@ -77,7 +78,7 @@ def main() -> int:
                 raw = args.out / f"profile-{mode}.txt"
                 cpu0, t0 = cpu_seconds(node.pid), time.monotonic()
                 subprocess.run([str(VENV_BIN / "py-spy"), "record", "--pid", str(node.pid), "--duration",
-                                f"{args.seconds:.0f}", "--rate", "200", "--format", "raw", "--threads", "-o", str(raw)],
+                                f"{args.seconds:.0f}", "--rate", "200", "--format", "raw", "--threads", "--gil", "-o", str(raw)],
                                check=True, capture_output=True)
                 share = (cpu_seconds(node.pid) - cpu0) / (time.monotonic() - t0)
                 busy, own, inclusive = summarise(raw, args.top)

@@ -88,13 +88,12 @@ def clamp_head_states(
     the envelope; this only bites where a curved path grazes the yaw-dependent pitch limits.
     """
     q, qd, qdd = np.array(q, dtype=float), np.array(qd, dtype=float), np.array(qdd, dtype=float)
-    for i in range(q.shape[0]):
-        pose = limits.clamp(HeadPose(float(q[i, PITCH]), float(q[i, YAW])))
-        for j, value in ((PITCH, pose.pitch_rad), (YAW, pose.yaw_rad)):
-            if value != q[i, j]:
-                q[i, j] = value
-                qd[i, j] = 0.0
-                qdd[i, j] = 0.0
+    pitch, yaw = limits.clamp_arrays(q[:, PITCH], q[:, YAW])  # HeadLimits.clamp's floats, all poses at once
+    for j, value in ((PITCH, pitch), (YAW, yaw)):
+        saturated = value != q[:, j]
+        q[:, j] = value
+        qd[saturated, j] = 0.0
+        qdd[saturated, j] = 0.0
     return q, qd, qdd
 
 
@@ -117,18 +116,8 @@ def sample_head_trajectory(
     count = max(1, int(math.ceil(duration * rate_hz - 1e-9)))
     times = np.linspace(0.0, duration, count + 1)
     q, qd, qdd = clamp_head_states(*motion.at(start_s + times), limits)
-    points = tuple(
-        TrajectoryPoint(
-            time_from_start_s=float(times[i]),
-            pitch_rad=float(q[i, PITCH]),
-            yaw_rad=float(q[i, YAW]),
-            pitch_vel_rad_s=float(qd[i, PITCH]),
-            yaw_vel_rad_s=float(qd[i, YAW]),
-            pitch_acc_rad_s2=float(qdd[i, PITCH]),
-            yaw_acc_rad_s2=float(qdd[i, YAW]),
-        )
-        for i in range(times.size)
-    )
+    columns = (times, q[:, PITCH], q[:, YAW], qd[:, PITCH], qd[:, YAW], qdd[:, PITCH], qdd[:, YAW])
+    points = tuple(TrajectoryPoint(*row) for row in zip(*(column.tolist() for column in columns)))
     return HeadTrajectory(start_s=float(start_s), points=points)
 
 

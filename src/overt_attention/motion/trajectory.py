@@ -63,17 +63,24 @@ def evaluate_quintic(coefficients: np.ndarray, duration_s: float, tau: np.ndarra
 
 def _peak_abs_velocity(coefficients: np.ndarray, duration_s: float) -> np.ndarray:
     """Exact max |q'(t)| over the segment, per joint: velocity extrema sit at the ends or where q'' = 0."""
-    peaks = np.zeros(coefficients.shape[1])
-    for j in range(coefficients.shape[1]):
-        c = coefficients[:, j]
-        # q''(τ) = 2c2 + 6c3 τ + 12c4 τ² + 20c5 τ³ (np.roots wants the highest power first).
-        acc_poly = [20.0 * c[5], 12.0 * c[4], 6.0 * c[3], 2.0 * c[2]]
-        candidates = [0.0, 1.0]
-        if any(abs(x) > 0.0 for x in acc_poly):
-            roots = np.roots(np.trim_zeros(np.asarray(acc_poly), "f"))
-            candidates += [float(r.real) for r in roots if abs(r.imag) < 1e-9 and 0.0 <= r.real <= 1.0]
+    c = coefficients
+    # q''(τ) = 2c2 + 6c3 τ + 12c4 τ² + 20c5 τ³, highest power first, one row per joint.
+    acc_polys = np.stack([20.0 * c[5], 12.0 * c[4], 6.0 * c[3], 2.0 * c[2]], axis=1)
+    if np.all(acc_polys[:, 0] != 0.0) and np.all(acc_polys[:, -1] != 0.0):
+        # Every joint a true cubic: np.roots' companion matrices, all joints in one eigvals call
+        # (the same matrices, so the same roots, without np.roots' overhead per joint).
+        companions = np.zeros((acc_polys.shape[0], 3, 3))
+        companions[:, 1, 0] = companions[:, 2, 1] = 1.0
+        companions[:, 0, :] = -acc_polys[:, 1:] / acc_polys[:, :1]
+        all_roots = list(np.linalg.eigvals(companions))
+    else:
+        all_roots = [np.roots(np.trim_zeros(poly, "f")) if np.any(poly != 0.0) else np.zeros(0) for poly in acc_polys]
+    peaks = np.zeros(c.shape[1])
+    for j, roots in enumerate(all_roots):
+        cj = c[:, j]
+        candidates = [0.0, 1.0] + [float(r.real) for r in roots if abs(r.imag) < 1e-9 and 0.0 <= r.real <= 1.0]
         tau = np.asarray(candidates)
-        vel = c[1] + tau * (2 * c[2] + tau * (3 * c[3] + tau * (4 * c[4] + tau * 5 * c[5])))
+        vel = cj[1] + tau * (2 * cj[2] + tau * (3 * cj[3] + tau * (4 * cj[4] + tau * 5 * cj[5])))
         peaks[j] = float(np.max(np.abs(vel))) / duration_s
     return peaks
 
