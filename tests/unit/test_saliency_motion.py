@@ -78,3 +78,26 @@ def test_moving_object_beats_static_saliency_when_combined():
 def test_combined_rejects_non_models():
     with pytest.raises(TypeError, match="`motion` must be a SaliencyModel; got str"):
         CombinedSaliency(make_saliency_model(), "motion")
+
+
+def test_combined_map_is_the_same_with_the_channels_sharing_one_resize():
+    """The channels of one frame share one shrunk image (saliency._base.shared_resizes): the same map
+    as each channel shrinking the image itself."""
+    import numpy as np
+
+    from overt_attention.saliency import CombinedSaliency, MotionSaliency, make_saliency_model
+    from overt_attention.saliency._base import _SHARED_RESIZES
+
+    rng = np.random.default_rng(5)
+    frames = [rng.integers(0, 256, (480, 640, 3), dtype=np.uint8) for _ in range(4)]
+    combined = CombinedSaliency(make_saliency_model("spectralResidual"), MotionSaliency())
+    static, motion = make_saliency_model("spectralResidual"), MotionSaliency()
+    for k, frame in enumerate(frames * 2):
+        together = combined.compute(frame, stamp_s=k / 30.0)
+        s = static.compute(frame, stamp_s=k / 30.0)
+        m = motion.compute(frame, stamp_s=k / 30.0)
+        from overt_attention.saliency._base import resize_map
+
+        alone = np.clip((s + resize_map(m, s.shape)) / 2.0, 0.0, 1.0).astype(np.float32)
+        assert np.array_equal(together, alone)
+    assert _SHARED_RESIZES.get() is None  # nothing shared outside a frame

@@ -15,7 +15,9 @@ Conventions, written down once:
 from __future__ import annotations
 
 import abc
-from typing import Optional, Tuple
+import contextlib
+import contextvars
+from typing import Dict, Iterator, Optional, Tuple
 
 import cv2
 import numpy as np
@@ -112,6 +114,36 @@ def to_grey(image: np.ndarray) -> np.ndarray:
     return img
 
 
+_SHARED_RESIZES: "contextvars.ContextVar[Optional[Dict[tuple, np.ndarray]]]" = contextvars.ContextVar(
+    "shared_resizes", default=None)
+
+
+@contextlib.contextmanager
+def shared_resizes() -> Iterator[None]:
+    """Within this block, :func:`resize` of one image to one size is done once and shared.
+
+    For the channels of one frame (:class:`CombinedSaliency`): each used to shrink the full camera
+    image itself, the costliest step of a scanning frame. The result is shared, so a consumer must
+    not change it in place (every one copies: ``to_grey``, ``to_float``).
+    """
+    token = _SHARED_RESIZES.set({})
+    try:
+        yield
+    finally:
+        _SHARED_RESIZES.reset(token)
+
+
+def resize(image: np.ndarray, size_wh: Tuple[int, int], interpolation: int) -> np.ndarray:
+    """``cv2.resize``, shared within a :func:`shared_resizes` block (the image lives through it)."""
+    memo = _SHARED_RESIZES.get()
+    if memo is None:
+        return cv2.resize(image, size_wh, interpolation=interpolation)
+    key = (id(image), tuple(size_wh), interpolation)
+    if key not in memo:
+        memo[key] = cv2.resize(image, size_wh, interpolation=interpolation)
+    return memo[key]
+
+
 def resize_to_width(image: np.ndarray, width_px: int) -> np.ndarray:
     """Resize keeping the aspect ratio; area averaging when shrinking (anti-aliased), linear when growing."""
     h, w = image.shape[:2]
@@ -119,7 +151,7 @@ def resize_to_width(image: np.ndarray, width_px: int) -> np.ndarray:
     if size == (h, w):
         return image
     interp = cv2.INTER_AREA if width_px < w else cv2.INTER_LINEAR
-    return cv2.resize(image, (size[1], size[0]), interpolation=interp)
+    return resize(image, (size[1], size[0]), interp)
 
 
 def working_shape(height_px: int, width_px_in: int, *, width_px: int) -> Tuple[int, int]:

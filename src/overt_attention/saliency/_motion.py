@@ -14,6 +14,7 @@ from ._base import (
     check_positive_int,
     resize_map,
     resize_to_width,
+    shared_resizes,
     to_grey,
 )
 
@@ -135,8 +136,9 @@ class CombinedSaliency(SaliencyModel):
         self.motion.reset()
 
     def _saliency(self, image: np.ndarray, *, stamp_s: Optional[float], head_moving: bool) -> np.ndarray:
-        s = self.static.compute(image, stamp_s=stamp_s, head_moving=head_moving)
-        m = resize_map(self.motion.compute(image, stamp_s=stamp_s, head_moving=head_moving), s.shape)
+        with shared_resizes():  # both channels shrink the same camera image: once
+            s = self.static.compute(image, stamp_s=stamp_s, head_moving=head_moving)
+            m = resize_map(self.motion.compute(image, stamp_s=stamp_s, head_moving=head_moving), s.shape)
         return (s + self.motion_weight * m) / (1.0 + self.motion_weight)
 
     def _finish(self, saliency: np.ndarray) -> np.ndarray:

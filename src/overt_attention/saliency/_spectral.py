@@ -7,7 +7,7 @@ from typing import Optional
 import cv2
 import numpy as np
 
-from ._base import DEFAULT_MAP_WIDTH_PX, SaliencyModel, check_non_negative, check_positive_int, to_grey
+from ._base import DEFAULT_MAP_WIDTH_PX, SaliencyModel, check_non_negative, check_positive_int, resize, to_grey
 
 _LOG_FLOOR = 1e-9
 """Added to the amplitude before the log so a zero frequency component does not give -inf."""
@@ -144,7 +144,7 @@ class SpectralResidual(SaliencyModel):
         h, w = image.shape[:2]
         work_h = self.working_height_px or max(8, int(round(h * self.width_px / float(w))))
         # Shrink first (area averaging, anti-aliased), then convert: cheaper than converting 640 x 480.
-        small = cv2.resize(image, (self.width_px, work_h), interpolation=_INTERPOLATIONS[self.interpolation])
+        small = resize(image, (self.width_px, work_h), _INTERPOLATIONS[self.interpolation])
         grey = to_grey(small)
         if float(grey.max() - grey.min()) < _FLAT_RANGE:
             return np.zeros(grey.shape, np.float32)  # no structure: the residual would be border noise
