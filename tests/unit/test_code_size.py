@@ -14,9 +14,7 @@ MAX_MODULE_LINES = 500
 MAX_FUNCTION_LINES = 60
 
 #: (path relative to the package, function name): why it is allowed for now.
-KNOWN_LONG_FUNCTIONS = {
-    ("ros/node.py", "__init__"): "the ROS shell is being restructured by the supervision work (issue 11)",
-}
+KNOWN_LONG_FUNCTIONS: dict = {}
 
 
 def _python_files():
