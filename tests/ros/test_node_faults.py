@@ -19,7 +19,7 @@ import pytest
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 
 from conftest import (
-    REPO, VENV_BIN, Process, TopicWatcher, _free_port, child_env, overt_attention, start_master, wait_until,
+    REPO, VENV_BIN, Process, TopicWatcher, child_env, free_port, overt_attention, start_master, wait_until,
 )
 
 pytestmark = pytest.mark.ros
@@ -144,7 +144,7 @@ def test_stale_inputs_are_not_acted_on_and_reported_stale(ros_client):
 
 
 def test_a_restarted_master_makes_the_node_exit_3_for_roslaunch_to_respawn_it():
-    port = _free_port()
+    port = free_port()
     uri = f"http://127.0.0.1:{port}"
     master = start_master("master-restart-1", port)
     node = Process("node-master-restart", overt_attention("node"), ROS_MASTER_URI=uri)
@@ -189,7 +189,7 @@ def diagnostics_ticks(env) -> int:
 
 
 def test_clock_going_back_the_node_resumes_and_says_so():
-    port = _free_port()
+    port = free_port()
     uri = f"http://127.0.0.1:{port}"
     master = start_master("master-clock", port)
     xmlrpc.client.ServerProxy(uri).setParam("/test", "/use_sim_time", True)
