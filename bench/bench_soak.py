@@ -9,7 +9,8 @@ hour (``time.process_time``: other work on a shared machine does not count). Tar
 holds at most 1.2x the first hour's objects plus 50, and its mean tick takes at most 1.5x the first
 hour's.
 
-Run: ``.venv/bin/python bench/bench_soak.py [--quick]`` (the quick run: 2 hours at a 20 s tick).
+Run: ``.venv/bin/python bench/bench_soak.py [--quick]``: 8 hours at a 4 s tick (2 minutes on two
+shared cores; the quick run: 2 hours at a 20 s tick).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def soak(mode: str, *, hours: int, tick_s: float, seed: int):
 
 
 def run(quick: bool) -> List[Row]:
-    hours, tick_s = (2, 20.0) if quick else (8, 2.0)
+    hours, tick_s = (2, 20.0) if quick else (8, 4.0)
     out = []
     for mode in SOAK_MODES:
         rows, run = soak(mode, hours=hours, tick_s=tick_s, seed=0)
