@@ -19,7 +19,7 @@ import xmlrpc.client
 
 import pytest
 
-from conftest import Process, _free_port, child_env, start_master, wait_until
+from conftest import Process, child_env, free_port, start_master, wait_until
 
 pytestmark = pytest.mark.ros
 
@@ -49,7 +49,7 @@ def master_with_run_id(name: str, port: int) -> Process:
 
 
 def test_roslaunch_respawns_the_node_after_the_master_restarted():
-    port = _free_port()
+    port = free_port()
     uri = f"http://127.0.0.1:{port}"
     env = child_env(ROS_MASTER_URI=uri)
     master = master_with_run_id("master-respawn-1", port)
