@@ -76,6 +76,8 @@ class Mode(abc.ABC):
     gaze_dead_zone_deg: Optional[float] = None
     #: Whether the mode reads camera images: a shell receives them only while such a mode runs.
     reads_images: bool = False
+    #: Whether the mode reads face messages (whose pixels may refer to the camera images' size).
+    reads_faces: bool = False
 
     def __init__(self, context: ModeContext) -> None:
         self.context = context

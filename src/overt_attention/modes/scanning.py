@@ -170,6 +170,7 @@ class ScanningMode(Mode):
     """
 
     reads_images = True
+    reads_faces = True
 
     name = ModeName.SCANNING
     initial_status = ModeStatus.WORKING

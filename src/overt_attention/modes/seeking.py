@@ -158,6 +158,8 @@ class SeekingMode(Mode):
     * ``failed`` — FAILURE (schedule done or ``seekTimeout``); final until the next request.
     """
 
+    reads_faces = True
+
     name = ModeName.SEEKING
     initial_status = ModeStatus.WORKING
     #: Following the person found: a confirmed face at conversational distance is a steady target,

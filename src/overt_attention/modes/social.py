@@ -67,6 +67,8 @@ STRATEGIES = ("saliency", "random")
 class SocialMode(Mode):
     """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
 
+    reads_faces = True
+
     name = ModeName.SOCIAL
     #: Following a person retargets once the target moved 1 deg (the motion layer's default is 2).
     gaze_dead_zone_deg = 1.0

@@ -87,6 +87,7 @@ class OvertAttentionNode:
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (self.topic_of_role[role], MAX_INPUT_AGE_S[role]) for role in INPUT_ROLES})
         validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
+        self._faces_sized_by_camera = _face_image_size(config) is None
         self.inputs = InputStore(self.topic_of_role, self.health, validator, threading.Lock())
         #: Set by the face and sound callbacks to wake the loop; made before the first subscription.
         self.percept_arrived = threading.Event()
@@ -136,7 +137,10 @@ class OvertAttentionNode:
         mode has read images for ``CAMERA_RELEASE_S`` (a quick succession of modes keeps it).
         """
         # Read without the tick lock (one attribute): the reporter never waits for a tick that hangs.
-        wanted = self.controller.active_mode.reads_images
+        # With faceImageSize "camera" the face pixels refer to the received images' size, so a
+        # mode that reads faces needs the camera too.
+        mode = self.controller.active_mode
+        wanted = mode.reads_images or (mode.reads_faces and self._faces_sized_by_camera)
         if wanted:
             self._camera_unread_since = None
             if self._camera is None:
