@@ -66,7 +66,6 @@ STRATEGIES = ("saliency", "random")
 
 class SocialMode(Mode):
     """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
-
     reads_faces = True
 
     name = ModeName.SOCIAL
