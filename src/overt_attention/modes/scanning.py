@@ -169,6 +169,9 @@ class ScanningMode(Mode):
     mutual gaze until the next :meth:`enter`.
     """
 
+    reads_images = True
+    reads_faces = True
+
     name = ModeName.SCANNING
     initial_status = ModeStatus.WORKING
 
