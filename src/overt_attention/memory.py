@@ -139,14 +139,47 @@ def map_rays_world(rays_camera: np.ndarray, head: HeadPose, heading_rad: float) 
     return rays_camera @ rotation.T
 
 
+MAX_REGION_MEMBERS = 600
+"""Most directions a remembered region keeps (a 64 x 48 map's 12-degree region has about 500)."""
+
+
+def _unit_rows(vectors: np.ndarray, name: str) -> np.ndarray:
+    """``vectors`` as an (n, 3) float array of unit rows; raises naming ``name`` otherwise."""
+    arr = np.asarray(vectors, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != 3 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"`{name}` must be finite directions of shape (n, 3); got shape {arr.shape}")
+    norms = np.linalg.norm(arr, axis=1)
+    if np.any(norms < 1e-9):
+        raise ValueError(f"`{name}` holds a zero vector")
+    return arr / norms[:, None]
+
+
+def _thin(members: np.ndarray) -> np.ndarray:
+    """At most :data:`MAX_REGION_MEMBERS` rows, evenly taken (a region's cones overlap a lot)."""
+    n = members.shape[0]
+    if n <= MAX_REGION_MEMBERS:
+        return members
+    return members[np.linspace(0, n - 1, MAX_REGION_MEMBERS).round().astype(int)]
+
+
 @dataclass
 class _Entry:
+    """A remembered place: the union of the cones of ``cos_tolerance`` around its member directions."""
+
     direction: np.ndarray
+    members: np.ndarray
+    cos_tolerance: float
     created_frame: int
     created_s: float
     blocked_frame: Optional[int] = None
     blocked_s: Optional[float] = None
     label: str = ""
+
+    def inside(self, rays: np.ndarray) -> np.ndarray:
+        """Bool mask of the rays (..., 3) that fall in this place."""
+        if self.members.shape[0] == 1:
+            return rays @ self.members[0] >= self.cos_tolerance
+        return (rays @ self.members.T).max(axis=-1) >= self.cos_tolerance
 
 
 class AttentionMemory:
@@ -202,7 +235,40 @@ class AttentionMemory:
         if self._stamp_s is None:
             raise RuntimeError("call observe_frame() for the image before attend()")
         direction = direction_from_angles(yaw_world_rad, pitch_rad)
-        self._entries.append(_Entry(direction, self._frame, self._stamp_s, label=label))
+        self._entries.append(_Entry(direction, direction[None, :], self._cos_radius, self._frame, self._stamp_s,
+                                    label=label))
+
+    def attend_region(self, members_world: np.ndarray, centre_world: np.ndarray, *, tolerance_deg: float,
+                      label: str = "") -> int:
+        """Make a region the current focus: the directions ``members_world`` (n, 3) of an attended
+        proto-object, each covering a cone of ``tolerance_deg`` (about a map pixel, so the region has no
+        holes in the next image's grid). Returns the entry's index for :meth:`extend_region`.
+        """
+        if self._stamp_s is None:
+            raise RuntimeError("call observe_frame() for the image before attend_region()")
+        members = _unit_rows(members_world, "members_world")
+        if not (math.isfinite(tolerance_deg) and 0.0 < tolerance_deg <= 90.0):
+            raise ValueError(f"`tolerance_deg` must be in (0, 90] degrees; got {tolerance_deg!r}")
+        centre = _unit_rows(np.reshape(centre_world, (1, 3)), "centre_world")[0]
+        self._entries.append(_Entry(centre, _thin(members), math.cos(math.radians(tolerance_deg)), self._frame,
+                                    self._stamp_s, label=label))
+        return len(self._entries) - 1
+
+    def extend_region(self, index: int, members_world: np.ndarray) -> None:
+        """Add directions to a remembered region (more of the object came into view)."""
+        entry = self._entries[index]
+        extra = _unit_rows(members_world, "members_world")
+        if extra.shape[0]:
+            entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
+
+    def region_masks(self, rays_world: np.ndarray) -> List[Tuple[int, str, np.ndarray]]:
+        """(index, label, mask) of every remembered place over the rays (h, w, 3), oldest first."""
+        rays = np.asarray(rays_world, dtype=float)
+        return [(k, e.label, e.inside(rays)) for k, e in enumerate(self._entries)]
+
+    def centre_of(self, index: int) -> np.ndarray:
+        """The world direction a remembered place was attended at."""
+        return self._entries[index].direction.copy()
 
     # -- phases --------------------------------------------------------------------------------
     def _update_phase(self, entry: _Entry) -> None:
@@ -242,7 +308,7 @@ class AttentionMemory:
     def contains(self, yaw_world_rad: float, pitch_rad: float) -> bool:
         """True when the direction lies inside a remembered place (habituating or blocked)."""
         direction = direction_from_angles(yaw_world_rad, pitch_rad)
-        return any(float(entry.direction @ direction) >= self._cos_radius for entry in self._entries)
+        return any(bool(entry.inside(direction)) for entry in self._entries)
 
     def render(self, rays_world: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Penalty (float32, ≥ 0) and blocked mask (bool) for viewing rays of shape (h, w, 3).
@@ -255,7 +321,7 @@ class AttentionMemory:
         penalty = np.zeros(rays.shape[:2], np.float32)
         blocked = np.zeros(rays.shape[:2], bool)
         for entry in self._entries:
-            inside = rays @ entry.direction >= self._cos_radius
+            inside = entry.inside(rays)
             if entry.blocked_frame is not None:
                 blocked |= inside
             else:

@@ -166,3 +166,47 @@ def extract_proto_object(
         bounded=bounded,
         touches_edge=bool(edge),
     )
+
+
+def grow_region(
+    saliency: np.ndarray,
+    inside: np.ndarray,
+    rays: np.ndarray,
+    centre_ray: np.ndarray,
+    settings: ProtoObjectSettings = ProtoObjectSettings(),
+) -> np.ndarray:
+    """Pixels of this map that extend a remembered proto-object: connected to its part ``inside`` and
+    above ``settings.fraction`` of the map's largest value there, within ``max_radius_deg`` of
+    ``centre_ray``. Why: an object first seen cut by the image edge comes fully into view later; its
+    newly visible part belongs to the same object and must be inhibited with it.
+
+    Args:
+        saliency: (h, w) map of the new image (before any suppression).
+        inside: bool (h, w), the pixels already in the remembered region.
+        rays: (h, w, 3) viewing rays of the map in the frame of ``centre_ray``.
+        centre_ray: (3,) the direction the region was attended at.
+
+    Returns:
+        bool (h, w), the new pixels only (empty when nothing grows).
+    """
+    sal = np.asarray(saliency, dtype=np.float32)
+    inside = np.asarray(inside, dtype=bool)
+    if inside.shape != sal.shape:
+        raise ValueError(f"`inside` must have the map's shape {sal.shape}; got {inside.shape}")
+    none = np.zeros(sal.shape, bool)
+    if not inside.any():
+        return none
+    peak = float(sal[inside].max())
+    if peak <= 0.0:
+        return none
+    centre = np.asarray(centre_ray, dtype=np.float64)
+    rays = np.asarray(rays, dtype=np.float64)
+    cosines = rays @ (centre / np.linalg.norm(centre)) / np.linalg.norm(rays, axis=2)
+    in_range = cosines >= math.cos(math.radians(settings.max_radius_deg))
+    above = (sal >= settings.fraction * peak) & in_range
+    seeds = above & inside
+    if not seeds.any():
+        return none
+    _, labels = cv2.connectedComponents(above.astype(np.uint8), connectivity=8)
+    grown = np.isin(labels, np.unique(labels[seeds])) & above
+    return grown & ~inside

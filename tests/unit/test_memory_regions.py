@@ -1,0 +1,80 @@
+"""Attention memory over regions: a remembered proto-object is inhibited as a whole, in world directions."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from overt_attention.geometry import CameraModel
+from overt_attention.memory import (
+    AttentionMemory,
+    MemoryConfig,
+    direction_from_angles,
+    map_rays_camera,
+    map_rays_world,
+)
+from overt_attention.types import HeadPose
+
+MODEL = CameraModel.from_fov(320, 240, 56.3, 43.7)
+MAP = (48, 64)
+
+
+def region_rays(yaw_deg, pitch_deg, half_width_deg, half_height_deg, step_deg=0.5):
+    return np.array([direction_from_angles(math.radians(y), math.radians(p))
+                     for y in np.arange(yaw_deg - half_width_deg, yaw_deg + half_width_deg + 1e-9, step_deg)
+                     for p in np.arange(pitch_deg - half_height_deg, pitch_deg + half_height_deg + 1e-9, step_deg)])
+
+
+def test_a_region_is_inhibited_over_its_extent_not_a_disc():
+    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0))
+    memory.observe_frame(0.0)
+    centre = direction_from_angles(math.radians(10.0), math.radians(-5.0))
+    memory.attend_region(region_rays(10.0, -5.0, 9.0, 2.0), centre, tolerance_deg=1.0, label="bar")
+    memory.observe_frame(0.1)
+    # 8 deg along the bar (beyond a 5 deg disc) is penalised; 4 deg across it is not.
+    assert memory.state_of(math.radians(18.0), math.radians(-5.0))[0] > 0.0
+    assert memory.state_of(math.radians(10.0), math.radians(-9.5))[0] == 0.0
+    assert memory.contains(math.radians(1.5), math.radians(-5.0))
+    assert not memory.contains(math.radians(-1.0), math.radians(-5.0))
+
+
+def test_region_stays_in_the_world_through_a_base_turn():
+    memory = AttentionMemory(MemoryConfig())
+    memory.observe_frame(0.0)
+    centre = direction_from_angles(0.0, math.radians(-5.0))
+    memory.attend_region(region_rays(0.0, -5.0, 6.0, 2.0), centre, tolerance_deg=1.0)
+    memory.observe_frame(0.1)
+    cam = map_rays_camera(MODEL, MAP)
+    before, _ = memory.render(map_rays_world(cam, HeadPose(pitch_rad=math.radians(-5.0), yaw_rad=0.0), 0.0))
+    turned, _ = memory.render(map_rays_world(cam, HeadPose(pitch_rad=math.radians(-5.0), yaw_rad=-math.pi / 2),
+                                             math.pi / 2))
+    assert before.max() > 0 and np.array_equal(before > 0, turned > 0)
+
+
+def test_extend_region_adds_directions_and_masks_list_places():
+    memory = AttentionMemory(MemoryConfig())
+    memory.observe_frame(0.0)
+    centre = direction_from_angles(0.0, 0.0)
+    k = memory.attend_region(region_rays(0.0, 0.0, 2.0, 2.0), centre, tolerance_deg=1.0, label="obj")
+    assert not memory.contains(math.radians(6.0), 0.0)
+    memory.extend_region(k, region_rays(5.0, 0.0, 2.0, 2.0))
+    assert memory.contains(math.radians(6.0), 0.0)
+    rays = map_rays_world(map_rays_camera(MODEL, MAP), HeadPose(0.0, 0.0), 0.0)
+    [(index, label, mask)] = memory.region_masks(rays)
+    assert index == k and label == "obj" and mask.any()
+    assert np.allclose(memory.centre_of(k), centre)
+
+
+def test_region_inputs_are_checked():
+    memory = AttentionMemory(MemoryConfig())
+    with pytest.raises(RuntimeError):
+        memory.attend_region(region_rays(0, 0, 1, 1), direction_from_angles(0, 0), tolerance_deg=1.0)
+    memory.observe_frame(0.0)
+    with pytest.raises(ValueError, match="members_world"):
+        memory.attend_region(np.zeros((3, 2)), direction_from_angles(0, 0), tolerance_deg=1.0)
+    with pytest.raises(ValueError, match="tolerance_deg"):
+        memory.attend_region(region_rays(0, 0, 1, 1), direction_from_angles(0, 0), tolerance_deg=0.0)
+    with pytest.raises(ValueError, match="zero"):
+        memory.attend_region(np.zeros((2, 3)), direction_from_angles(0, 0), tolerance_deg=1.0)
