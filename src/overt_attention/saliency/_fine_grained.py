@@ -13,11 +13,13 @@ from ._base import DEFAULT_MAP_WIDTH_PX, SaliencyModel, check_non_negative, chec
 class FineGrained(SaliencyModel):
     """``cv2.saliency.StaticSaliencyFineGrained``: on/off centre-surround contrast over six scales.
 
-    The original node's choice. It works at full resolution, so the image is first resized to
-    ``width_px`` (cost grows with the pixel count). Its raw map is sharp and edge-like; a Gaussian of
-    ``blur_sigma_fraction`` of the image width (5 %: about 1.7 degrees of visual angle on Pepper's
-    56-degree camera)
-    turns it into a fixation-scale map.
+    The original node's choice. Its centre-surround scales are fixed in pixels, so it is meant for
+    the camera's own resolution (the original node ran it on the 640 x 480 image); the image is
+    resized to ``width_px`` (640; cost grows with the pixel count). Its raw map is sharp and
+    edge-like; a Gaussian of ``blur_sigma_fraction`` of the image width (5 %: about 2.8 degrees of
+    visual angle on Pepper's 56-degree camera) turns it into a fixation-scale map. Both values come
+    from a sweep on one half of the development photographs, reported on the other half
+    (``docs/saliency.md``).
 
     Parameters:
         width_px: width the image is resized to before OpenCV's model runs.
@@ -30,7 +32,7 @@ class FineGrained(SaliencyModel):
     def __init__(
         self,
         *,
-        width_px: int = 320,
+        width_px: int = 640,
         blur_sigma_fraction: float = 0.05,
         map_width_px: int = DEFAULT_MAP_WIDTH_PX,
     ) -> None:

@@ -148,7 +148,9 @@ class IttiKoch(SaliencyModel):
         gabor_wavelength_px: Gabor wavelength at every level, in that level's pixels.
         channel_weights: weights of the intensity, colour and orientation conspicuity maps
             (paper: equal).
-        local_max_threshold: see :func:`normalise_n` (fraction of the map's maximum).
+        local_max_threshold: see :func:`normalise_n` (fraction of the map's maximum); 0.1, the
+            value of the authors' SaliencyToolbox (``maxNormalizeLocalMax``: local maxima above a
+            tenth of the range).
         min_contrast: ``min_range`` of N(.) for feature maps as a fraction of each feature's full
             scale (intensity 1, colour opponency 3, Gabor energy 0.5): contrasts below 10 % of full
             scale are not stretched to full-scale peaks, so camera noise stays quiet.
@@ -170,7 +172,7 @@ class IttiKoch(SaliencyModel):
         n_orientations: int = 4,
         gabor_wavelength_px: float = 4.0,
         channel_weights: Sequence[float] = (1.0, 1.0, 1.0),
-        local_max_threshold: float = 0.3,
+        local_max_threshold: float = 0.1,
         min_contrast: float = 0.1,
         conspicuity_min_range: float = 0.3,
         blur_sigma_px: float = 2.0,
