@@ -17,6 +17,7 @@ ROS-free and deterministic: the same seed gives the same scene and image.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, Tuple
@@ -79,7 +80,8 @@ class SceneRanges:
     """Where and how objects are drawn (degrees, grey levels).
 
     Attributes:
-        yaw_deg, pitch_deg: range of object centres (world yaw at base heading 0, pitch).
+        yaw_deg, pitch_deg: range of object centres (world yaw at base heading 0, pitch), inside
+            the default scan range (yaw ±33.4°, pitch −17.2 … 0°).
         radius_deg: range of angular radii.
         min_gap_deg: smallest angle between two objects' edges.
         contrast: range of |object grey - background grey|.
@@ -88,10 +90,10 @@ class SceneRanges:
         person_radius_deg: range of a face's angular radius.
     """
 
-    yaw_deg: Tuple[float, float] = (-30.0, 30.0)
-    pitch_deg: Tuple[float, float] = (-15.0, 2.0)
-    radius_deg: Tuple[float, float] = (1.5, 6.0)
-    min_gap_deg: float = 5.0
+    yaw_deg: Tuple[float, float] = (-31.0, 31.0)
+    pitch_deg: Tuple[float, float] = (-16.0, -1.0)
+    radius_deg: Tuple[float, float] = (1.5, 5.0)
+    min_gap_deg: float = 6.0
     contrast: Tuple[float, float] = (0.3, 0.7)
     background: Tuple[float, float] = (0.1, 0.4)
     n_objects: Tuple[int, int] = (3, 8)
@@ -117,14 +119,14 @@ def generate_scene(
     n_objects: Optional[int] = None,
     n_people: int = 0,
     ranges: SceneRanges = SceneRanges(),
-    max_attempts: int = 2000,
+    max_restarts: int = 100,
 ) -> Scene:
     """A scene drawn from ``seed``: ``n_objects`` discs (drawn from ``ranges.n_objects`` when None),
     ``n_people`` of them faces, every pair at least ``ranges.min_gap_deg`` apart edge to edge.
 
     Raises:
         ValueError: for a count outside 1 .. 20, more people than objects, or ranges that cannot
-            hold the objects (no placement found in ``max_attempts`` draws).
+            hold the objects (no placement found in ``max_restarts`` tries).
     """
     rng = np.random.default_rng(seed)
     n = int(rng.integers(ranges.n_objects[0], ranges.n_objects[1] + 1)) if n_objects is None else int(n_objects)
@@ -133,12 +135,20 @@ def generate_scene(
     if not 0 <= n_people <= n:
         raise ValueError(f"`n_people` must be in 0 .. n_objects ({n}); got {n_people}")
     background = float(rng.uniform(*ranges.background))
+    for _ in range(max_restarts):
+        objects = _place(rng, n, n_people, background, ranges, attempts=200)
+        if objects is not None:
+            return Scene(tuple(objects), (background, background, background), seed=seed)
+    raise ValueError(f"cannot place {n} objects {ranges.min_gap_deg} deg apart in the given ranges (seed {seed})")
+
+
+def _place(rng: np.random.Generator, n: int, n_people: int, background: float, ranges: SceneRanges,
+           *, attempts: int) -> Optional[List[SceneObject]]:
+    """One greedy placement of ``n`` objects, or None when it gets stuck (the caller starts again)."""
     objects: List[SceneObject] = []
-    attempts = 0
-    while len(objects) < n:
-        attempts += 1
-        if attempts > max_attempts:
-            raise ValueError(f"cannot place {n} objects {ranges.min_gap_deg} deg apart in the given ranges (seed {seed})")
+    for _ in range(attempts):
+        if len(objects) == n:
+            break
         person = len(objects) < n_people
         radius = float(rng.uniform(*(ranges.person_radius_deg if person else ranges.radius_deg)))
         yaw = float(rng.uniform(*ranges.yaw_deg))
@@ -149,7 +159,10 @@ def generate_scene(
         rgb = SKIN_RGB if person else _draw_colour(rng, background, ranges)
         name = f"person{len(objects) + 1}" if person else f"object{len(objects) + 1}"
         objects.append(SceneObject(name, candidate.yaw_deg, candidate.pitch_deg, radius, rgb, person))
-    return Scene(tuple(objects), (background, background, background), seed=seed)
+    return objects if len(objects) == n else None
+@functools.lru_cache(maxsize=4)
+def _camera_rays(camera: CameraModel) -> np.ndarray:
+    return map_rays_camera(camera, (camera.height_px, camera.width_px))
 
 
 def render_scene(
@@ -164,7 +177,7 @@ def render_scene(
 
     ``rng`` adds sensor noise of ``scene.noise_level`` (none without it).
     """
-    rays = map_rays_world(map_rays_camera(camera, (camera.height_px, camera.width_px)), head, heading_rad)
+    rays = map_rays_world(_camera_rays(camera), head, heading_rad)
     image = np.empty(rays.shape[:2] + (3,), np.float32)
     image[:] = scene.background_rgb
     for obj in scene.objects:

@@ -174,12 +174,15 @@ class _Entry:
     blocked_frame: Optional[int] = None
     blocked_s: Optional[float] = None
     label: str = ""
+    entry_id: int = 0
 
     def inside(self, rays: np.ndarray) -> np.ndarray:
         """Bool mask of the rays (..., 3) that fall in this place."""
         if self.members.shape[0] == 1:
             return rays @ self.members[0] >= self.cos_tolerance
-        return (rays @ self.members.T).max(axis=-1) >= self.cos_tolerance
+        flat = np.asarray(rays, dtype=np.float32).reshape(-1, 3)
+        hit = (flat @ self.members.T.astype(np.float32)).max(axis=-1) >= np.float32(self.cos_tolerance)
+        return hit.reshape(np.shape(rays)[:-1])
 
 
 class AttentionMemory:
@@ -195,6 +198,7 @@ class AttentionMemory:
         self.config = config
         self._cos_radius = math.cos(math.radians(config.patch_radius_deg))
         self._entries: List[_Entry] = []
+        self._next_id = 0
         self._frame = 0
         self._stamp_s: Optional[float] = None
 
@@ -242,7 +246,7 @@ class AttentionMemory:
                       label: str = "") -> int:
         """Make a region the current focus: the directions ``members_world`` (n, 3) of an attended
         proto-object, each covering a cone of ``tolerance_deg`` (about a map pixel, so the region has no
-        holes in the next image's grid). Returns the entry's index for :meth:`extend_region`.
+        holes in the next image's grid). Returns the entry's id for :meth:`extend_region`.
         """
         if self._stamp_s is None:
             raise RuntimeError("call observe_frame() for the image before attend_region()")
@@ -250,25 +254,29 @@ class AttentionMemory:
         if not (math.isfinite(tolerance_deg) and 0.0 < tolerance_deg <= 90.0):
             raise ValueError(f"`tolerance_deg` must be in (0, 90] degrees; got {tolerance_deg!r}")
         centre = _unit_rows(np.reshape(centre_world, (1, 3)), "centre_world")[0]
+        self._next_id += 1
         self._entries.append(_Entry(centre, _thin(members), math.cos(math.radians(tolerance_deg)), self._frame,
-                                    self._stamp_s, label=label))
-        return len(self._entries) - 1
+                                    self._stamp_s, label=label, entry_id=self._next_id))
+        return self._next_id
 
-    def extend_region(self, index: int, members_world: np.ndarray) -> None:
-        """Add directions to a remembered region (more of the object came into view)."""
-        entry = self._entries[index]
+    def extend_region(self, entry_id: int, members_world: np.ndarray) -> bool:
+        """Add directions to a remembered region (the object seen whole once fixated); False when the
+        entry has been forgotten meanwhile."""
+        entry = next((e for e in self._entries if e.entry_id == entry_id), None)
+        if entry is None:
+            return False
         extra = _unit_rows(members_world, "members_world")
         if extra.shape[0]:
             entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
+        return True
 
-    def region_masks(self, rays_world: np.ndarray) -> List[Tuple[int, str, np.ndarray]]:
-        """(index, label, mask) of every remembered place over the rays (h, w, 3), oldest first."""
-        rays = np.asarray(rays_world, dtype=float)
-        return [(k, e.label, e.inside(rays)) for k, e in enumerate(self._entries)]
-
-    def centre_of(self, index: int) -> np.ndarray:
-        """The world direction a remembered place was attended at."""
-        return self._entries[index].direction.copy()
+    def forget_oldest(self) -> bool:
+        """Drop the oldest remembered place (nothing new is left to look at: look back at the first
+        thing seen); False when the memory is empty."""
+        if not self._entries:
+            return False
+        self._entries.pop(0)
+        return True
 
     # -- phases --------------------------------------------------------------------------------
     def _update_phase(self, entry: _Entry) -> None:

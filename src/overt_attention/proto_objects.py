@@ -21,7 +21,7 @@ from typing import Tuple
 import cv2
 import numpy as np
 
-DEFAULT_FRACTION = 0.5
+DEFAULT_FRACTION = 0.6
 """Region threshold as a fraction of the winner's value (see ``docs/saliency.md`` for the sweep)."""
 
 
@@ -35,11 +35,19 @@ class ProtoObjectSettings:
         max_radius_deg: no member is farther than this from the winner's ray (> 0).
         min_radius_deg: every pixel within this angle of the winner's ray is a member (>= 0,
             <= ``max_radius_deg``).
+        margin_deg: how far beyond its members a remembered region reaches (the saliency map's own
+            blur spreads an object's salience about this far past its edge), >= 0.
+        min_prominence: a peak inside the region that rises at least this fraction of the winner's
+            value above the saddle joining it to the winner is another object and stays out, in
+            [0, 1] (1: never split). The map is blurred, so two objects a few degrees apart are joined
+            by a saddle above any useful ``fraction``; their peaks still stand apart.
     """
 
     fraction: float = DEFAULT_FRACTION
     max_radius_deg: float = 12.0
     min_radius_deg: float = 2.0
+    margin_deg: float = 0.0
+    min_prominence: float = 0.2
 
     def __post_init__(self) -> None:
         problems = []
@@ -53,6 +61,10 @@ class ProtoObjectSettings:
             problems.append(
                 f"`min_radius_deg` ({self.min_radius_deg!r}) must not exceed `max_radius_deg` ({self.max_radius_deg!r})"
             )
+        if not (math.isfinite(self.margin_deg) and 0.0 <= self.margin_deg <= 10.0):
+            problems.append(f"`margin_deg` must be in [0, 10] degrees; got {self.margin_deg!r}")
+        if not (math.isfinite(self.min_prominence) and 0.0 <= self.min_prominence <= 1.0):
+            problems.append(f"`min_prominence` must be in [0, 1]; got {self.min_prominence!r}")
         if problems:
             raise ValueError("invalid ProtoObjectSettings: " + "; ".join(problems))
 
@@ -110,6 +122,57 @@ def _angles_from_winner_deg(rays: np.ndarray, winner_rc: Tuple[int, int]) -> np.
     return np.degrees(np.arccos(cosines))
 
 
+_NEIGHBOURS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
+
+
+def _basin_of(sal: np.ndarray, candidates: np.ndarray, winner: Tuple[int, int], min_rise: float) -> np.ndarray:
+    """The winner's part of ``candidates`` once peaks rising ``min_rise`` above their saddle are split off.
+
+    A merge tree: pixels join in decreasing value (8-connected, union-find); where two regions meet,
+    the one with the lower peak joins the other unless its peak stands ``min_rise`` or more above the
+    meeting level, in which case it stays apart for good (another object).
+    """
+    h, w = sal.shape
+    flat = sal.ravel()
+    idx = np.flatnonzero(candidates.ravel())
+    order = idx[np.argsort(-flat[idx], kind="stable")]
+    parent = np.full(flat.size, -1, np.int64)
+    peak = np.zeros(flat.size, np.float64)
+    apart = np.zeros(flat.size, bool)
+
+    def find(x: int) -> int:
+        root = x
+        while parent[root] != root:
+            root = parent[root]
+        while parent[x] != root:
+            parent[x], x = root, parent[x]
+        return root
+
+    for p in order.tolist():
+        row, col = divmod(p, w)
+        roots = set()
+        for dr, dc in _NEIGHBOURS:
+            r, c = row + dr, col + dc
+            if 0 <= r < h and 0 <= c < w and parent[r * w + c] >= 0:
+                roots.add(find(r * w + c))
+        if not roots:
+            parent[p], peak[p] = p, flat[p]
+            continue
+        ranked = sorted(roots, key=lambda q: -peak[q])
+        top = ranked[0]
+        parent[p] = top
+        for other in ranked[1:]:
+            if apart[other]:
+                continue
+            if peak[other] - flat[p] >= min_rise:
+                apart[other] = True
+            else:
+                parent[other] = top
+    target = find(winner[0] * w + winner[1])
+    members = np.array([parent[q] >= 0 and find(q) == target for q in range(flat.size)], bool)
+    return members.reshape(h, w)
+
+
 def _component_of(mask: np.ndarray, winner_rc: Tuple[int, int]) -> np.ndarray:
     """The 8-connected component of ``mask`` that holds the winner (which must be set)."""
     _, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
@@ -152,6 +215,8 @@ def extract_proto_object(
         unbounded = _component_of(above, winner)
         region = _component_of(above & in_range, winner)  # the core lies inside both
         bounded = bool(np.any(unbounded & ~region))
+        if settings.min_prominence < 1.0:
+            region = _basin_of(sal, region, winner, settings.min_prominence * winner_value) | (core & in_range)
     else:
         region = core & in_range
         region[winner] = True
@@ -167,46 +232,3 @@ def extract_proto_object(
         touches_edge=bool(edge),
     )
 
-
-def grow_region(
-    saliency: np.ndarray,
-    inside: np.ndarray,
-    rays: np.ndarray,
-    centre_ray: np.ndarray,
-    settings: ProtoObjectSettings = ProtoObjectSettings(),
-) -> np.ndarray:
-    """Pixels of this map that extend a remembered proto-object: connected to its part ``inside`` and
-    above ``settings.fraction`` of the map's largest value there, within ``max_radius_deg`` of
-    ``centre_ray``. Why: an object first seen cut by the image edge comes fully into view later; its
-    newly visible part belongs to the same object and must be inhibited with it.
-
-    Args:
-        saliency: (h, w) map of the new image (before any suppression).
-        inside: bool (h, w), the pixels already in the remembered region.
-        rays: (h, w, 3) viewing rays of the map in the frame of ``centre_ray``.
-        centre_ray: (3,) the direction the region was attended at.
-
-    Returns:
-        bool (h, w), the new pixels only (empty when nothing grows).
-    """
-    sal = np.asarray(saliency, dtype=np.float32)
-    inside = np.asarray(inside, dtype=bool)
-    if inside.shape != sal.shape:
-        raise ValueError(f"`inside` must have the map's shape {sal.shape}; got {inside.shape}")
-    none = np.zeros(sal.shape, bool)
-    if not inside.any():
-        return none
-    peak = float(sal[inside].max())
-    if peak <= 0.0:
-        return none
-    centre = np.asarray(centre_ray, dtype=np.float64)
-    rays = np.asarray(rays, dtype=np.float64)
-    cosines = rays @ (centre / np.linalg.norm(centre)) / np.linalg.norm(rays, axis=2)
-    in_range = cosines >= math.cos(math.radians(settings.max_radius_deg))
-    above = (sal >= settings.fraction * peak) & in_range
-    seeds = above & inside
-    if not seeds.any():
-        return none
-    _, labels = cv2.connectedComponents(above.astype(np.uint8), connectivity=8)
-    grown = np.isin(labels, np.unique(labels[seeds])) & above
-    return grown & ~inside

@@ -18,6 +18,7 @@ import numpy as np
 from .config import DEFAULT_CONFIG_PATH, load_config
 from .controller import AttentionController
 from .coverage import CoverageReport, Scene, coverage_report, faces_in_view, render_scene
+from .object_attention import ObjectAttentionSettings
 from .sim.plants import HeadPlant
 from .types import CameraFrame, Face, FaceFrame, HeadPose, Percepts, RobotPose
 
@@ -44,6 +45,7 @@ def run_scan_trial(
     heading_rad: float = 0.0,
     overrides: Optional[Dict[str, str]] = None,
     noise_seed: int = 0,
+    object_settings: Optional[ObjectAttentionSettings] = None,
 ) -> ScanTrialResult:
     """Scan ``scene`` until ``n_fixations`` gaze shifts (default 2 N) or ``max_seconds`` have passed.
 
@@ -81,7 +83,10 @@ def run_scan_trial(
     while now_s < max_seconds and len(shifts) < wanted:
         now_s += dt
         tick(True)
-        shifts = getattr(controller.active_mode, "shifts", shifts)  # the mode switches on this tick
+        mode = controller.active_mode
+        if object_settings is not None and hasattr(mode, "object_settings"):
+            mode.object_settings = object_settings
+        shifts = getattr(mode, "shifts", shifts)  # the mode switches on this tick
     shifts = shifts[:wanted]
     fixations = tuple((math.degrees(s.yaw_world_rad), math.degrees(s.pitch_rad)) for s in shifts)
     return ScanTrialResult(fixations, coverage_report(scene.objects, fixations), tuple(s.goal for s in shifts))

@@ -106,7 +106,7 @@ def test_scenes_are_seeded_and_vary():
     sizes = {generate_scene(s).n_objects for s in range(40)}
     assert sizes == set(range(3, 9))              # every count from 3 to 8 occurs
     radii = [o.radius_deg for s in range(40) for o in generate_scene(s).objects]
-    assert max(radii) - min(radii) > 3.5
+    assert max(radii) - min(radii) > 3.0
 
 
 def test_impossible_ranges_are_reported():

@@ -53,18 +53,18 @@ def test_region_stays_in_the_world_through_a_base_turn():
     assert before.max() > 0 and np.array_equal(before > 0, turned > 0)
 
 
-def test_extend_region_adds_directions_and_masks_list_places():
+def test_extend_region_adds_directions_and_forget_oldest_drops_the_first():
     memory = AttentionMemory(MemoryConfig())
     memory.observe_frame(0.0)
-    centre = direction_from_angles(0.0, 0.0)
-    k = memory.attend_region(region_rays(0.0, 0.0, 2.0, 2.0), centre, tolerance_deg=1.0, label="obj")
+    k = memory.attend_region(region_rays(0.0, 0.0, 2.0, 2.0), direction_from_angles(0.0, 0.0), tolerance_deg=1.0)
     assert not memory.contains(math.radians(6.0), 0.0)
-    memory.extend_region(k, region_rays(5.0, 0.0, 2.0, 2.0))
+    assert memory.extend_region(k, region_rays(5.0, 0.0, 2.0, 2.0))
     assert memory.contains(math.radians(6.0), 0.0)
-    rays = map_rays_world(map_rays_camera(MODEL, MAP), HeadPose(0.0, 0.0), 0.0)
-    [(index, label, mask)] = memory.region_masks(rays)
-    assert index == k and label == "obj" and mask.any()
-    assert np.allclose(memory.centre_of(k), centre)
+    memory.attend(math.radians(20.0), 0.0)
+    assert memory.forget_oldest() and len(memory) == 1
+    assert not memory.contains(0.0, 0.0) and memory.contains(math.radians(20.0), 0.0)
+    assert not memory.extend_region(k, region_rays(0.0, 0.0, 1.0, 1.0))  # forgotten
+    assert memory.forget_oldest() and not memory.forget_oldest()
 
 
 def test_region_inputs_are_checked():

@@ -124,21 +124,3 @@ def test_bad_inputs_are_rejected_with_names():
     with pytest.raises(ValueError, match="saliency"):
         extract_proto_object(np.zeros(5), (0, 0), RAYS)
 
-
-def test_grow_region_adds_the_newly_visible_part_of_the_object_only():
-    from overt_attention.proto_objects import grow_region
-
-    # A blob now fully in view; the remembered part is its left half; a second blob stays out.
-    sal = np.maximum(blob((24, 20), 5), blob((24, 50), 4, peak=0.95))
-    inside = np.zeros(MAP_SHAPE, bool)
-    inside[18:31, 14:20] = True
-    new = grow_region(sal, inside, RAYS, RAYS[24, 20], ProtoObjectSettings(fraction=0.5, max_radius_deg=15.0))
-    assert new[24, 24] and new[20, 22]            # the right half joins
-    assert not (new & inside).any()               # only new pixels
-    assert not new[:, 40:].any()                  # the other blob does not
-    bounded = grow_region(sal, inside, RAYS, RAYS[24, 14], ProtoObjectSettings(fraction=0.5, max_radius_deg=6.0))
-    w = RAYS[24, 14]
-    assert np.degrees(np.arccos(np.clip(RAYS[bounded] @ w, -1, 1))).max() <= 6.0
-    assert not grow_region(sal, np.zeros(MAP_SHAPE, bool), RAYS, RAYS[0, 0]).any()
-    with pytest.raises(ValueError, match="inside"):
-        grow_region(sal, inside[:5], RAYS, RAYS[0, 0])

@@ -31,6 +31,7 @@ from ..memory import (
     base_to_world_rotation,
     map_rays_camera,
 )
+from ..object_attention import ObjectAttentionSettings, attend_object, measure_on_arrival, select_winner
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
 from ..targets import FACE_WIDTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
@@ -160,6 +161,7 @@ class ScanningMode(Mode):
         super().__init__(context)
         self.settings = ScanConfig.from_config(context.config)
         self.memory = AttentionMemory(MemoryConfig.from_config(context.config))
+        self.object_settings = ObjectAttentionSettings()
         self.saliency = saliency_model if saliency_model is not None else make_scan_saliency(self.settings)
         self._rays_cache: dict = {}
         self._reset()
@@ -182,6 +184,7 @@ class ScanningMode(Mode):
         self._faces_wait_since_s: Optional[float] = None
         self._next_shift_s = -math.inf
         self._last_now_s: Optional[float] = None
+        self._to_measure: Optional[Tuple[int, np.ndarray, float]] = None  # (entry id, aim, decided at)
 
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._reset()
@@ -252,12 +255,17 @@ class ScanningMode(Mode):
         boosted = frame.saliency.copy()
         for box in boxes:
             boosted[box.rows[0]:box.rows[1], box.cols[0]:box.cols[1]] += np.float32(self.settings.face_boost)
+        motion = self.context.motion
+        head_busy = frame.moving or (motion is not None and motion.active(now_s))
+        if self._to_measure is not None and not head_busy and frame.stamp_s > self._to_measure[2]:
+            entry_id, aim, _ = self._to_measure
+            measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto)
+            self._to_measure = None
         final = self.memory.suppress(boosted, frame.rays_world)
         final[~frame.reachable] = 0.0
         self.last_map = final
 
-        motion = self.context.motion
-        if now_s < self._next_shift_s or frame.moving or (motion is not None and motion.active(now_s)):
+        if now_s < self._next_shift_s or head_busy:
             self.state = "dwelling"
             return Decision(status)
         faces = percepts.faces
@@ -274,17 +282,19 @@ class ScanningMode(Mode):
                 return Decision(status)  # the face detector's message about this image may be on its way
         self._faces_wait_since_s = None
         self.state = "ready"
-        index = int(np.argmax(final))
-        salience = float(final.flat[index])
+        final, (row, col), salience = select_winner(self.memory, boosted, frame.rays_world, frame.reachable,
+                                                    self.object_settings)
+        self.last_map = final
         if salience <= 0.0:
             return Decision(status, reason="scanning: nothing salient within the scan range")
-        row, col = divmod(index, final.shape[1])
         return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
 
     def _shift(self, percepts: Percepts, frame: "_Frame", winner: Tuple[int, int], salience: float,
                boxes: List[FaceBox], now_s: float, status: ModeStatus) -> Decision:
         row, col = winner
         map_shape = frame.saliency.shape
+        attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
+                                 label=f"map ({row}, {col})")
         box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
         target = None
         if box is not None:
@@ -293,17 +303,16 @@ class ScanningMode(Mode):
             label = f"face {box.face.label}"
         if target is None:
             box = None
-            x_px = (col + 0.5) * frame.width_px / map_shape[1]
-            y_px = (row + 0.5) * frame.height_px / map_shape[0]
+            aim_row, aim_col = attended.aim_rc
+            x_px = (aim_col + 0.5) * frame.width_px / map_shape[1]
+            y_px = (aim_row + 0.5) * frame.height_px / map_shape[0]
             target = pixel_target(x_px, y_px, frame.stamp_s, self.context, percepts, model=frame.model)
-            direction = frame.rays_world[row, col]
+            direction = attended.aim_world
             label = f"pixel ({x_px:.0f}, {y_px:.0f})"
         if target is None:
             return Decision(status, reason="scanning: the head pose at the image's capture time is unknown")
         goal = self.settings.clamp(target.pose)
         yaw_world, pitch = angles_from_direction(direction)
-        if not self.memory.contains(yaw_world, pitch):
-            self.memory.attend(yaw_world, pitch, label=label)
         focus = ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
         self.shifts.append(focus)
         self._next_shift_s = now_s + self.settings.dwell_s
