@@ -2,6 +2,8 @@
 """Score the saliency models on recorded eye fixations and write a markdown table.
 
     python tools/score_saliency.py ../shared/data/osie-dev --out output/saliency_scores.md
+    python tools/score_saliency.py ../shared/data/osie-dev --half odd --models fineGrained \
+        --param fineGrained:width_px=640 --out output/fine_grained_odd.md
 
 Metrics (``overt_attention.saliency.metrics``): AUC-Judd, shuffled AUC (negatives: the other
 images' fixations), NSS, CC, SIM, KL (lower is better), each the mean over images, and the median
@@ -12,6 +14,7 @@ quarter of each side) is scored alongside.
 from __future__ import annotations
 
 import argparse
+import ast
 import sys
 from pathlib import Path
 
@@ -41,19 +44,39 @@ def format_table(results: dict) -> str:
     return "\n".join(lines)
 
 
+def parse_params(specs) -> dict:
+    """``MODEL:NAME=VALUE`` strings -> {model: {name: value}} (values are Python literals)."""
+    out: dict = {}
+    for spec in specs:
+        model, _, rest = spec.partition(":")
+        name, _, value = rest.partition("=")
+        if not (model and name and value):
+            raise SystemExit(f"--param must look like MODEL:NAME=VALUE; got {spec!r}")
+        out.setdefault(model, {})[name] = ast.literal_eval(value)
+    return out
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description="Score saliency models on eye fixations.")
     parser.add_argument("data_dir", type=Path, help="folder with fixations.json and stimuli/")
     parser.add_argument("--out", type=Path, required=True, help="markdown file to write")
     parser.add_argument("--models", nargs="+", default=list(DEFAULT_MODELS), choices=available_models())
     parser.add_argument("--limit", type=int, default=None, help="score only the first N images")
+    parser.add_argument("--half", choices=("odd", "even"), default=None,
+                        help="score only the odd- or even-numbered images (1001, 1003, ... or 1002, 1004, ...): "
+                             "choose settings on one half, report on the other")
+    parser.add_argument("--param", action="append", default=[], metavar="MODEL:NAME=VALUE",
+                        help="a model parameter (a Python literal), e.g. fineGrained:width_px=640; repeatable")
     args = parser.parse_args()
 
     cv2.setNumThreads(1)
     dataset = load_fixation_dataset(args.data_dir)
     scored = dataset[: args.limit] if args.limit else dataset
+    if args.half:
+        scored = [item for k, item in enumerate(scored) if (k % 2 == 0) == (args.half == "odd")]
+    params = parse_params(args.param)
     models = {"centre bias (baseline)": centre_bias_model()}
-    models.update({name: make_saliency_model(name) for name in args.models})
+    models.update({name: make_saliency_model(name, **params.get(name, {})) for name in args.models})
 
     def progress(done: int, total: int) -> None:
         if done % 25 == 0 or done == total:
@@ -65,6 +88,8 @@ def main() -> int:
         f"# Saliency scores on {args.data_dir.name} ({len(scored)} images)\n\n"
         f"{table}\n\nCommand: `python tools/score_saliency.py {args.data_dir.name} --out {args.out.name}"
         + (f" --limit {args.limit}" if args.limit else "")
+        + (f" --half {args.half}" if args.half else "")
+        + "".join(f" --param {p}" for p in args.param)
         + (f" --models {' '.join(args.models)}" if tuple(args.models) != DEFAULT_MODELS else "")
         + "`\n"
     )

@@ -6,9 +6,10 @@ winner lands beside the object just visited. Here the winner's proto-object
 from) is remembered as a region of world directions, and the gaze aims at the region's
 salience-weighted centre rather than its brightest edge. An object first seen cut by the image
 edge is measured again on the first still image after the gaze arrives, when it is in view, so
-it is inhibited whole. When nothing new is left (the best candidate is weak beside the strongest
-salience in view) the oldest remembered place is released: the scan looks back at what it saw
-first instead of at nothing.
+it is inhibited whole. When nothing new is left in view (the best candidate is weak beside the
+strongest salience in view), the scan goes to a salient place seen earlier and not yet attended
+(:class:`SeenCandidates`), and when there is none, the oldest remembered place is released: the
+scan looks back at what it saw first instead of at nothing.
 """
 
 from __future__ import annotations
@@ -73,21 +74,20 @@ def select_winner(
     rays_world: np.ndarray,
     reachable: np.ndarray,
     settings: ObjectAttentionSettings,
-) -> Tuple[np.ndarray, Tuple[int, int], float]:
-    """Suppress remembered places, keep the reachable pixels, take the maximum; while it is weaker than
-    ``min_relative_salience`` of the strongest reachable salience, release the oldest place and retry.
+) -> Tuple[np.ndarray, Tuple[int, int], float, bool]:
+    """Suppress remembered places, keep the reachable pixels, take the maximum.
 
     Returns:
-        (final map, winner (row, col), its value); the value is 0 when nothing is salient.
+        (final map, winner (row, col), its value, whether it is something new: at least
+        ``min_relative_salience`` of the strongest reachable salience); the value is 0 when nothing
+        is salient.
     """
     strongest = float(boosted[reachable].max()) if reachable.any() else 0.0
-    while True:
-        final = memory.suppress(boosted, rays_world)
-        final[~reachable] = 0.0
-        index = int(np.argmax(final))
-        value = float(final.flat[index])
-        if value >= settings.min_relative_salience * strongest or not memory.forget_oldest():
-            return final, divmod(index, final.shape[1]), value
+    final = memory.suppress(boosted, rays_world)
+    final[~reachable] = 0.0
+    index = int(np.argmax(final))
+    value = float(final.flat[index])
+    return final, divmod(index, final.shape[1]), value, value > 0.0 and value >= settings.min_relative_salience * strongest
 
 
 def attend_object(
@@ -116,6 +116,14 @@ def attend_object(
     return AttendedObject(proto, aim_rc, aim, entry_id)
 
 
+def remember_seen(memory: AttentionMemory, direction: np.ndarray, rays_world: np.ndarray,
+                  settings: ProtoObjectSettings) -> int:
+    """Remember a place seen earlier that the gaze now goes back to: its direction alone, until the
+    first still image after arrival measures the object (:func:`measure_on_arrival`)."""
+    return memory.attend_region(np.reshape(direction, (1, 3)), direction,
+                                tolerance_deg=_tolerance_deg(rays_world, settings), label="seen earlier")
+
+
 def measure_on_arrival(
     memory: AttentionMemory,
     entry_id: int,
@@ -135,3 +143,73 @@ def measure_on_arrival(
     winner = divmod(int(np.argmax(candidates)), saliency.shape[1])
     proto = extract_proto_object(saliency, winner, rays_world, settings)
     return memory.extend_region(entry_id, rays_world[proto.mask])
+
+
+@dataclass
+class _Pending:
+    direction: np.ndarray
+    salience: float
+    seen_s: float
+
+
+class SeenCandidates:
+    """Salient places seen but not yet attended, in world directions.
+
+    Why: the camera sees a 56-degree view of a 67-degree scan range. A dim object seen at the start
+    loses to brighter ones, and once the head has turned toward those, it is out of view; a person
+    would remember that something was there and look back at it before looking at anything twice.
+    Each image adds the peaks of its suppressed map (3 x 3 local maxima above
+    ``min_relative_salience`` of the strongest salience in view); a place is dropped when it is
+    attended (it falls in the attention memory), when it is in view again and no longer a peak, or
+    after ``keep_s``.
+    """
+
+    def __init__(self, *, merge_deg: float = 3.0, keep_s: float = 12.0) -> None:
+        self._cos_merge = math.cos(math.radians(merge_deg))
+        self.keep_s = keep_s
+        self._items: list = []
+
+    def reset(self) -> None:
+        self._items.clear()
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def update(self, final_map: np.ndarray, boosted: np.ndarray, rays_world: np.ndarray, reachable: np.ndarray,
+               memory: AttentionMemory, settings: ObjectAttentionSettings, stamp_s: float) -> None:
+        """Record this image's unattended peaks; forget stale, attended or vanished ones."""
+        import cv2
+
+        strongest = float(boosted[reachable].max()) if reachable.any() else 0.0
+        level = settings.min_relative_salience * strongest
+        peaks = (final_map >= cv2.dilate(final_map, np.ones((3, 3), np.uint8))) & reachable & (final_map >= level)
+        peaks &= final_map > 0.0
+        flat_rays = rays_world.reshape(-1, 3)
+        pitch_cos = math.cos(math.radians(max(map_pixel_pitch_deg(rays_world), 0.1)))
+        kept = []
+        for item in self._items:
+            if stamp_s - item.seen_s > self.keep_s or memory.contains(*angles_from_direction(item.direction)):
+                continue
+            in_view = float((flat_rays @ item.direction).max()) >= pitch_cos
+            if in_view:
+                continue  # in view: this image's peaks say whether it is still there
+            kept.append(item)
+        for r, c in zip(*np.nonzero(peaks)):
+            direction = rays_world[r, c] / np.linalg.norm(rays_world[r, c])
+            value = float(final_map[r, c])
+            near = next((k for k in kept if float(k.direction @ direction) >= self._cos_merge), None)
+            if near is None:
+                kept.append(_Pending(direction, value, stamp_s))
+            elif value >= near.salience:
+                near.direction, near.salience, near.seen_s = direction, value, stamp_s
+        self._items = kept
+
+    def best_out_of_view(self, rays_world: np.ndarray) -> Optional[Tuple[np.ndarray, float]]:
+        """The most salient remembered place outside this image, with its salience, or None."""
+        flat_rays = rays_world.reshape(-1, 3)
+        pitch_cos = math.cos(math.radians(max(map_pixel_pitch_deg(rays_world), 0.1)))
+        outside = [k for k in self._items if float((flat_rays @ k.direction).max()) < pitch_cos]
+        if not outside:
+            return None
+        best = max(outside, key=lambda k: k.salience)
+        return best.direction.copy(), best.salience

@@ -23,7 +23,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import CameraModel, head_rotation, wrap_angle_rad
+from ..geometry import CameraModel, direction_to_head_angles, head_rotation, wrap_angle_rad
 from ..memory import (
     AttentionMemory,
     MemoryConfig,
@@ -31,7 +31,14 @@ from ..memory import (
     base_to_world_rotation,
     map_rays_camera,
 )
-from ..object_attention import ObjectAttentionSettings, attend_object, measure_on_arrival, select_winner
+from ..object_attention import (
+    ObjectAttentionSettings,
+    SeenCandidates,
+    attend_object,
+    measure_on_arrival,
+    remember_seen,
+    select_winner,
+)
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
 from ..targets import FACE_WIDTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
@@ -162,6 +169,7 @@ class ScanningMode(Mode):
         self.settings = ScanConfig.from_config(context.config)
         self.memory = AttentionMemory(MemoryConfig.from_config(context.config))
         self.object_settings = ObjectAttentionSettings()
+        self.candidates = SeenCandidates()
         self.saliency = saliency_model if saliency_model is not None else make_scan_saliency(self.settings)
         self._rays_cache: dict = {}
         self._reset()
@@ -169,6 +177,7 @@ class ScanningMode(Mode):
     # -- lifecycle -----------------------------------------------------------------------------
     def _reset(self) -> None:
         self.memory.reset()
+        self.candidates.reset()
         self.saliency.reset()
         self.state = "waiting"
         self.visitor_found_s: Optional[float] = None
@@ -264,6 +273,9 @@ class ScanningMode(Mode):
         final = self.memory.suppress(boosted, frame.rays_world)
         final[~frame.reachable] = 0.0
         self.last_map = final
+        if not head_busy:
+            self.candidates.update(final, boosted, frame.rays_world, frame.reachable, self.memory,
+                                   self.object_settings, frame.stamp_s)
 
         if now_s < self._next_shift_s or head_busy:
             self.state = "dwelling"
@@ -282,12 +294,43 @@ class ScanningMode(Mode):
                 return Decision(status)  # the face detector's message about this image may be on its way
         self._faces_wait_since_s = None
         self.state = "ready"
-        final, (row, col), salience = select_winner(self.memory, boosted, frame.rays_world, frame.reachable,
-                                                    self.object_settings)
-        self.last_map = final
+        while True:
+            final, (row, col), salience, new = select_winner(self.memory, boosted, frame.rays_world,
+                                                             frame.reachable, self.object_settings)
+            self.last_map = final
+            if new:
+                return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
+            seen = self.candidates.best_out_of_view(frame.rays_world)
+            if seen is not None:
+                return self._shift_back(percepts, frame, seen[0], seen[1], now_s, status)
+            if not self.memory.forget_oldest():
+                break
         if salience <= 0.0:
             return Decision(status, reason="scanning: nothing salient within the scan range")
         return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
+
+    def _shift_back(self, percepts: Percepts, frame: "_Frame", direction: np.ndarray, salience: float,
+                    now_s: float, status: ModeStatus) -> Decision:
+        """A gaze shift to a salient place seen earlier, now out of view (a far target)."""
+        heading_now = percepts.pose.theta_rad if percepts.pose is not None else frame.heading_rad
+        pose = direction_to_head_angles(base_to_world_rotation(heading_now).T @ direction)
+        config = self.context.config
+        goal = self.settings.clamp(HeadPose(pose.pitch_rad - math.radians(config.y_offset_to_head_pitch_deg),
+                                            pose.yaw_rad - math.radians(config.x_offset_to_head_yaw_deg)))
+        entry_id = remember_seen(self.memory, direction, frame.rays_world, self.object_settings.proto)
+        self._to_measure = (entry_id, direction, now_s)
+        yaw_world, pitch = angles_from_direction(direction)
+        return self._record_shift(ScanFocus(frame.stamp_s, now_s, "seen earlier", yaw_world, pitch, goal, salience,
+                                            (-1, -1)), now_s, status)
+
+    def _record_shift(self, focus: "ScanFocus", now_s: float, status: ModeStatus) -> Decision:
+        self.shifts.append(focus)
+        self._next_shift_s = now_s + self.settings.dwell_s
+        self.state = "dwelling"
+        goal = focus.goal
+        reason = (f"scanning: {focus.label}, salience {focus.salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
+                  f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
+        return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
 
     def _shift(self, percepts: Percepts, frame: "_Frame", winner: Tuple[int, int], salience: float,
                boxes: List[FaceBox], now_s: float, status: ModeStatus) -> Decision:
@@ -313,13 +356,8 @@ class ScanningMode(Mode):
             return Decision(status, reason="scanning: the head pose at the image's capture time is unknown")
         goal = self.settings.clamp(target.pose)
         yaw_world, pitch = angles_from_direction(direction)
-        focus = ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
-        self.shifts.append(focus)
-        self._next_shift_s = now_s + self.settings.dwell_s
-        self.state = "dwelling"
-        reason = (f"scanning: {label}, salience {salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
-                  f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
-        return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
+        return self._record_shift(ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner),
+                                  now_s, status)
 
     # -- helpers -------------------------------------------------------------------------------
     def _rays_camera(self, model: CameraModel, map_shape: Tuple[int, int]) -> np.ndarray:
