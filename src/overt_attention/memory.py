@@ -270,6 +270,22 @@ class AttentionMemory:
             entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
         return True
 
+    def covered(self, rays_world: np.ndarray) -> np.ndarray:
+        """Bool mask of the rays (h, w, 3) inside any remembered place."""
+        rays = np.asarray(rays_world, dtype=float)
+        out = np.zeros(rays.shape[:-1], bool)
+        for entry in self._entries:
+            out |= entry.inside(rays)
+        return out
+
+    def entry_at(self, direction: np.ndarray) -> Optional[int]:
+        """The id of the newest remembered place holding ``direction``, or None."""
+        ray = np.asarray(direction, dtype=float)
+        for entry in reversed(self._entries):
+            if bool(entry.inside(ray)):
+                return entry.entry_id
+        return None
+
     def forget_oldest(self) -> bool:
         """Drop the oldest remembered place (nothing new is left to look at: look back at the first
         thing seen); False when the memory is empty."""

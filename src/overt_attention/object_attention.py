@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
+import cv2
 import numpy as np
 
 from .memory import AttentionMemory, angles_from_direction
@@ -68,26 +69,56 @@ def _tolerance_deg(rays_world: np.ndarray, settings: ProtoObjectSettings) -> flo
     return max(map_pixel_pitch_deg(rays_world), 0.1) + settings.margin_deg
 
 
+def continues_remembered(memory: AttentionMemory, boosted: np.ndarray, winner_rc: Tuple[int, int],
+                         rays_world: np.ndarray, settings: ProtoObjectSettings) -> Optional[int]:
+    """The id of the remembered object this winner is part of, or None.
+
+    The winner's proto-object on the map before suppression (``boosted``) reaching into a remembered
+    place means the object goes on there above the threshold: the far side of a large object (whose
+    saliency is often a ring) or the part that was out of view. That part is added to the entry.
+    """
+    proto = extract_proto_object(boosted, winner_rc, rays_world, settings)
+    overlap = proto.mask & memory.covered(rays_world)
+    if not overlap.any():
+        return None
+    rows, cols = np.nonzero(overlap)
+    entry_id = memory.entry_at(rays_world[rows[0], cols[0]])
+    if entry_id is not None:
+        memory.extend_region(entry_id, rays_world[proto.mask])
+    return entry_id
+
+
+#: Most parts of remembered objects absorbed while choosing one winner.
+MAX_ABSORBED_PARTS = 8
+
+
 def select_winner(
     memory: AttentionMemory,
     boosted: np.ndarray,
+    saliency: np.ndarray,
     rays_world: np.ndarray,
     reachable: np.ndarray,
     settings: ObjectAttentionSettings,
 ) -> Tuple[np.ndarray, Tuple[int, int], float, bool]:
-    """Suppress remembered places, keep the reachable pixels, take the maximum.
+    """Suppress remembered places, keep the reachable pixels, take the maximum; a maximum that is the
+    rest of a remembered object (:func:`continues_remembered`) joins it and the choice is made again.
 
     Returns:
         (final map, winner (row, col), its value, whether it is something new: at least
-        ``min_relative_salience`` of the strongest reachable salience); the value is 0 when nothing
-        is salient.
+        ``min_relative_salience`` of the strongest reachable salience of ``saliency``, the map before
+        the face boost, so that a face in view does not make every object "nothing new"); the value
+        is 0 when nothing is salient.
     """
-    strongest = float(boosted[reachable].max()) if reachable.any() else 0.0
-    final = memory.suppress(boosted, rays_world)
-    final[~reachable] = 0.0
-    index = int(np.argmax(final))
-    value = float(final.flat[index])
-    return final, divmod(index, final.shape[1]), value, value > 0.0 and value >= settings.min_relative_salience * strongest
+    strongest = float(saliency[reachable].max()) if reachable.any() else 0.0
+    for _ in range(MAX_ABSORBED_PARTS + 1):
+        final = memory.suppress(boosted, rays_world)
+        final[~reachable] = 0.0
+        index = int(np.argmax(final))
+        value = float(final.flat[index])
+        winner = divmod(index, final.shape[1])
+        if value <= 0.0 or continues_remembered(memory, boosted, winner, rays_world, settings.proto) is None:
+            break
+    return final, winner, value, value > 0.0 and value >= settings.min_relative_salience * strongest
 
 
 def attend_object(
@@ -175,12 +206,11 @@ class SeenCandidates:
     def __len__(self) -> int:
         return len(self._items)
 
-    def update(self, final_map: np.ndarray, boosted: np.ndarray, rays_world: np.ndarray, reachable: np.ndarray,
+    def update(self, final_map: np.ndarray, saliency: np.ndarray, rays_world: np.ndarray, reachable: np.ndarray,
                memory: AttentionMemory, settings: ObjectAttentionSettings, stamp_s: float) -> None:
-        """Record this image's unattended peaks; forget stale, attended or vanished ones."""
-        import cv2
-
-        strongest = float(boosted[reachable].max()) if reachable.any() else 0.0
+        """Record this image's unattended peaks (``saliency``: the map before the face boost, for the
+        reference level); forget stale, attended or vanished ones."""
+        strongest = float(saliency[reachable].max()) if reachable.any() else 0.0
         level = settings.min_relative_salience * strongest
         peaks = (final_map >= cv2.dilate(final_map, np.ones((3, 3), np.uint8))) & reachable & (final_map >= level)
         peaks &= final_map > 0.0
@@ -194,7 +224,10 @@ class SeenCandidates:
             if in_view:
                 continue  # in view: this image's peaks say whether it is still there
             kept.append(item)
+        covered = memory.covered(rays_world)
         for r, c in zip(*np.nonzero(peaks)):
+            if (extract_proto_object(saliency, (int(r), int(c)), rays_world, settings.proto).mask & covered).any():
+                continue  # part of an object already attended
             direction = rays_world[r, c] / np.linalg.norm(rays_world[r, c])
             value = float(final_map[r, c])
             near = next((k for k in kept if float(k.direction @ direction) >= self._cos_merge), None)

@@ -37,17 +37,12 @@ class ProtoObjectSettings:
             <= ``max_radius_deg``).
         margin_deg: how far beyond its members a remembered region reaches (the saliency map's own
             blur spreads an object's salience about this far past its edge), >= 0.
-        min_prominence: a peak inside the region that rises at least this fraction of the winner's
-            value above the saddle joining it to the winner is another object and stays out, in
-            [0, 1] (1: never split). The map is blurred, so two objects a few degrees apart are joined
-            by a saddle above any useful ``fraction``; their peaks still stand apart.
     """
 
     fraction: float = DEFAULT_FRACTION
     max_radius_deg: float = 12.0
     min_radius_deg: float = 2.0
-    margin_deg: float = 0.0
-    min_prominence: float = 0.2
+    margin_deg: float = 2.5
 
     def __post_init__(self) -> None:
         problems = []
@@ -63,8 +58,6 @@ class ProtoObjectSettings:
             )
         if not (math.isfinite(self.margin_deg) and 0.0 <= self.margin_deg <= 10.0):
             problems.append(f"`margin_deg` must be in [0, 10] degrees; got {self.margin_deg!r}")
-        if not (math.isfinite(self.min_prominence) and 0.0 <= self.min_prominence <= 1.0):
-            problems.append(f"`min_prominence` must be in [0, 1]; got {self.min_prominence!r}")
         if problems:
             raise ValueError("invalid ProtoObjectSettings: " + "; ".join(problems))
 
@@ -122,57 +115,6 @@ def _angles_from_winner_deg(rays: np.ndarray, winner_rc: Tuple[int, int]) -> np.
     return np.degrees(np.arccos(cosines))
 
 
-_NEIGHBOURS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
-
-
-def _basin_of(sal: np.ndarray, candidates: np.ndarray, winner: Tuple[int, int], min_rise: float) -> np.ndarray:
-    """The winner's part of ``candidates`` once peaks rising ``min_rise`` above their saddle are split off.
-
-    A merge tree: pixels join in decreasing value (8-connected, union-find); where two regions meet,
-    the one with the lower peak joins the other unless its peak stands ``min_rise`` or more above the
-    meeting level, in which case it stays apart for good (another object).
-    """
-    h, w = sal.shape
-    flat = sal.ravel()
-    idx = np.flatnonzero(candidates.ravel())
-    order = idx[np.argsort(-flat[idx], kind="stable")]
-    parent = np.full(flat.size, -1, np.int64)
-    peak = np.zeros(flat.size, np.float64)
-    apart = np.zeros(flat.size, bool)
-
-    def find(x: int) -> int:
-        root = x
-        while parent[root] != root:
-            root = parent[root]
-        while parent[x] != root:
-            parent[x], x = root, parent[x]
-        return root
-
-    for p in order.tolist():
-        row, col = divmod(p, w)
-        roots = set()
-        for dr, dc in _NEIGHBOURS:
-            r, c = row + dr, col + dc
-            if 0 <= r < h and 0 <= c < w and parent[r * w + c] >= 0:
-                roots.add(find(r * w + c))
-        if not roots:
-            parent[p], peak[p] = p, flat[p]
-            continue
-        ranked = sorted(roots, key=lambda q: -peak[q])
-        top = ranked[0]
-        parent[p] = top
-        for other in ranked[1:]:
-            if apart[other]:
-                continue
-            if peak[other] - flat[p] >= min_rise:
-                apart[other] = True
-            else:
-                parent[other] = top
-    target = find(winner[0] * w + winner[1])
-    members = np.array([parent[q] >= 0 and find(q) == target for q in range(flat.size)], bool)
-    return members.reshape(h, w)
-
-
 def _component_of(mask: np.ndarray, winner_rc: Tuple[int, int]) -> np.ndarray:
     """The 8-connected component of ``mask`` that holds the winner (which must be set)."""
     _, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
@@ -215,8 +157,6 @@ def extract_proto_object(
         unbounded = _component_of(above, winner)
         region = _component_of(above & in_range, winner)  # the core lies inside both
         bounded = bool(np.any(unbounded & ~region))
-        if settings.min_prominence < 1.0:
-            region = _basin_of(sal, region, winner, settings.min_prominence * winner_value) | (core & in_range)
     else:
         region = core & in_range
         region[winner] = True

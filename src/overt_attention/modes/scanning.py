@@ -274,7 +274,7 @@ class ScanningMode(Mode):
         final[~frame.reachable] = 0.0
         self.last_map = final
         if not head_busy:
-            self.candidates.update(final, boosted, frame.rays_world, frame.reachable, self.memory,
+            self.candidates.update(final, frame.saliency, frame.rays_world, frame.reachable, self.memory,
                                    self.object_settings, frame.stamp_s)
 
         if now_s < self._next_shift_s or head_busy:
@@ -295,7 +295,7 @@ class ScanningMode(Mode):
         self._faces_wait_since_s = None
         self.state = "ready"
         while True:
-            final, (row, col), salience, new = select_winner(self.memory, boosted, frame.rays_world,
+            final, (row, col), salience, new = select_winner(self.memory, boosted, frame.saliency, frame.rays_world,
                                                              frame.reachable, self.object_settings)
             self.last_map = final
             if new:
