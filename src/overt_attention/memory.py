@@ -176,12 +176,16 @@ class _Entry:
     label: str = ""
     entry_id: int = 0
 
-    def inside(self, rays: np.ndarray) -> np.ndarray:
-        """Bool mask of the rays (..., 3) that fall in this place."""
+    def inside(self, rays: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
+        """Bool mask of the rays (..., 3) that fall in this place (its cones narrowed by ``shrink_deg``,
+        at least to a tenth of a degree)."""
+        cos_tol = self.cos_tolerance
+        if shrink_deg > 0.0:
+            cos_tol = math.cos(max(math.acos(min(1.0, cos_tol)) - math.radians(shrink_deg), math.radians(0.1)))
         if self.members.shape[0] == 1:
-            return rays @ self.members[0] >= self.cos_tolerance
+            return np.asarray(rays) @ self.members[0] >= cos_tol
         flat = np.asarray(rays, dtype=np.float32).reshape(-1, 3)
-        hit = (flat @ self.members.T.astype(np.float32)).max(axis=-1) >= np.float32(self.cos_tolerance)
+        hit = (flat @ self.members.T.astype(np.float32)).max(axis=-1) >= np.float32(cos_tol)
         return hit.reshape(np.shape(rays)[:-1])
 
 
@@ -270,12 +274,13 @@ class AttentionMemory:
             entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
         return True
 
-    def covered(self, rays_world: np.ndarray) -> np.ndarray:
-        """Bool mask of the rays (h, w, 3) inside any remembered place."""
+    def covered(self, rays_world: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
+        """Bool mask of the rays (h, w, 3) inside any remembered place (narrowed by ``shrink_deg``,
+        e.g. to leave out the margin around a remembered object)."""
         rays = np.asarray(rays_world, dtype=float)
         out = np.zeros(rays.shape[:-1], bool)
         for entry in self._entries:
-            out |= entry.inside(rays)
+            out |= entry.inside(rays, shrink_deg=shrink_deg)
         return out
 
     def entry_at(self, direction: np.ndarray) -> Optional[int]:
@@ -286,12 +291,17 @@ class AttentionMemory:
                 return entry.entry_id
         return None
 
-    def forget_oldest(self) -> bool:
+    def forget_oldest(self, rays_world: Optional[np.ndarray] = None) -> bool:
         """Drop the oldest remembered place (nothing new is left to look at: look back at the first
-        thing seen); False when the memory is empty."""
+        thing seen), the oldest one in view of ``rays_world`` (h, w, 3) when one is; False when the
+        memory is empty."""
         if not self._entries:
             return False
-        self._entries.pop(0)
+        index = 0
+        if rays_world is not None:
+            rays = np.asarray(rays_world, dtype=float)
+            index = next((k for k, e in enumerate(self._entries) if e.inside(rays).any()), 0)
+        self._entries.pop(index)
         return True
 
     # -- phases --------------------------------------------------------------------------------

@@ -74,11 +74,12 @@ def continues_remembered(memory: AttentionMemory, boosted: np.ndarray, winner_rc
     """The id of the remembered object this winner is part of, or None.
 
     The winner's proto-object on the map before suppression (``boosted``) reaching into a remembered
-    place means the object goes on there above the threshold: the far side of a large object (whose
+    object (its region without the margin, which may reach a neighbour's edge) means the object goes
+    on there above the threshold: the far side of a large object (whose
     saliency is often a ring) or the part that was out of view. That part is added to the entry.
     """
     proto = extract_proto_object(boosted, winner_rc, rays_world, settings)
-    overlap = proto.mask & memory.covered(rays_world)
+    overlap = proto.mask & memory.covered(rays_world, shrink_deg=settings.margin_deg)
     if not overlap.any():
         return None
     rows, cols = np.nonzero(overlap)
@@ -224,7 +225,7 @@ class SeenCandidates:
             if in_view:
                 continue  # in view: this image's peaks say whether it is still there
             kept.append(item)
-        covered = memory.covered(rays_world)
+        covered = memory.covered(rays_world, shrink_deg=settings.proto.margin_deg)
         for r, c in zip(*np.nonzero(peaks)):
             if (extract_proto_object(saliency, (int(r), int(c)), rays_world, settings.proto).mask & covered).any():
                 continue  # part of an object already attended

@@ -24,10 +24,12 @@ YAW, PITCH = math.radians(10.0), math.radians(-5.0)
 MODEL = CameraModel.from_fov(320, 240, 56.3, 43.7)
 
 
-def test_defaults_are_the_designs_numbers():
+def test_defaults_habituate_like_the_design_and_inhibit_for_a_whole_pass():
     config = MemoryConfig.from_config(load_config(DEFAULT_CONFIG_PATH))
     assert (config.habituation_rate, config.habituation_frames, config.ior_frames) == (0.1, 50, 50)
-    assert config.habituation_time_s is None and config.ior_time_s is None  # 0 s in the file: count frames
+    # In seconds: the design's 50 frames of habituation at about 25 Hz; inhibition for 12 s, one
+    # pass over eight objects at a shift every 1-1.5 s (issue 14). 0 s would count frames.
+    assert config.habituation_time_s == 2.0 and config.ior_time_s == 12.0
 
 
 def test_habituation_in_frames_then_ior_then_forgotten():

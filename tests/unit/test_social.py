@@ -205,19 +205,47 @@ def test_voice_outside_the_view_is_followed_when_no_face_is_in_view():
     assert "voice only" in decision.reason
 
 
-def test_voice_with_no_face_found_is_looked_for_behind():
-    d = Driver(minFixationTime=1.0)
+def test_a_single_voice_burst_with_no_face_turns_the_head_and_it_stays():
+    for overrides in ({}, {"voiceBackSearch": "true"}):  # the default is off; on, one burst is not enough
+        d = Driver(minFixationTime=1.0, **overrides)
+        d.sound_az_deg = 45.0
+        first = d.tick()
+        d.sound_az_deg = None  # heard once
+        decisions = [d.tick() for _ in range(240)]  # 4.8 s (the neutral pose comes after neutralPoseTimeout, 5 s)
+        assert first.gaze.pose.yaw_rad == pytest.approx(math.radians(45.0)), overrides
+        assert [dec for dec in decisions if dec.gaze is not None] == [], overrides
+        assert not any("looking behind" in dec.reason for dec in decisions), overrides
+
+
+def test_a_persisting_voice_with_no_face_is_looked_for_behind_at_gaze_speed_when_asked():
+    d = Driver(minFixationTime=1.0, voiceBackSearch="true", comfortPitchRange="-10 5")
     d.sound_az_deg = 45.0
-    d.tick()
-    d.sound_az_deg = None  # heard once (a voice behind is heard mirrored in front)
-    decisions = [d.tick() for _ in range(60)]  # 1.2 s
-    turns = [(i, dec) for i, dec in enumerate(decisions) if dec.gaze is not None]
+    decisions = []
+    for _ in range(61):  # the voice goes on, a direction message every 0.1 s
+        d.sound_stamp_s = math.floor(d.now_s / 0.1 + 1e-9) * 0.1
+        decisions.append(d.tick())
+    turns = [(i, dec) for i, dec in enumerate(decisions) if dec.gaze is not None and "behind" in dec.reason]
     assert len(turns) == 1
     index, dec = turns[0]
-    # Expect: after minFixationTime (1.0 s = 50 ticks after the first) the back hypothesis, 135 deg.
-    assert index + 2 == 51
+    # Expect: after minFixationTime (1.0 s = 50 ticks after the first) the back hypothesis, 135 deg,
+    # moved over at least 90 deg / 60 deg/s = 1.5 s, inside the comfort pitch range.
+    assert index + 1 >= 50
     assert dec.gaze.pose.yaw_rad == pytest.approx(math.radians(135.0))
-    assert "looking behind" in dec.reason
+    assert dec.gaze.duration_s == pytest.approx(math.radians(90.0) / math.radians(60.0))
+    assert math.radians(-10.0) <= dec.gaze.pose.pitch_rad <= math.radians(5.0)
+
+
+def test_two_bursts_from_one_direction_persist():
+    d = Driver(minFixationTime=1.0, voiceBackSearch="true")
+    d.sound_az_deg = 45.0
+    d.tick()
+    d.sound_az_deg = None
+    [d.tick() for _ in range(40)]     # 0.8 s of silence: a second burst follows
+    d.sound_az_deg = 47.0
+    d.tick()
+    d.sound_az_deg = None
+    decisions = [d.tick() for _ in range(100)]
+    assert any("looking behind" in dec.reason for dec in decisions)
 
 
 def test_voice_search_ends_on_the_face_found():

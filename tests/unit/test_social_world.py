@@ -105,7 +105,7 @@ def test_walker_stays_within_3_deg_of_the_image_centre(loop):
 
 
 def test_voice_from_behind_turns_the_base_and_engages_the_face_found(loop):
-    world = loop("person_behind")
+    world = loop("person_behind", voiceBackSearch="true")  # the speech goes on: the back search may start
     world.run(9.0)
     headings = [math.degrees(g.robot.theta_rad) for _, _, g in world.log]
     assert max(headings) >= 60.0  # the base turned toward the person behind-left (135 deg)

@@ -35,13 +35,15 @@ KEYS: Tuple[KeySpec, ...] = (
             "frames a focus habituates before inhibition of return blocks it"),
     KeySpec("iorFrames", None, whole_number(0, 100000), "50", "[0, 100000] frames",
             "frames inhibition of return blocks a former focus (salience 0) after habituation"),
-    KeySpec("habituationTime", None, number(0.0, 600.0, unit="s"), "0", "0 or (0, 600] s",
+    KeySpec("habituationTime", None, number(0.0, 600.0, unit="s"), "2", "0 or (0, 600] s",
             "habituation period in seconds instead of habituationFrames (the fall over it stays "
             "habituationRate * habituationFrames); 0: count frames"),
-    KeySpec("iorTime", None, number(0.0, 600.0, unit="s"), "0", "0 or (0, 600] s",
-            "inhibition-of-return period in seconds instead of iorFrames; 0: count frames"),
-    KeySpec("attentionPatchRadius", None, number(0.5, 45.0, unit="degrees"), "5", "[0.5, 45] degrees",
-            "angular radius of the place a focus habituates and inhibits, in world-fixed directions"),
+    KeySpec("iorTime", None, number(0.0, 600.0, unit="s"), "12", "0 or (0, 600] s",
+            "inhibition-of-return period in seconds instead of iorFrames (long enough for one pass over "
+            "eight objects); 0: count frames"),
+    KeySpec("attentionPatchRadius", None, number(0.5, 45.0, unit="degrees"), "2", "[0.5, 45] degrees",
+            "smallest angular radius of the place a focus habituates and inhibits (the attended object's "
+            "region when larger), in world-fixed directions"),
     KeySpec("scanDwell", None, number(0.0, 30.0, unit="s"), "0.8", "[0, 30] s",
             "minimum time between two gaze shifts; no shift while the head still moves"),
     KeySpec("scanFaceWait", None, number(0.0, 2.0, unit="s"), "0.25", "[0, 2] s",

@@ -41,9 +41,9 @@ KEYS: Tuple[KeySpec, ...] = (
             "an engaged person who disappears is held (the head waits where they were) this long"),
     KeySpec("randomVoicePeriod", None, whole_number(0, 1000), "20", "[0, 1000]",
             "random strategy: every this-many-th decision looks at the voice when one is heard; 0 never"),
-    KeySpec("voiceBackSearch", None, boolean, "true", "true, false",
-            "a voice heard outside the view with no face found there is looked for behind too (two microphones "
-            "cannot tell front from back)"),
+    KeySpec("voiceBackSearch", None, boolean, "false", "true, false",
+            "a voice that persists (more than one burst) with no face found where it seemed to come from is "
+            "looked for behind too, at gaze speed (two microphones cannot tell front from back)"),
     KeySpec("comfortPitchRange", None, ordered_range(-40.0, 40.0, "degrees"), "-30 20", "'lower upper' in [-40, 40] degrees",
             "head pitch range social mode uses (positive down), inside the head's envelope"),
     KeySpec("gazeAversion", None, boolean, "false", "true, false",

@@ -39,6 +39,7 @@ from ..object_attention import (
     remember_seen,
     select_winner,
 )
+from ..proto_objects import ProtoObjectSettings
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
 from ..targets import FACE_WIDTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
@@ -168,7 +169,9 @@ class ScanningMode(Mode):
         super().__init__(context)
         self.settings = ScanConfig.from_config(context.config)
         self.memory = AttentionMemory(MemoryConfig.from_config(context.config))
-        self.object_settings = ObjectAttentionSettings()
+        patch_deg = float(context.config.value("attentionPatchRadius"))
+        self.object_settings = ObjectAttentionSettings(ProtoObjectSettings(
+            min_radius_deg=patch_deg, max_radius_deg=max(patch_deg, ProtoObjectSettings().max_radius_deg)))
         self.candidates = SeenCandidates()
         self.saliency = saliency_model if saliency_model is not None else make_scan_saliency(self.settings)
         self._rays_cache: dict = {}
@@ -303,7 +306,7 @@ class ScanningMode(Mode):
             seen = self.candidates.best_out_of_view(frame.rays_world)
             if seen is not None:
                 return self._shift_back(percepts, frame, seen[0], seen[1], now_s, status)
-            if not self.memory.forget_oldest():
+            if not self.memory.forget_oldest(frame.rays_world):
                 break
         if salience <= 0.0:
             return Decision(status, reason="scanning: nothing salient within the scan range")

@@ -6,9 +6,11 @@ The four cases of D5.3 §4.5, decided on the latest fresh face message and voice
    salient stimulus and its speaker's face wins; a voice outside the view is ignored; ``random``:
    a random face, every ``randomVoicePeriod``-th decision the voice);
 2. faces only: the strategy chooses among the faces;
-3. a voice only: turn toward it (the motion layer turns the base beyond ``realignmentThreshold``),
-   then engage the face found there; with ``voiceBackSearch`` a voice with no face where it seemed
-   to come from is looked for behind too (a two-microphone pair cannot tell front from back);
+3. a voice only: turn toward it (the motion layer turns the base beyond ``realignmentThreshold``)
+   and stay, engaging a face found there; with ``voiceBackSearch`` (off by default) a voice that
+   persists (still heard when the look toward it found no face, or more than one burst from that
+   direction within 10 s) is looked for behind too (a two-microphone pair cannot tell front from back), at gaze
+   speed (60 deg/s at most) and inside the comfort pitch range;
 4. neither: stay still; after ``neutralPoseTimeout`` return to the neutral pose.
 
 Engagement: the chosen person is followed by ``face_label_id`` (else the nearest face in angle) at
@@ -57,6 +59,10 @@ TRACK_MAX_RATE_CHANGE_RAD_S2 = math.radians(90.0)
 PERSON_MEMORY_S = 10.0
 #: Duration of the calm return to the neutral pose.
 NEUTRAL_MOVE_S = 1.5
+#: Speed of the gaze (head and base together) while looking behind for a voice, at most.
+BACK_SEARCH_SPEED_RAD_S = math.radians(60.0)
+#: Voice onsets from one direction within this long count as one persisting voice.
+VOICE_PERSISTENCE_WINDOW_S = 10.0
 STRATEGIES = ("saliency", "random")
 
 
@@ -167,6 +173,7 @@ class SocialMode(Mode):
         self._last_random_label: Optional[str] = None
         self._last_face_stamp: Optional[float] = None
         self._last_sound_stamp: Optional[float] = None
+        self._voice_onsets: List[Tuple[float, float]] = []  # (stamp, world yaw) of each speech onset
         self._view: List[Candidate] = []
         self._memory: Dict[str, Tuple[HeadPose, float, float]] = {}  # label -> (pose, heading, seen_s)
         self._view_model = face_camera_model(self.context, Percepts())
@@ -198,6 +205,8 @@ class SocialMode(Mode):
             self._last_face_stamp = faces.stamp_s
             self._view = self._candidates(faces, percepts, now_s)
         voice, onset = self._fresh_voice(percepts, now_s)
+        if voice is not None and onset:
+            self._voice_onsets.append((voice.stamp_s, voice.yaw_rad + (self._heading_now_rad or 0.0)))
         if self._view or voice is not None:
             self._last_stimulus_s = now_s
             self._neutral_sent = False
@@ -339,15 +348,29 @@ class SocialMode(Mode):
         if motion is not None and motion.active(now_s):
             self.fixation_until_s = max(self.fixation_until_s, now_s + self.min_fixation_s)
         if target.searching and now_s >= self.fixation_until_s and not self._view:
-            if self.back_search and target.hypothesis == "front" and target.back_yaw_rad is not None:
+            if (self.back_search and target.hypothesis == "front" and target.back_yaw_rad is not None
+                    and self._voice_persists(target.pose.yaw_rad, voice, now_s)):
+                amplitude = abs(_wrap(target.back_yaw_rad - target.pose.yaw_rad))
                 target.hypothesis = "back"
                 target.pose = HeadPose(target.pose.pitch_rad, target.back_yaw_rad)
-                self.fixation_until_s = now_s + self.min_fixation_s
-                return (self._gaze(target.pose),
-                        f"no face toward the voice; looking behind (yaw {math.degrees(target.back_yaw_rad):.1f} deg)")
+                duration_s = amplitude / BACK_SEARCH_SPEED_RAD_S
+                self.fixation_until_s = now_s + duration_s + self.min_fixation_s
+                gaze = self._gaze(target.pose)
+                return (GazeRequest(gaze.pose, allow_base=True, duration_s=duration_s),
+                        f"no face toward a persisting voice; looking behind (yaw {math.degrees(target.back_yaw_rad):.1f} "
+                        f"deg, over {duration_s:.1f} s)")
             self.target = None
             return None, "no face found toward the voice"
         return None, ""
+
+    def _voice_persists(self, yaw_rad: float, voice: Optional[Voice], now_s: float) -> bool:
+        """The voice goes on: still heard now (after the minimum fixation toward it), or more than one
+        burst of speech from about this direction (base yaw) within the window."""
+        heading = self._heading_now_rad or 0.0
+        recent = [(t, w) for t, w in self._voice_onsets if now_s - t <= VOICE_PERSISTENCE_WINDOW_S]
+        self._voice_onsets = recent
+        near = [t for t, w in recent if abs(_wrap(w - heading - yaw_rad)) <= 2 * self.voice_tolerance_rad]
+        return voice is not None or len(near) >= 2
 
     def _face_toward(self, yaw_rad: float) -> Optional[Candidate]:
         """The face in view nearest to a voice direction, if within twice the voice's band."""
@@ -374,6 +397,8 @@ class SocialMode(Mode):
             return bool(self._view) or voice is not None
         if target.kind == "voice" and target.searching and self._view:
             return True  # turned toward a voice and found faces: engage
+        if target.kind == "voice" and target.searching:
+            return False  # turned toward a voice, no face yet: _follow ends or extends the search
         if onset and self.strategy == "saliency":
             return True  # a voice onset ends the minimum fixation (and the hold of a lost person)
         if target.kind == "face" and not target.seen_fresh:
