@@ -224,7 +224,8 @@ def walker(ros_client):
 
 @pytest.fixture(scope="module")
 def behind(ros_client):
-    return finished_run(ros_client, "person_behind", "social", 9.0)
+    # The back search is an option (off by default); the voice here goes on, so it may start.
+    return finished_run(ros_client, "person_behind", "social", 9.0, "_voiceBackSearch:=true")
 
 
 @pytest.fixture(scope="module")

@@ -53,16 +53,19 @@ def test_a_single_voice_burst_turns_the_head_to_it_and_the_base_stays(voice_only
               if g["stamp_s"] >= onset_s]
     reached = next((t for t, miss in misses if miss <= AT_VOICE_DEG), None)
     assert reached is not None, f"the head never came within {AT_VOICE_DEG} deg of the voice"
-    window = [g for g in truths if onset_s <= g["stamp_s"] <= onset_s + 6.0]
-    assert window[-1]["stamp_s"] >= onset_s + 5.9
-    stays = [miss for t, miss in misses if reached + 0.2 <= t <= onset_s + 6.0]
+    # The base: still over the 5 s after the head reached the voice. The head: on the voice until
+    # then too, unless neutralPoseTimeout (5 s after the last voice message) brings it back first.
+    window = [g for g in truths if onset_s <= g["stamp_s"] <= reached + 5.0]
+    assert window[-1]["stamp_s"] >= reached + 4.9
+    hold_until_s = min(reached + 5.0, end_s + float(CONFIG.value("neutralPoseTimeout")) - 0.1)
+    stays = [miss for t, miss in misses if reached + 0.2 <= t <= hold_until_s]
     turn = max(abs(g["robot"]["theta_deg"] - start["robot"]["theta_deg"]) for g in window)
     moved = max(math.hypot(g["robot"]["x_m"] - start["robot"]["x_m"], g["robot"]["y_m"] - start["robot"]["y_m"])
                 for g in window)
     wheel_cmds = [(t, m) for t, m in voice_only.wheels.all()
-                  if onset_s <= t <= onset_s + 6.0 and (m.angular.z != 0.0 or m.linear.x != 0.0 or m.linear.y != 0.0)]
+                  if onset_s <= t <= reached + 5.0 and (m.angular.z != 0.0 or m.linear.x != 0.0 or m.linear.y != 0.0)]
     print(f"voice only: head at the voice {reached - onset_s:.2f} s after the onset "
-          f"(from {miss0:.1f} deg); then within {max(stays):.2f} deg of it up to {onset_s + 6.0:.1f} s; "
+          f"(from {miss0:.1f} deg); then within {max(stays):.2f} deg of it up to {hold_until_s:.1f} s; "
           f"base turned {turn:.3f} deg, moved {moved * 1000:.1f} mm, {len(wheel_cmds)} non-zero wheel commands")
     assert reached - onset_s <= 1.0
     assert max(stays) <= AT_VOICE_DEG, "the head left the voice's direction"
