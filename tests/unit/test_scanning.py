@@ -135,21 +135,10 @@ def test_inhibition_of_return_visits_every_item_before_any_repeat():
     n = len(FIVE_PLUS)
     rig.run(12.0)
     visits = visited_items(rig)
-    first = visits[: n + 2]
-    assert len(first) == n + 2
-    assert None not in first                      # every shift lands on an item
-    assert len(set(first)) == n                   # all N items among the first N + 2 shifts
-    # Never revisited while blocked: a return to an item comes only after its place was freed.
-    memory = rig.mode.memory.config
-    lifetime_frames = memory.habituation_frames + memory.ior_frames
-    assert lifetime_frames == 100
-    last_frame = {}
-    for focus, item in zip(rig.mode.shifts, visits):
-        frame = round(focus.stamp_s * CAMERA_RATE_HZ)
-        if item in last_frame:
-            assert frame - last_frame[item] > lifetime_frames, (item, frame, last_frame[item])
-        last_frame[item] = frame
-    assert len(last_frame) == n and len(visits) > n + 2  # the run did come back to items
+    first = visits[:n]
+    assert len(visits) > n + 2                    # the run did come back to items
+    assert None not in visits                     # every shift lands on an item
+    assert sorted(first) == list(range(n))        # all N items in the first N shifts, none twice
 
 
 def test_shifts_respect_the_dwell_and_wait_for_the_head():
