@@ -201,6 +201,7 @@ class AttentionMemory:
             raise TypeError(f"`config` must be a MemoryConfig; got {type(config).__name__}")
         self.config = config
         self._cos_radius = math.cos(math.radians(config.patch_radius_deg))
+        self._cos_view = math.cos(math.radians(1.5))  # "among the rays": within 1.5 deg of one
         self._entries: List[_Entry] = []
         self._next_id = 0
         self._frame = 0
@@ -263,13 +264,17 @@ class AttentionMemory:
                                     self._stamp_s, label=label, entry_id=self._next_id))
         return self._next_id
 
-    def extend_region(self, entry_id: int, members_world: np.ndarray) -> bool:
-        """Add directions to a remembered region (the object seen whole once fixated); False when the
+    def extend_region(self, entry_id: int, members_world: np.ndarray, *,
+                      max_radius_deg: Optional[float] = None) -> bool:
+        """Add directions to a remembered region (the object seen whole once fixated), only those
+        within ``max_radius_deg`` of the direction it was attended at when given; False when the
         entry has been forgotten meanwhile."""
         entry = next((e for e in self._entries if e.entry_id == entry_id), None)
         if entry is None:
             return False
         extra = _unit_rows(members_world, "members_world")
+        if max_radius_deg is not None:
+            extra = extra[extra @ entry.direction >= math.cos(math.radians(max_radius_deg))]
         if extra.shape[0]:
             entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
         return True
@@ -293,14 +298,16 @@ class AttentionMemory:
 
     def forget_oldest(self, rays_world: Optional[np.ndarray] = None) -> bool:
         """Drop the oldest remembered place (nothing new is left to look at: look back at the first
-        thing seen), the oldest one in view of ``rays_world`` (h, w, 3) when one is; False when the
-        memory is empty."""
+        thing seen): the oldest whose attended direction lies among ``rays_world`` (any shape
+        (..., 3), e.g. the reachable part of the view) when one does; False when the memory is empty."""
         if not self._entries:
             return False
         index = 0
         if rays_world is not None:
-            rays = np.asarray(rays_world, dtype=float)
-            index = next((k for k, e in enumerate(self._entries) if e.inside(rays).any()), 0)
+            rays = np.asarray(rays_world, dtype=float).reshape(-1, 3)
+            if rays.size:
+                near = [float((rays @ e.direction).max()) for e in self._entries]
+                index = next((k for k, c in enumerate(near) if c >= self._cos_view), 0)
         self._entries.pop(index)
         return True
 

@@ -71,21 +71,39 @@ def _tolerance_deg(rays_world: np.ndarray, settings: ProtoObjectSettings) -> flo
 
 def continues_remembered(memory: AttentionMemory, boosted: np.ndarray, winner_rc: Tuple[int, int],
                          rays_world: np.ndarray, settings: ProtoObjectSettings) -> Optional[int]:
-    """The id of the remembered object this winner is part of, or None.
+    """The id of the remembered object this winner is part of, or None; the part joins the entry.
 
-    The winner's proto-object on the map before suppression (``boosted``) reaching into a remembered
-    object (its region without the margin, which may reach a neighbour's edge) means the object goes
-    on there above the threshold: the far side of a large object (whose
-    saliency is often a ring) or the part that was out of view. That part is added to the entry.
+    Two cases. (1) The winner's proto-object on the map before suppression (``boosted``) reaches
+    into a remembered object (its region without the margin, which may reach a neighbour's edge)
+    at a level the winner's value reaches (at most 1 / ``fraction`` times it): the object goes on
+    there, e.g. the far side of a large object, whose saliency is often a ring. (2) The winner is
+    no peak of ``boosted`` (no 3 x 3 maximum within a pixel) and a remembered place lies within
+    ``margin_deg`` plus ``min_radius_deg``: it is on the slope of a remembered object's blur, its
+    halo. A dim object beside a bright remembered one is neither: it has its own peak, and its
+    proto-object climbs into the bright one.
     """
     proto = extract_proto_object(boosted, winner_rc, rays_world, settings)
+    winner_value = float(boosted[winner_rc[0], winner_rc[1]])
     overlap = proto.mask & memory.covered(rays_world, shrink_deg=settings.margin_deg)
-    if not overlap.any():
-        return None
-    rows, cols = np.nonzero(overlap)
+    part = None
+    if overlap.any() and float(boosted[overlap].max()) * settings.fraction <= winner_value:
+        part = proto.mask
+        rows, cols = np.nonzero(overlap)
+    else:
+        peaks = boosted >= cv2.dilate(boosted, np.ones((3, 3), np.uint8))
+        r, c = winner_rc
+        if peaks[max(r - 1, 0):r + 2, max(c - 1, 0):c + 2].any():
+            return None
+        winner_ray = rays_world[r, c]
+        near = rays_world @ winner_ray >= math.cos(math.radians(settings.margin_deg + settings.min_radius_deg))
+        touching = near & memory.covered(rays_world)
+        if not touching.any():
+            return None
+        part = near & ~touching
+        rows, cols = np.nonzero(touching)
     entry_id = memory.entry_at(rays_world[rows[0], cols[0]])
-    if entry_id is not None:
-        memory.extend_region(entry_id, rays_world[proto.mask])
+    if entry_id is not None and part.any():
+        memory.extend_region(entry_id, rays_world[part], max_radius_deg=settings.max_radius_deg)
     return entry_id
 
 
@@ -174,7 +192,7 @@ def measure_on_arrival(
     candidates = np.where(near, saliency, -np.inf)
     winner = divmod(int(np.argmax(candidates)), saliency.shape[1])
     proto = extract_proto_object(saliency, winner, rays_world, settings)
-    return memory.extend_region(entry_id, rays_world[proto.mask])
+    return memory.extend_region(entry_id, rays_world[proto.mask], max_radius_deg=settings.max_radius_deg)
 
 
 @dataclass
@@ -192,8 +210,9 @@ class SeenCandidates:
     would remember that something was there and look back at it before looking at anything twice.
     Each image adds the peaks of its suppressed map (3 x 3 local maxima above
     ``min_relative_salience`` of the strongest salience in view); a place is dropped when it is
-    attended (it falls in the attention memory), when it is in view again and no longer a peak, or
-    after ``keep_s``.
+    attended (it falls in the attention memory) or after ``keep_s``; in view again, it follows the
+    nearest peak within ``merge_deg`` and keeps the salience it was seen with (the same object can
+    score much lower in another view, beside brighter ones).
     """
 
     def __init__(self, *, merge_deg: float = 3.0, keep_s: float = 12.0) -> None:
@@ -215,15 +234,16 @@ class SeenCandidates:
         level = settings.min_relative_salience * strongest
         peaks = (final_map >= cv2.dilate(final_map, np.ones((3, 3), np.uint8))) & reachable & (final_map >= level)
         peaks &= final_map > 0.0
-        flat_rays = rays_world.reshape(-1, 3)
-        pitch_cos = math.cos(math.radians(max(map_pixel_pitch_deg(rays_world), 0.1)))
+        any_peak = (final_map >= cv2.dilate(final_map, np.ones((3, 3), np.uint8))) & reachable & (final_map > 0.0)
+        peak_rays = rays_world[any_peak]
         kept = []
         for item in self._items:
             if stamp_s - item.seen_s > self.keep_s or memory.contains(*angles_from_direction(item.direction)):
                 continue
-            in_view = float((flat_rays @ item.direction).max()) >= pitch_cos
-            if in_view:
-                continue  # in view: this image's peaks say whether it is still there
+            cosines = peak_rays @ item.direction
+            if cosines.size and float(cosines.max()) >= self._cos_merge:  # in view again: follow its peak
+                nearest = peak_rays[int(np.argmax(cosines))]
+                item.direction = nearest / np.linalg.norm(nearest)
             kept.append(item)
         covered = memory.covered(rays_world, shrink_deg=settings.proto.margin_deg)
         for r, c in zip(*np.nonzero(peaks)):
@@ -238,12 +258,9 @@ class SeenCandidates:
                 near.direction, near.salience, near.seen_s = direction, value, stamp_s
         self._items = kept
 
-    def best_out_of_view(self, rays_world: np.ndarray) -> Optional[Tuple[np.ndarray, float]]:
-        """The most salient remembered place outside this image, with its salience, or None."""
-        flat_rays = rays_world.reshape(-1, 3)
-        pitch_cos = math.cos(math.radians(max(map_pixel_pitch_deg(rays_world), 0.1)))
-        outside = [k for k in self._items if float((flat_rays @ k.direction).max()) < pitch_cos]
-        if not outside:
+    def best(self) -> Optional[Tuple[np.ndarray, float]]:
+        """The remembered place with the highest salience it was seen with, and that salience, or None."""
+        if not self._items:
             return None
-        best = max(outside, key=lambda k: k.salience)
+        best = max(self._items, key=lambda k: k.salience)
         return best.direction.copy(), best.salience

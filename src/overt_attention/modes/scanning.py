@@ -303,10 +303,10 @@ class ScanningMode(Mode):
             self.last_map = final
             if new:
                 return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
-            seen = self.candidates.best_out_of_view(frame.rays_world)
+            seen = self.candidates.best()
             if seen is not None:
                 return self._shift_back(percepts, frame, seen[0], seen[1], now_s, status)
-            if not self.memory.forget_oldest(frame.rays_world):
+            if not self.memory.forget_oldest(frame.rays_world[frame.reachable]):
                 break
         if salience <= 0.0:
             return Decision(status, reason="scanning: nothing salient within the scan range")
@@ -314,7 +314,7 @@ class ScanningMode(Mode):
 
     def _shift_back(self, percepts: Percepts, frame: "_Frame", direction: np.ndarray, salience: float,
                     now_s: float, status: ModeStatus) -> Decision:
-        """A gaze shift to a salient place seen earlier, now out of view (a far target)."""
+        """A gaze shift to a salient place seen earlier and not attended yet (a far target)."""
         heading_now = percepts.pose.theta_rad if percepts.pose is not None else frame.heading_rad
         pose = direction_to_head_angles(base_to_world_rotation(heading_now).T @ direction)
         config = self.context.config
