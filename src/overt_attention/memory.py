@@ -12,6 +12,10 @@ seconds with the same total fall), then inhibition of return blocks it (salience
 ``ior_frames`` frames (or ``ior_time_s`` seconds), then it is forgotten. Overlapping places do not
 add up: the largest penalty applies, and a blocked place is blocked.
 
+A remembered place is a disc (:meth:`AttentionMemory.attend`) or a region: the directions of an
+attended proto-object, each covering a small cone (:meth:`AttentionMemory.attend_region`), which
+scanning grows as more of the object is seen (:mod:`overt_attention.object_attention`).
+
 Rendering: :meth:`AttentionMemory.render` takes the viewing rays of a saliency map (see
 :func:`map_rays_world`, which builds them from the camera model, the head pose at the image's
 capture time and the base heading) and returns the penalty and the blocked mask for that map.
@@ -278,6 +282,12 @@ class AttentionMemory:
         if extra.shape[0]:
             entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
         return True
+
+    def forget_label(self, label: str) -> int:
+        """Drop every remembered place with this label; returns how many."""
+        before = len(self._entries)
+        self._entries = [e for e in self._entries if e.label != label]
+        return before - len(self._entries)
 
     def covered(self, rays_world: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
         """Bool mask of the rays (h, w, 3) inside any remembered place (narrowed by ``shrink_deg``,

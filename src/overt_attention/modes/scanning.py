@@ -197,6 +197,7 @@ class ScanningMode(Mode):
         self._next_shift_s = -math.inf
         self._last_now_s: Optional[float] = None
         self._to_measure: Optional[Tuple[int, np.ndarray, float]] = None  # (entry id, aim, decided at)
+        self._faces_seen_s: dict = {}  # label of an attended face -> when it was last in a face message
 
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._reset()
@@ -264,6 +265,7 @@ class ScanningMode(Mode):
         frame = self._frame
         self._faces_used = percepts.faces
         boxes = self._face_boxes(percepts, frame)
+        self._release_returning_faces(boxes, frame.stamp_s)
         boosted = frame.saliency.copy()
         for box in boxes:
             boosted[box.rows[0]:box.rows[1], box.cols[0]:box.cols[1]] += np.float32(self.settings.face_boost)
@@ -312,6 +314,18 @@ class ScanningMode(Mode):
             return Decision(status, reason="scanning: nothing salient within the scan range")
         return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
 
+    def _release_returning_faces(self, boxes: List["FaceBox"], stamp_s: float) -> None:
+        """A person attended before who was out of view (no face message for longer than
+        ``perceptMaxAge``) and is back is a new sight: their place is released, so people are looked
+        at again before objects each time they come into view."""
+        for box in boxes:
+            label = box.face.label
+            last = self._faces_seen_s.get(label)
+            if label and last is not None and stamp_s - last > self.settings.percept_max_age_s:
+                self.memory.forget_label(f"face {label}")
+            if label in self._faces_seen_s:
+                self._faces_seen_s[label] = stamp_s
+
     def _shift_back(self, percepts: Percepts, frame: "_Frame", direction: np.ndarray, salience: float,
                     now_s: float, status: ModeStatus) -> Decision:
         """A gaze shift to a salient place seen earlier and not attended yet (a far target)."""
@@ -339,14 +353,16 @@ class ScanningMode(Mode):
                boxes: List[FaceBox], now_s: float, status: ModeStatus) -> Decision:
         row, col = winner
         map_shape = frame.saliency.shape
-        attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
-                                 label=f"map ({row}, {col})")
         box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
+        attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
+                                 label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})")
         target = None
         if box is not None:
             target = face_target(box.face, box.stamp_s, self.context, percepts)
             direction = box.direction_world
             label = f"face {box.face.label}"
+            if box.face.label:
+                self._faces_seen_s[box.face.label] = box.stamp_s
         if target is None:
             box = None
             aim_row, aim_col = attended.aim_rc
