@@ -283,11 +283,11 @@ class AttentionMemory:
             entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
         return True
 
-    def forget_label(self, label: str) -> int:
-        """Drop every remembered place with this label; returns how many."""
+    def forget_entry(self, entry_id: int) -> bool:
+        """Drop one remembered place; False when it is not remembered."""
         before = len(self._entries)
-        self._entries = [e for e in self._entries if e.label != label]
-        return before - len(self._entries)
+        self._entries = [e for e in self._entries if e.entry_id != entry_id]
+        return len(self._entries) < before
 
     def covered(self, rays_world: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
         """Bool mask of the rays (h, w, 3) inside any remembered place (narrowed by ``shrink_deg``,

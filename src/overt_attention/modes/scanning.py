@@ -197,7 +197,7 @@ class ScanningMode(Mode):
         self._next_shift_s = -math.inf
         self._last_now_s: Optional[float] = None
         self._to_measure: Optional[Tuple[int, np.ndarray, float]] = None  # (entry id, aim, decided at)
-        self._faces_seen_s: dict = {}  # label of an attended face -> when it was last in a face message
+        self._faces_seen_s: dict = {}  # face label -> when it was last in a face message
 
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._reset()
@@ -315,16 +315,18 @@ class ScanningMode(Mode):
         return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
 
     def _release_returning_faces(self, boxes: List["FaceBox"], stamp_s: float) -> None:
-        """A person attended before who was out of view (no face message for longer than
-        ``perceptMaxAge``) and is back is a new sight: their place is released, so people are looked
-        at again before objects each time they come into view."""
+        """A face that comes into view (not in any face message for longer than ``perceptMaxAge``)
+        is a new sight: remembered places where it is are released, so people are looked at again
+        before objects each time they come into view."""
         for box in boxes:
             label = box.face.label
             last = self._faces_seen_s.get(label)
-            if label and last is not None and stamp_s - last > self.settings.percept_max_age_s:
-                self.memory.forget_label(f"face {label}")
-            if label in self._faces_seen_s:
-                self._faces_seen_s[label] = stamp_s
+            if last is None or stamp_s - last > self.settings.percept_max_age_s:
+                while True:
+                    entry_id = self.memory.entry_at(box.direction_world)
+                    if entry_id is None or not self.memory.forget_entry(entry_id):
+                        break
+            self._faces_seen_s[label] = stamp_s
 
     def _shift_back(self, percepts: Percepts, frame: "_Frame", direction: np.ndarray, salience: float,
                     now_s: float, status: ModeStatus) -> Decision:
@@ -361,8 +363,6 @@ class ScanningMode(Mode):
             target = face_target(box.face, box.stamp_s, self.context, percepts)
             direction = box.direction_world
             label = f"face {box.face.label}"
-            if box.face.label:
-                self._faces_seen_s[box.face.label] = box.stamp_s
         if target is None:
             box = None
             aim_row, aim_col = attended.aim_rc
