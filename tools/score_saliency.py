@@ -1,9 +1,13 @@
 #!/usr/bin/env python3
 """Score the saliency models on recorded eye fixations and write a markdown table.
 
-    python tools/score_saliency.py ../shared/data/osie-dev --out output/saliency_scores.md
-    python tools/score_saliency.py ../shared/data/osie-dev --half odd --models fineGrained \
+    python tools/score_saliency.py [DATA_DIR] --out output/saliency_scores.md
+    python tools/score_saliency.py DATA_DIR --half odd --models fineGrained \
         --param fineGrained:width_px=640 --out output/fine_grained_odd.md
+
+DATA_DIR holds ``fixations.json`` and ``stimuli/`` (for example the full OSIE development split);
+without it the tool scores the 24-image sample shipped in ``data/osie-sample``. ``--half`` scores
+the odd- or even-numbered images only (choose settings on one half, report on the other).
 
 Metrics (``overt_attention.saliency.metrics``): AUC-Judd, shuffled AUC (negatives: the other
 images' fixations), NSS, CC, SIM, KL (lower is better), each the mean over images, and the median
@@ -30,6 +34,7 @@ from overt_attention.saliency.fixations import (  # noqa: E402
     score_models,
 )
 
+SAMPLE_DIR = Path(__file__).resolve().parent.parent / "data" / "osie-sample"
 DEFAULT_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
 HEADERS = {"auc_judd": "AUC-Judd ↑", "sauc": "sAUC ↑", "nss": "NSS ↑", "cc": "CC ↑", "sim": "SIM ↑", "kl": "KL ↓"}
 
@@ -58,7 +63,8 @@ def parse_params(specs) -> dict:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description="Score saliency models on eye fixations.")
-    parser.add_argument("data_dir", type=Path, help="folder with fixations.json and stimuli/")
+    parser.add_argument("data_dir", type=Path, nargs="?", default=SAMPLE_DIR,
+                        help="folder with fixations.json and stimuli/ (default: the shipped sample)")
     parser.add_argument("--out", type=Path, required=True, help="markdown file to write")
     parser.add_argument("--models", nargs="+", default=list(DEFAULT_MODELS), choices=available_models())
     parser.add_argument("--limit", type=int, default=None, help="score only the first N images")

@@ -16,10 +16,12 @@ latched it across modes, D7).
 
 from __future__ import annotations
 
+import enum
 import logging
 import math
+from collections import deque
 from dataclasses import dataclass
-from typing import List, Optional, Tuple
+from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
@@ -46,6 +48,9 @@ from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, 
 from .base import Mode, ModeRequest
 
 LOGGER = logging.getLogger(__name__)
+
+#: How many of the latest shifts the mode keeps (for tests and the log; bounded in a long run).
+SHIFTS_KEPT = 256
 
 #: An image older than this (by its stamp) counts as no image: the camera has stopped.
 IMAGE_MAX_AGE_S = 1.0
@@ -150,6 +155,17 @@ def make_scan_saliency(settings: ScanConfig) -> SaliencyModel:
     return CombinedSaliency(static, MotionSaliency(map_width_px=static.map_width_px), motion_weight=settings.motion_weight)
 
 
+class ScanState(str, enum.Enum):
+    """The states of :class:`ScanningMode` (the value is the name used in logs and tests)."""
+
+    WAITING = "waiting"
+    """No usable image or head pose yet."""
+    DWELLING = "dwelling"
+    """Fixating the last winner (the dwell, the head still moving, or the face message awaited)."""
+    READY = "ready"
+    """A new winner is being chosen."""
+
+
 class ScanningMode(Mode):
     """Scans by saliency with face priority, habituation and inhibition of return.
 
@@ -182,10 +198,10 @@ class ScanningMode(Mode):
         self.memory.reset()
         self.candidates.reset()
         self.saliency.reset()
-        self.state = "waiting"
+        self.state = ScanState.WAITING
         self.visitor_found_s: Optional[float] = None
         self.visitor_label = ""
-        self.shifts: List[ScanFocus] = []
+        self.shifts: Deque[ScanFocus] = deque(maxlen=SHIFTS_KEPT)
         """Every gaze shift since entry, in order."""
         self.last_map: Optional[np.ndarray] = None
         """The final map of the last processed image (after boost, memory and range), for debugging."""
@@ -214,12 +230,12 @@ class ScanningMode(Mode):
         image = percepts.image
         if image is None or now_s - image.stamp_s > IMAGE_MAX_AGE_S:
             self.waiting_for = ("Camera",)
-            self.state = "waiting"
+            self.state = ScanState.WAITING
             return Decision(status, reason="scanning: waiting for a camera image")
         head = self.context.head_pose_at(image.stamp_s, percepts)
         if head is None:
             self.waiting_for = ("JointStates",)
-            self.state = "waiting"
+            self.state = ScanState.WAITING
             return Decision(status, reason="scanning: waiting for the head's joint states")
         self.waiting_for = ()
         if self._last_image_s is None or image.stamp_s > self._last_image_s:
@@ -283,7 +299,7 @@ class ScanningMode(Mode):
                                    self.object_settings, frame.stamp_s)
 
         if now_s < self._next_shift_s or head_busy:
-            self.state = "dwelling"
+            self.state = ScanState.DWELLING
             return Decision(status)
         faces = percepts.faces
         faces_in = faces is not None and faces.stamp_s >= frame.stamp_s - FACE_STAMP_TOLERANCE_S
@@ -295,10 +311,10 @@ class ScanningMode(Mode):
             if self._faces_wait_since_s is None:
                 self._faces_wait_since_s = now_s
             if now_s - self._faces_wait_since_s < self.settings.face_wait_s:
-                self.state = "dwelling"
+                self.state = ScanState.DWELLING
                 return Decision(status)  # the face detector's message about this image may be on its way
         self._faces_wait_since_s = None
-        self.state = "ready"
+        self.state = ScanState.READY
         while True:
             final, (row, col), salience, new = select_winner(self.memory, boosted, frame.saliency, frame.rays_world,
                                                              frame.reachable, self.object_settings)
@@ -345,7 +361,7 @@ class ScanningMode(Mode):
     def _record_shift(self, focus: "ScanFocus", now_s: float, status: ModeStatus) -> Decision:
         self.shifts.append(focus)
         self._next_shift_s = now_s + self.settings.dwell_s
-        self.state = "dwelling"
+        self.state = ScanState.DWELLING
         goal = focus.goal
         reason = (f"scanning: {focus.label}, salience {focus.salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
                   f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
