@@ -6,9 +6,8 @@ The four cases of D5.3 §4.5, decided on the latest fresh face message and voice
    salient stimulus and its speaker's face wins; a voice outside the view is ignored; ``random``:
    a random face, every ``randomVoicePeriod``-th decision the voice);
 2. faces only: the strategy chooses among the faces;
-3. a voice only: turn toward it (the motion layer turns the base beyond ``realignmentThreshold``)
-   and stay, engaging a face found there; with ``voiceBackSearch`` (off by default) a voice that
-   persists is looked for behind too, at gaze speed (:mod:`.social_voice`);
+3. a voice only: turn toward it (and the base beyond ``realignmentThreshold``) and stay, engaging a
+   face found there; ``voiceBackSearch`` (off) looks behind for a persisting voice (:mod:`.social_voice`);
 4. neither: stay still; after ``neutralPoseTimeout`` return to the neutral pose.
 
 Engagement: the chosen person is followed by ``face_label_id`` (else the nearest face in angle) at
