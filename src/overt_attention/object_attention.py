@@ -33,11 +33,11 @@ class ObjectAttentionSettings:
         proto: how a proto-object is cut out of the map.
         min_relative_salience: a winner weaker than this fraction of the strongest salience in
             the reachable view is "nothing new"; the oldest remembered place is then released
-            (in (0, 1]; 0.15 by default, see ``docs/saliency.md``).
+            (in (0, 1]; 0.25 by default, see ``docs/saliency.md``).
     """
 
     proto: ProtoObjectSettings = field(default_factory=ProtoObjectSettings)
-    min_relative_salience: float = 0.15
+    min_relative_salience: float = 0.25
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.min_relative_salience) and 0.0 < self.min_relative_salience <= 1.0):
