@@ -87,7 +87,7 @@ def run_scan_trial(
         if object_settings is not None and hasattr(mode, "object_settings"):
             mode.object_settings = object_settings
         shifts = getattr(mode, "shifts", shifts)  # the mode switches on this tick
-    shifts = shifts[:wanted]
+    shifts = list(shifts)[:wanted]  # the mode keeps a bounded deque
     fixations = tuple((math.degrees(s.yaw_world_rad), math.degrees(s.pitch_rad)) for s in shifts)
     return ScanTrialResult(fixations, coverage_report(scene.objects, fixations), tuple(s.goal for s in shifts))
 
