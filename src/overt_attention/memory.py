@@ -179,6 +179,8 @@ class _Entry:
     blocked_s: Optional[float] = None
     label: str = ""
     entry_id: int = 0
+    ior_time_s: Optional[float] = None
+    """This place's own inhibition-of-return time (seconds), instead of the configuration's."""
 
     def inside(self, rays: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
         """Bool mask of the rays (..., 3) that fall in this place (its cones narrowed by ``shrink_deg``,
@@ -252,10 +254,11 @@ class AttentionMemory:
                                     label=label))
 
     def attend_region(self, members_world: np.ndarray, centre_world: np.ndarray, *, tolerance_deg: float,
-                      label: str = "") -> int:
+                      label: str = "", ior_time_s: Optional[float] = None) -> int:
         """Make a region the current focus: the directions ``members_world`` (n, 3) of an attended
         proto-object, each covering a cone of ``tolerance_deg`` (about a map pixel, so the region has no
-        holes in the next image's grid). Returns the entry's id for :meth:`extend_region`.
+        holes in the next image's grid). ``ior_time_s`` gives this place its own inhibition time.
+        Returns the entry's id for :meth:`extend_region`.
         """
         if self._stamp_s is None:
             raise RuntimeError("call observe_frame() for the image before attend_region()")
@@ -265,7 +268,7 @@ class AttentionMemory:
         centre = _unit_rows(np.reshape(centre_world, (1, 3)), "centre_world")[0]
         self._next_id += 1
         self._entries.append(_Entry(centre, _thin(members), math.cos(math.radians(tolerance_deg)), self._frame,
-                                    self._stamp_s, label=label, entry_id=self._next_id))
+                                    self._stamp_s, label=label, entry_id=self._next_id, ior_time_s=ior_time_s))
         return self._next_id
 
     def extend_region(self, entry_id: int, members_world: np.ndarray, *,
@@ -338,6 +341,8 @@ class AttentionMemory:
         if entry.blocked_frame is None:
             return False
         cfg = self.config
+        if entry.ior_time_s is not None:
+            return self._stamp_s - entry.blocked_s >= entry.ior_time_s
         if cfg.ior_time_s is not None:
             return self._stamp_s - entry.blocked_s >= cfg.ior_time_s
         return self._frame - entry.blocked_frame >= cfg.ior_frames

@@ -148,9 +148,11 @@ def attend_object(
     settings: ProtoObjectSettings,
     *,
     label: str = "",
+    ior_time_s: Optional[float] = None,
 ) -> AttendedObject:
     """Extract the winner's proto-object, remember it (unless the winner already lies in a remembered
-    place) and return where to aim: the salience-weighted centre of the region."""
+    place; ``ior_time_s`` its own inhibition time) and return where to aim: the salience-weighted
+    centre of the region."""
     proto = extract_proto_object(final_map, winner_rc, rays_world, settings)
     rows, cols = np.nonzero(proto.mask)
     w = np.maximum(np.asarray(final_map, dtype=float)[rows, cols], 0.0)
@@ -162,7 +164,8 @@ def attend_object(
     aim = aim / np.linalg.norm(aim)
     entry_id = None
     if not memory.contains(*angles_from_direction(rays_world[winner_rc[0], winner_rc[1]])):
-        entry_id = memory.attend_region(members, aim, tolerance_deg=_tolerance_deg(rays_world, settings), label=label)
+        entry_id = memory.attend_region(members, aim, tolerance_deg=_tolerance_deg(rays_world, settings), label=label,
+                                        ior_time_s=ior_time_s)
     return AttendedObject(proto, aim_rc, aim, entry_id)
 
 

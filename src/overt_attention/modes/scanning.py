@@ -60,6 +60,9 @@ STILL_TOLERANCE_RAD = math.radians(0.2)
 STILL_JOINT_SPEED_RAD_S = 0.05
 #: A face message stamped this little before an image still describes it (the same capture).
 FACE_STAMP_TOLERANCE_S = 0.01
+#: Inhibition of return of a person's face (seconds): people are looked at again sooner than
+#: objects, about as the design's 50 frames did at the original's camera rate.
+FACE_IOR_S = 2.0
 #: Distance assumed for a face with neither depth nor box size (only its box size depends on it).
 UNKNOWN_FACE_DEPTH_M = 2.0
 
@@ -373,7 +376,8 @@ class ScanningMode(Mode):
         map_shape = frame.saliency.shape
         box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
         attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
-                                 label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})")
+                                 label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
+                                 ior_time_s=FACE_IOR_S if box is not None else None)
         target = None
         if box is not None:
             target = face_target(box.face, box.stamp_s, self.context, percepts)
