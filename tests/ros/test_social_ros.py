@@ -224,8 +224,7 @@ def walker(ros_client):
 
 @pytest.fixture(scope="module")
 def behind(ros_client):
-    # The back search is an option (off by default); the voice here goes on, so it may start.
-    return finished_run(ros_client, "person_behind", "social", 9.0, "_voiceBackSearch:=true")
+    return finished_run(ros_client, "person_behind", "social", 9.0)
 
 
 @pytest.fixture(scope="module")
@@ -274,34 +273,20 @@ def test_walker_stays_within_3_deg_of_the_image_centre(walker):
     assert statistics.median(errors) <= 1.5
 
 
-def test_voice_from_behind_turns_the_base_toward_it_and_then_finds_the_face(behind):
+def test_voice_from_behind_heard_once_turns_the_head_and_not_the_base(behind):
+    # Issue 14 (D5.3's case 3): the head turns toward the voice as heard (45 deg: two microphones
+    # cannot tell front from back) and stays; the back search is an option, off by default.
     onset_s = behind.scenario.person("amara").speaks[0][0]  # 3.0 s
     truths = behind.truths()
     assert not any(person(g, "amara")["face_visible"] for g in truths if g["stamp_s"] <= onset_s), \
         "the person behind must not be in view before they speak"
     turns = [(t, m.angular.z) for t, m in behind.wheels.all() if m.angular.z != 0.0]
-    assert turns, "the node sent no base turn"
-    assert turns[0][0] > onset_s
-    assert max(g["robot"]["theta_deg"] for g in truths) >= 60.0  # toward the person behind-left (135 deg)
-    first_seen = next(g["stamp_s"] for g in truths if person(g, "amara")["face_visible"])
-    centred = [g["stamp_s"] for g in truths if person(g, "amara")["angle_from_axis_deg"] < 5.0]
-    print(f"person behind: first base turn {math.degrees(turns[0][1]):.1f} deg at {turns[0][0]:.2f} s, face first "
-          f"seen at {first_seen:.2f} s, within 5 deg first at {centred[0] if centred else None}; heading at the end "
-          f"{truths[-1]['robot']['theta_deg']:.1f} deg")
-    assert turns[0][0] < first_seen  # turned toward the voice first, then found the face
-    assert centred, "the face found was never centred"
-    # The node engaged the face it found: once centred, the head stays on it (within 5 deg) for 1 s.
-    held = [g for g in truths if centred[0] <= g["stamp_s"] <= centred[0] + 1.0]
-    assert len(held) >= 0.9 * GROUND_TRUTH_RATE_HZ
-    assert max(person(g, "amara")["angle_from_axis_deg"] for g in held) < 5.0, "the face found was not followed"
-    assert person(truths[-1], "amara")["face_visible"]
-
-
-def test_voice_from_behind_the_face_found_stays_centred(behind):
-    end = [person(g, "amara")["angle_from_axis_deg"] for g in behind.truths() if g["stamp_s"] >= 8.0]
-    print(f"person behind, last second: within {max(end):.2f} deg of the optical axis")
-    assert len(end) >= 0.9 * GROUND_TRUTH_RATE_HZ
-    assert max(end) < 5.0
+    headings = [abs(g["robot"]["theta_deg"]) for g in truths]
+    yaws = [g["head"]["yaw_deg"] for g in truths if onset_s + 1.5 <= g["stamp_s"] <= 8.5]
+    print(f"person behind: {len(turns)} base turn commands, heading within {max(headings):.2f} deg, "
+          f"head yaw {min(yaws):.1f}..{max(yaws):.1f} deg from {onset_s + 1.5:.1f} s")
+    assert not turns and max(headings) < 0.5
+    assert min(yaws) > 35.0 and max(yaws) < 60.0
 
 
 def test_mutual_gaze_gives_success_within_half_a_second(visitor):

@@ -104,19 +104,18 @@ def test_walker_stays_within_3_deg_of_the_image_centre(loop):
     assert float(np.median(errors)) <= 1.5
 
 
-def test_voice_from_behind_turns_the_base_and_engages_the_face_found(loop):
-    world = loop("person_behind", voiceBackSearch="true")  # the speech goes on: the back search may start
-    world.run(9.0)
-    headings = [math.degrees(g.robot.theta_rad) for _, _, g in world.log]
-    assert max(headings) >= 60.0  # the base turned toward the person behind-left (135 deg)
-    engaged = [t for t, d, g in world.log if world.controller.active_mode.target is not None]
-    truth = world.log[-1][2].person("amara")
-    assert truth.face_visible and math.degrees(truth.angle_from_axis_rad) < 5.0
-    target = world.controller.active_mode.target
-    assert target.kind == "face" and engaged
-    first_face = next(t for t, d, _ in world.log if "face 1 wins" in d.reason)
-    turn = next(t for t, d, _ in world.log if "looking behind" in d.reason)
-    assert turn < first_face  # turned toward the voice first, then engaged the face found
+def test_voice_from_behind_heard_once_turns_the_head_to_where_it_seemed_and_not_the_base(loop):
+    # person_behind speaks from 135 deg; the two microphones hear 45 deg, and the simulated sound
+    # node sends three messages (3.07-3.75 s) before the source is lateral: one burst. Issue 14:
+    # the head turns toward the voice and stays; no back search for a single burst (even when on).
+    for overrides in ({}, {"voiceBackSearch": "true"}):
+        world = loop("person_behind", **overrides)
+        world.run(9.0)
+        headings = [math.degrees(g.robot.theta_rad) for _, _, g in world.log]
+        assert max(abs(h) for h in headings) < 0.5, overrides
+        assert not any("looking behind" in d.reason for _, d, _ in world.log), overrides
+        yaws = [math.degrees(g.head.yaw_rad) for t, _, g in world.log if 4.5 <= t <= 8.0]
+        assert min(yaws) > 35.0 and max(yaws) < 60.0, (overrides, min(yaws), max(yaws))
 
 
 def test_mutual_gaze_gives_success_within_half_a_second(loop):

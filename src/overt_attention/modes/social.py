@@ -283,10 +283,10 @@ class SocialMode(Mode):
         # A voice direction: follow new messages of it while it is the front hypothesis.
         if voice is not None and target.hypothesis is Hypothesis.FRONT and abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
                 and voice.stamp_s != target.last_seen_s:
-            target.last_seen_s = voice.stamp_s
-            target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
-            target.back_yaw_rad = mirror_yaw(voice)
-            return self._gaze(target.pose), f"voice at yaw {math.degrees(voice.yaw_rad):.1f} deg"
+            target.last_seen_s, target.back_yaw_rad = voice.stamp_s, mirror_yaw(voice)
+            if abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) > self.voice_tolerance_rad:  # else: already there
+                target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
+                return self._gaze(target.pose), f"voice at yaw {math.degrees(voice.yaw_rad):.1f} deg"
         motion = self.context.motion
         if motion is not None and motion.active(now_s):
             self.fixation_until_s = max(self.fixation_until_s, now_s + self.min_fixation_s)

@@ -28,6 +28,8 @@ class VoiceOnsets:
         self._onsets: List[Tuple[float, float]] = []
 
     def add(self, stamp_s: float, world_yaw_rad: float) -> None:
+        """Record an onset; those older than the window are dropped, so the list stays short."""
+        self._onsets = [(t, w) for t, w in self._onsets if stamp_s - t <= VOICE_PERSISTENCE_WINDOW_S]
         self._onsets.append((stamp_s, world_yaw_rad))
 
     def persists(self, world_yaw_rad: float, heard_now: bool, tolerance_rad: float, now_s: float) -> bool:
