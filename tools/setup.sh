@@ -21,10 +21,10 @@ APT_PACKAGES=(
   catkin ros-message-generation rosbash libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev
   libtrajectory-msgs-dev libactionlib-msgs-dev python3-numpy
 )
-EXTRAS="test,sim"
+EXTRAS="test,sim,profile"
 if [ "$FOR_TESTS" = 1 ]; then
   APT_PACKAGES+=(chromium)
-  EXTRAS="test,sim,view"
+  EXTRAS="test,sim,profile,view"
 fi
 
 step() { printf '[setup] %s\n' "$*"; }

@@ -12,6 +12,10 @@ seconds with the same total fall), then inhibition of return blocks it (salience
 ``ior_frames`` frames (or ``ior_time_s`` seconds), then it is forgotten. Overlapping places do not
 add up: the largest penalty applies, and a blocked place is blocked.
 
+A remembered place is a disc (:meth:`AttentionMemory.attend`) or a region: the directions of an
+attended proto-object, each covering a small cone (:meth:`AttentionMemory.attend_region`), which
+scanning grows as more of the object is seen (:mod:`overt_attention.object_attention`).
+
 Rendering: :meth:`AttentionMemory.render` takes the viewing rays of a saliency map (see
 :func:`map_rays_world`, which builds them from the camera model, the head pose at the image's
 capture time and the base heading) and returns the penalty and the blocked mask for that map.
@@ -30,6 +34,9 @@ from .geometry import CameraModel, head_rotation
 from .types import HeadPose
 
 LOGGER = logging.getLogger(__name__)
+
+#: Entries rendered per matrix product (a temporary of map pixels x this many booleans).
+_RENDER_CHUNK = 64
 
 
 @dataclass(frozen=True)
@@ -139,14 +146,56 @@ def map_rays_world(rays_camera: np.ndarray, head: HeadPose, heading_rad: float) 
     return rays_camera @ rotation.T
 
 
+MAX_REGION_MEMBERS = 600
+"""Most directions a remembered region keeps (a 64 x 48 map's 12-degree region has about 500)."""
+
+
+def _unit_rows(vectors: np.ndarray, name: str) -> np.ndarray:
+    """``vectors`` as an (n, 3) float array of unit rows; raises naming ``name`` otherwise."""
+    arr = np.asarray(vectors, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != 3 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"`{name}` must be finite directions of shape (n, 3); got shape {arr.shape}")
+    norms = np.linalg.norm(arr, axis=1)
+    if np.any(norms < 1e-9):
+        raise ValueError(f"`{name}` holds a zero vector")
+    return arr / norms[:, None]
+
+
+def _thin(members: np.ndarray) -> np.ndarray:
+    """At most :data:`MAX_REGION_MEMBERS` rows, evenly taken (a region's cones overlap a lot)."""
+    n = members.shape[0]
+    if n <= MAX_REGION_MEMBERS:
+        return members
+    return members[np.linspace(0, n - 1, MAX_REGION_MEMBERS).round().astype(int)]
+
+
 @dataclass
 class _Entry:
+    """A remembered place: the union of the cones of ``cos_tolerance`` around its member directions."""
+
     direction: np.ndarray
+    members: np.ndarray
+    cos_tolerance: float
     created_frame: int
     created_s: float
     blocked_frame: Optional[int] = None
     blocked_s: Optional[float] = None
     label: str = ""
+    entry_id: int = 0
+    ior_time_s: Optional[float] = None
+    """This place's own inhibition-of-return time (seconds), instead of the configuration's."""
+
+    def inside(self, rays: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
+        """Bool mask of the rays (..., 3) that fall in this place (its cones narrowed by ``shrink_deg``,
+        at least to a tenth of a degree)."""
+        cos_tol = self.cos_tolerance
+        if shrink_deg > 0.0:
+            cos_tol = math.cos(max(math.acos(min(1.0, cos_tol)) - math.radians(shrink_deg), math.radians(0.1)))
+        if self.members.shape[0] == 1:
+            return np.asarray(rays) @ self.members[0] >= cos_tol
+        flat = np.asarray(rays, dtype=np.float32).reshape(-1, 3)
+        hit = (flat @ self.members.T.astype(np.float32)).max(axis=-1) >= np.float32(cos_tol)
+        return hit.reshape(np.shape(rays)[:-1])
 
 
 class AttentionMemory:
@@ -161,7 +210,9 @@ class AttentionMemory:
             raise TypeError(f"`config` must be a MemoryConfig; got {type(config).__name__}")
         self.config = config
         self._cos_radius = math.cos(math.radians(config.patch_radius_deg))
+        self._cos_view = math.cos(math.radians(1.5))  # "among the rays": within 1.5 deg of one
         self._entries: List[_Entry] = []
+        self._next_id = 0
         self._frame = 0
         self._stamp_s: Optional[float] = None
 
@@ -202,7 +253,79 @@ class AttentionMemory:
         if self._stamp_s is None:
             raise RuntimeError("call observe_frame() for the image before attend()")
         direction = direction_from_angles(yaw_world_rad, pitch_rad)
-        self._entries.append(_Entry(direction, self._frame, self._stamp_s, label=label))
+        self._entries.append(_Entry(direction, direction[None, :], self._cos_radius, self._frame, self._stamp_s,
+                                    label=label))
+
+    def attend_region(self, members_world: np.ndarray, centre_world: np.ndarray, *, tolerance_deg: float,
+                      label: str = "", ior_time_s: Optional[float] = None) -> int:
+        """Make a region the current focus: the directions ``members_world`` (n, 3) of an attended
+        proto-object, each covering a cone of ``tolerance_deg`` (about a map pixel, so the region has no
+        holes in the next image's grid). ``ior_time_s`` gives this place its own inhibition time.
+        Returns the entry's id for :meth:`extend_region`.
+        """
+        if self._stamp_s is None:
+            raise RuntimeError("call observe_frame() for the image before attend_region()")
+        members = _unit_rows(members_world, "members_world")
+        if not (math.isfinite(tolerance_deg) and 0.0 < tolerance_deg <= 90.0):
+            raise ValueError(f"`tolerance_deg` must be in (0, 90] degrees; got {tolerance_deg!r}")
+        centre = _unit_rows(np.reshape(centre_world, (1, 3)), "centre_world")[0]
+        self._next_id += 1
+        self._entries.append(_Entry(centre, _thin(members), math.cos(math.radians(tolerance_deg)), self._frame,
+                                    self._stamp_s, label=label, entry_id=self._next_id, ior_time_s=ior_time_s))
+        return self._next_id
+
+    def extend_region(self, entry_id: int, members_world: np.ndarray, *,
+                      max_radius_deg: Optional[float] = None) -> bool:
+        """Add directions to a remembered region (the object seen whole once fixated), only those
+        within ``max_radius_deg`` of the direction it was attended at when given; False when the
+        entry has been forgotten meanwhile."""
+        entry = next((e for e in self._entries if e.entry_id == entry_id), None)
+        if entry is None:
+            return False
+        extra = _unit_rows(members_world, "members_world")
+        if max_radius_deg is not None:
+            extra = extra[extra @ entry.direction >= math.cos(math.radians(max_radius_deg))]
+        if extra.shape[0]:
+            entry.members = _thin(np.concatenate([entry.members, extra[~entry.inside(extra)]]))
+        return True
+
+    def forget_entry(self, entry_id: int) -> bool:
+        """Drop one remembered place; False when it is not remembered."""
+        before = len(self._entries)
+        self._entries = [e for e in self._entries if e.entry_id != entry_id]
+        return len(self._entries) < before
+
+    def covered(self, rays_world: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
+        """Bool mask of the rays (h, w, 3) inside any remembered place (narrowed by ``shrink_deg``,
+        e.g. to leave out the margin around a remembered object)."""
+        rays = np.asarray(rays_world, dtype=float)
+        out = np.zeros(rays.shape[:-1], bool)
+        for entry in self._entries:
+            out |= entry.inside(rays, shrink_deg=shrink_deg)
+        return out
+
+    def entry_at(self, direction: np.ndarray) -> Optional[int]:
+        """The id of the newest remembered place holding ``direction``, or None."""
+        ray = np.asarray(direction, dtype=float)
+        for entry in reversed(self._entries):
+            if bool(entry.inside(ray)):
+                return entry.entry_id
+        return None
+
+    def forget_oldest(self, rays_world: Optional[np.ndarray] = None) -> bool:
+        """Drop the oldest remembered place (nothing new is left to look at: look back at the first
+        thing seen): the oldest whose attended direction lies among ``rays_world`` (any shape
+        (..., 3), e.g. the reachable part of the view) when one does; False when the memory is empty."""
+        if not self._entries:
+            return False
+        index = 0
+        if rays_world is not None:
+            rays = np.asarray(rays_world, dtype=float).reshape(-1, 3)
+            if rays.size:
+                near = [float((rays @ e.direction).max()) for e in self._entries]
+                index = next((k for k, c in enumerate(near) if c >= self._cos_view), 0)
+        self._entries.pop(index)
+        return True
 
     # -- phases --------------------------------------------------------------------------------
     def _update_phase(self, entry: _Entry) -> None:
@@ -221,6 +344,8 @@ class AttentionMemory:
         if entry.blocked_frame is None:
             return False
         cfg = self.config
+        if entry.ior_time_s is not None:
+            return self._stamp_s - entry.blocked_s >= entry.ior_time_s
         if cfg.ior_time_s is not None:
             return self._stamp_s - entry.blocked_s >= cfg.ior_time_s
         return self._frame - entry.blocked_frame >= cfg.ior_frames
@@ -242,7 +367,7 @@ class AttentionMemory:
     def contains(self, yaw_world_rad: float, pitch_rad: float) -> bool:
         """True when the direction lies inside a remembered place (habituating or blocked)."""
         direction = direction_from_angles(yaw_world_rad, pitch_rad)
-        return any(float(entry.direction @ direction) >= self._cos_radius for entry in self._entries)
+        return any(bool(entry.inside(direction)) for entry in self._entries)
 
     def render(self, rays_world: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Penalty (float32, ≥ 0) and blocked mask (bool) for viewing rays of shape (h, w, 3).
@@ -255,7 +380,7 @@ class AttentionMemory:
         penalty = np.zeros(rays.shape[:2], np.float32)
         blocked = np.zeros(rays.shape[:2], bool)
         for entry in self._entries:
-            inside = rays @ entry.direction >= self._cos_radius
+            inside = entry.inside(rays)
             if entry.blocked_frame is not None:
                 blocked |= inside
             else:

@@ -25,7 +25,7 @@ from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import CameraModel, head_rotation, wrap_angle_rad
+from ..geometry import CameraModel, direction_to_head_angles, head_rotation, wrap_angle_rad
 from ..memory import (
     AttentionMemory,
     MemoryConfig,
@@ -33,12 +33,22 @@ from ..memory import (
     base_to_world_rotation,
     map_rays_camera,
 )
+from ..object_attention import (
+    ObjectAttentionSettings,
+    SeenCandidates,
+    attend_object,
+    measure_on_arrival,
+    remember_seen,
+    select_winner,
+)
+from ..proto_objects import ProtoObjectSettings
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
 from ..targets import FACE_WIDTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
-from ..events import ScoredTarget, TargetChoice
+from ..events import TargetChoice
 from ..explain import DebugMaps
 from .base import Mode, ModeRequest
+from .scanning_choice import scan_choice
 
 LOGGER = logging.getLogger(__name__)
 
@@ -53,6 +63,9 @@ STILL_TOLERANCE_RAD = math.radians(0.2)
 STILL_JOINT_SPEED_RAD_S = 0.05
 #: A face message stamped this little before an image still describes it (the same capture).
 FACE_STAMP_TOLERANCE_S = 0.01
+#: Inhibition of return of a person's face (seconds): people are looked at again sooner than
+#: objects, about as the design's 50 frames did at the original's camera rate.
+FACE_IOR_S = 2.0
 #: Distance assumed for a face with neither depth nor box size (only its box size depends on it).
 UNKNOWN_FACE_DEPTH_M = 2.0
 
@@ -171,6 +184,9 @@ class ScanningMode(Mode):
     mutual gaze until the next :meth:`enter`.
     """
 
+    reads_images = True
+    reads_faces = True
+
     name = ModeName.SCANNING
     initial_status = ModeStatus.WORKING
 
@@ -178,6 +194,10 @@ class ScanningMode(Mode):
         super().__init__(context)
         self.settings = ScanConfig.from_config(context.config)
         self.memory = AttentionMemory(MemoryConfig.from_config(context.config))
+        patch_deg = float(context.config.value("attentionPatchRadius"))
+        self.object_settings = ObjectAttentionSettings(ProtoObjectSettings(
+            min_radius_deg=patch_deg, max_radius_deg=max(patch_deg, ProtoObjectSettings().max_radius_deg)))
+        self.candidates = SeenCandidates()
         self.saliency = saliency_model if saliency_model is not None else make_scan_saliency(self.settings)
         self._rays_cache: dict = {}
         self._reset()
@@ -185,6 +205,7 @@ class ScanningMode(Mode):
     # -- lifecycle -----------------------------------------------------------------------------
     def _reset(self) -> None:
         self.memory.reset()
+        self.candidates.reset()
         self.saliency.reset()
         self.state = ScanState.WAITING
         self.visitor_found_s: Optional[float] = None
@@ -202,6 +223,8 @@ class ScanningMode(Mode):
         self._last_now_s: Optional[float] = None
         self.target_choice: Optional[TargetChoice] = None
         """The last shift's winner and runner-up with their salience, for the events."""
+        self._to_measure: Optional[Tuple[int, np.ndarray, float]] = None  # (entry id, aim, decided at)
+        self._faces_seen_s: dict = {}  # face label -> when it was last in a face message
 
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._reset()
@@ -269,15 +292,24 @@ class ScanningMode(Mode):
         frame = self._frame
         self._faces_used = percepts.faces
         boxes = self._face_boxes(percepts, frame)
+        self._release_returning_faces(boxes, frame.stamp_s)
         boosted = frame.saliency.copy()
         for box in boxes:
             boosted[box.rows[0]:box.rows[1], box.cols[0]:box.cols[1]] += np.float32(self.settings.face_boost)
+        motion = self.context.motion
+        head_busy = frame.moving or (motion is not None and motion.active(now_s))
+        if self._to_measure is not None and not head_busy and frame.stamp_s > self._to_measure[2]:
+            entry_id, aim, _ = self._to_measure
+            measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto)
+            self._to_measure = None
         final = self.memory.suppress(boosted, frame.rays_world)
         final[~frame.reachable] = 0.0
         self.last_map = final
+        if not head_busy:
+            self.candidates.update(final, frame.saliency, frame.rays_world, frame.reachable, self.memory,
+                                   self.object_settings, frame.stamp_s)
 
-        motion = self.context.motion
-        if now_s < self._next_shift_s or frame.moving or (motion is not None and motion.active(now_s)):
+        if now_s < self._next_shift_s or head_busy:
             self.state = ScanState.DWELLING
             return Decision(status)
         faces = percepts.faces
@@ -294,18 +326,66 @@ class ScanningMode(Mode):
                 return Decision(status)  # the face detector's message about this image may be on its way
         self._faces_wait_since_s = None
         self.state = ScanState.READY
-        index = int(np.argmax(final))
-        salience = float(final.flat[index])
+        while True:
+            final, (row, col), salience, new = select_winner(self.memory, boosted, frame.saliency, frame.rays_world,
+                                                             frame.reachable, self.object_settings)
+            self.last_map = final
+            if new:
+                return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
+            seen = self.candidates.best()
+            if seen is not None:
+                return self._shift_back(percepts, frame, seen[0], seen[1], now_s, status)
+            if not self.memory.forget_oldest(frame.rays_world[frame.reachable]):
+                break
         if salience <= 0.0:
             return Decision(status, reason="scanning: nothing salient within the scan range")
-        row, col = divmod(index, final.shape[1])
         return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
+
+    def _release_returning_faces(self, boxes: List["FaceBox"], stamp_s: float) -> None:
+        """A face that comes into view (not in any face message for longer than ``perceptMaxAge``)
+        is a new sight: remembered places where it is are released, so people are looked at again
+        before objects each time they come into view."""
+        for box in boxes:
+            label = box.face.label
+            last = self._faces_seen_s.get(label)
+            if last is None or stamp_s - last > self.settings.percept_max_age_s:
+                while True:
+                    entry_id = self.memory.entry_at(box.direction_world)
+                    if entry_id is None or not self.memory.forget_entry(entry_id):
+                        break
+            self._faces_seen_s[label] = stamp_s
+
+    def _shift_back(self, percepts: Percepts, frame: "_Frame", direction: np.ndarray, salience: float,
+                    now_s: float, status: ModeStatus) -> Decision:
+        """A gaze shift to a salient place seen earlier and not attended yet (a far target)."""
+        heading_now = percepts.pose.theta_rad if percepts.pose is not None else frame.heading_rad
+        pose = direction_to_head_angles(base_to_world_rotation(heading_now).T @ direction)
+        config = self.context.config
+        goal = self.settings.clamp(HeadPose(pose.pitch_rad - math.radians(config.y_offset_to_head_pitch_deg),
+                                            pose.yaw_rad - math.radians(config.x_offset_to_head_yaw_deg)))
+        entry_id = remember_seen(self.memory, direction, frame.rays_world, self.object_settings.proto)
+        self._to_measure = (entry_id, direction, now_s)
+        yaw_world, pitch = angles_from_direction(direction)
+        return self._record_shift(ScanFocus(frame.stamp_s, now_s, "seen earlier", yaw_world, pitch, goal, salience,
+                                            (-1, -1)), now_s, status)
+
+    def _record_shift(self, focus: "ScanFocus", now_s: float, status: ModeStatus) -> Decision:
+        self.shifts.append(focus)
+        self._next_shift_s = now_s + self.settings.dwell_s
+        self.state = ScanState.DWELLING
+        goal = focus.goal
+        reason = (f"scanning: {focus.label}, salience {focus.salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
+                  f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
+        return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
 
     def _shift(self, percepts: Percepts, frame: "_Frame", winner: Tuple[int, int], salience: float,
                boxes: List[FaceBox], now_s: float, status: ModeStatus) -> Decision:
         row, col = winner
         map_shape = frame.saliency.shape
         box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
+        attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
+                                 label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
+                                 ior_time_s=FACE_IOR_S if box is not None else None)
         target = None
         if box is not None:
             target = face_target(box.face, box.stamp_s, self.context, percepts)
@@ -313,42 +393,20 @@ class ScanningMode(Mode):
             label = f"face {box.face.label}"
         if target is None:
             box = None
-            x_px = (col + 0.5) * frame.width_px / map_shape[1]
-            y_px = (row + 0.5) * frame.height_px / map_shape[0]
+            aim_row, aim_col = attended.aim_rc
+            x_px = (aim_col + 0.5) * frame.width_px / map_shape[1]
+            y_px = (aim_row + 0.5) * frame.height_px / map_shape[0]
             target = pixel_target(x_px, y_px, frame.stamp_s, self.context, percepts, model=frame.model)
-            direction = frame.rays_world[row, col]
+            direction = attended.aim_world
             label = f"pixel ({x_px:.0f}, {y_px:.0f})"
         if target is None:
             return Decision(status, reason="scanning: the head pose at the image's capture time is unknown")
         goal = self.settings.clamp(target.pose)
         yaw_world, pitch = angles_from_direction(direction)
-        if not self.memory.contains(yaw_world, pitch):
-            self.memory.attend(yaw_world, pitch, label=label)
-        focus = ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner)
-        self.shifts.append(focus)
-        self.target_choice = self._choice(label, salience, direction, winner, boxes, frame)
-        self._next_shift_s = now_s + self.settings.dwell_s
-        self.state = ScanState.DWELLING
-        reason = (f"scanning: {label}, salience {salience:.2f}, yaw {math.degrees(goal.yaw_rad):.1f} deg, "
-                  f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
-        return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
-
-    def _choice(self, label: str, salience: float, direction: np.ndarray, winner: Tuple[int, int],
-                boxes: List[FaceBox], frame: "_Frame") -> TargetChoice:
-        """The shift's winner, and the best place outside its memory patch as the runner-up."""
-        final = self.last_map
-        patch_cos = math.cos(math.radians(self.memory.config.patch_radius_deg))
-        outside = frame.rays_world @ np.asarray(direction, dtype=float) < patch_cos
-        runner_up = None
-        if final is not None and outside.any():
-            index = int(np.argmax(np.where(outside, final, -np.inf)))
-            row, col = divmod(index, final.shape[1])
-            if final[row, col] > 0.0:
-                box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
-                name = f"face {box.face.label}" if box is not None else f"map ({col}, {row})"
-                runner_up = ScoredTarget(name, float(final[row, col]), tuple(float(v) for v in frame.rays_world[row, col]))
-        d = tuple(float(v) for v in direction)
-        return TargetChoice(ScoredTarget(label, salience, d), runner_up, "most salient in the scan range")
+        self.target_choice = scan_choice(self.last_map, self.memory.config.patch_radius_deg, label, salience,
+                                         direction, boxes, frame.rays_world)
+        return self._record_shift(ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner),
+                                  now_s, status)
 
     @property
     def debug_maps(self) -> Optional[DebugMaps]:

@@ -6,9 +6,8 @@ The four cases of D5.3 §4.5, decided on the latest fresh face message and voice
    salient stimulus and its speaker's face wins; a voice outside the view is ignored; ``random``:
    a random face, every ``randomVoicePeriod``-th decision the voice);
 2. faces only: the strategy chooses among the faces;
-3. a voice only: turn toward it (the motion layer turns the base beyond ``realignmentThreshold``),
-   then engage the face found there; with ``voiceBackSearch`` a voice with no face where it seemed
-   to come from is looked for behind too (a two-microphone pair cannot tell front from back);
+3. a voice only: turn toward it (and the base beyond ``realignmentThreshold``) and stay, engaging a
+   face found there; ``voiceBackSearch`` (off) looks behind for a persisting voice (:mod:`.social_voice`);
 4. neither: stay still; after ``neutralPoseTimeout`` return to the neutral pose.
 
 Engagement: the chosen person is followed by ``face_label_id`` (else the nearest face in angle) at
@@ -16,8 +15,7 @@ every face message; another face may win only after ``minFixationTime`` (a voice
 wait: people turn to whoever starts to speak); a person who disappears is held for
 ``lostTargetTimeout``. Optional gaze aversion looks briefly away after long mutual gaze.
 
-States: ``idle`` (no target; neutral pose after the timeout) → ``engaged`` (a face or a voice
-direction, with ``fixation_until_s``; a lost face keeps its state until the grace period ends).
+States: ``idle`` (no target; neutral pose after the timeout) → ``engaged`` (a face or a voice).
 Status is ``SUCCESS`` while the engaged person has mutual gaze within ``engagementRadius``.
 """
 
@@ -40,6 +38,7 @@ from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 from .social_aversion import AversionAction, AversionSettings, GazeAversion
 from .social_choice import SocialExplanation
 from .social_people import Candidate, Hypothesis, Target, TargetKind, Voice, Win, describe, mirror_yaw
+from .social_voice import VoiceOnsets, back_search_request, face_toward
 
 LOGGER = logging.getLogger(__name__)
 
@@ -67,6 +66,7 @@ STRATEGIES = ("saliency", "random")
 
 class SocialMode(SocialExplanation, Mode):
     """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
+    reads_faces = True
 
     name = ModeName.SOCIAL
     #: Following a person retargets once the target moved 1 deg (the motion layer's default is 2).
@@ -108,6 +108,7 @@ class SocialMode(SocialExplanation, Mode):
         self._last_random_label: Optional[str] = None
         self._last_face_stamp: Optional[float] = None
         self._last_sound_stamp: Optional[float] = None
+        self._voice_onsets = VoiceOnsets()
         self._view: List[Candidate] = []
         self._memory: Dict[str, Tuple[HeadPose, float, float]] = {}  # label -> (pose, heading, seen_s)
         self._view_model = face_camera_model(self.context, Percepts())
@@ -137,6 +138,8 @@ class SocialMode(SocialExplanation, Mode):
             self._last_face_stamp = faces.stamp_s
             self._view = self._candidates(faces, percepts, now_s)
         voice, onset = self._fresh_voice(percepts, now_s)
+        if voice is not None and onset:
+            self._voice_onsets.add(voice.stamp_s, voice.yaw_rad + (self._heading_now_rad or 0.0))
         if self._view or voice is not None:
             self._last_stimulus_s = now_s
             self._neutral_sent = False
@@ -274,35 +277,33 @@ class SocialMode(SocialExplanation, Mode):
         # at once (the minimum fixation is about moving on to another person, not about finding this
         # one). A voice searched for ends in a decision instead (_decision_due).
         if new_faces and not target.searching:
-            speaker = self._face_toward(target.pose.yaw_rad)
+            speaker = face_toward(self._view, target.pose.yaw_rad, 2 * self.voice_tolerance_rad)
             if speaker is not None:
                 return self._engage_face(speaker, now_s, why=(
                     f"the speaker's face found toward the voice (yaw {math.degrees(target.pose.yaw_rad):.1f} deg)"))
         # A voice direction: follow new messages of it while it is the front hypothesis.
         if voice is not None and target.hypothesis is Hypothesis.FRONT and abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
                 and voice.stamp_s != target.last_seen_s:
-            target.last_seen_s = voice.stamp_s
-            target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
-            target.back_yaw_rad = mirror_yaw(voice)
-            return self._gaze(target.pose), f"voice at yaw {math.degrees(voice.yaw_rad):.1f} deg"
+            target.last_seen_s, target.back_yaw_rad = voice.stamp_s, mirror_yaw(voice)
+            if abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) > self.voice_tolerance_rad:  # else: already there
+                target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
+                return self._gaze(target.pose), f"voice at yaw {math.degrees(voice.yaw_rad):.1f} deg"
         motion = self.context.motion
         if motion is not None and motion.active(now_s):
             self.fixation_until_s = max(self.fixation_until_s, now_s + self.min_fixation_s)
         if target.searching and now_s >= self.fixation_until_s and not self._view:
-            if self.back_search and target.hypothesis is Hypothesis.FRONT and target.back_yaw_rad is not None:
-                target.hypothesis = Hypothesis.BACK
-                target.pose = HeadPose(target.pose.pitch_rad, target.back_yaw_rad)
-                self.fixation_until_s = now_s + self.min_fixation_s
-                return (self._gaze(target.pose),
-                        f"no face toward the voice; looking behind (yaw {math.degrees(target.back_yaw_rad):.1f} deg)")
+            if (self.back_search and target.hypothesis is Hypothesis.FRONT and target.back_yaw_rad is not None
+                    and self._voice_onsets.persists(target.pose.yaw_rad + (self._heading_now_rad or 0.0),
+                                                    voice is not None, 2 * self.voice_tolerance_rad, now_s)):
+                gaze, duration_s = back_search_request(target.pose, target.back_yaw_rad,
+                                                       self._comfort_pitch(target.pose.pitch_rad))
+                target.hypothesis, target.pose = Hypothesis.BACK, gaze.pose
+                self.fixation_until_s = now_s + duration_s + self.min_fixation_s
+                return gaze, (f"no face toward a persisting voice; looking behind (yaw "
+                              f"{math.degrees(target.back_yaw_rad):.1f} deg, over {duration_s:.1f} s)")
             self.target = None
             return None, "no face found toward the voice"
         return None, ""
-
-    def _face_toward(self, yaw_rad: float) -> Optional[Candidate]:
-        """The face in view nearest to a voice direction, if within twice the voice's band."""
-        near = [c for c in self._view if abs(wrap_angle_rad(c.pose.yaw_rad - yaw_rad)) <= 2 * self.voice_tolerance_rad]
-        return min(near, key=lambda c: abs(wrap_angle_rad(c.pose.yaw_rad - yaw_rad))) if near else None
 
     def _predict(self, target: Target, found: Candidate, now_s: float) -> HeadPose:
         """Aim a little ahead of a moving person: their angular rate times the message age and a lead."""
@@ -322,8 +323,8 @@ class SocialMode(SocialExplanation, Mode):
         target = self.target
         if target is None:
             return bool(self._view) or voice is not None
-        if target.kind is TargetKind.VOICE and target.searching and self._view:
-            return True  # turned toward a voice and found faces: engage
+        if target.kind is TargetKind.VOICE and target.searching:
+            return bool(self._view)  # faces found toward the voice: engage; none: _follow ends the search
         if onset and self.strategy == "saliency":
             return True  # a voice onset ends the minimum fixation (and the hold of a lost person)
         if target.kind is TargetKind.FACE and not target.seen_fresh:

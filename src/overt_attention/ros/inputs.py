@@ -100,6 +100,11 @@ class InputStore:
         return {field: (now_wall - self._latest[role][0]) if role in self._latest else None
                 for role, field in ROLE_FIELDS.items()}
 
+    def forget(self, role: str) -> None:
+        """Drop the stored value of ``role`` (its topic is no longer received)."""
+        with self._lock:
+            self._latest.pop(role, None)
+
     def latest(self, role: str):
         with self._lock:
             entry = self._latest.get(role)
