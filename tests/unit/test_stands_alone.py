@@ -7,7 +7,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 #: What a path to the reference folder beside the repository looks like in source text.
-_OUTSIDE = re.compile(r"\.\./" + "shared" + r"|[\"']" + "shared" + r"[\"']\s*[/,)]|parents\[\d\]\.parent")
+_OUTSIDE = re.compile(r"\.\./sh[a]red|[\"']sh[a]red[\"']\s*[/,)]|parents\[\d\]\.parent")
 _CHECKED = ("src", "tests", "tools", "bench", "scripts", "launch", "Makefile", "CMakeLists.txt", "setup.py")
 
 
