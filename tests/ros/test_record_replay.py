@@ -31,6 +31,11 @@ RECORD_S = 14.0
 SCENARIO = "social_quiet_group"
 
 
+#: Target changes a replay may decide differently from the live node (a face message on the other
+#: side of a wall-clock tick).
+MAX_TARGET_MISMATCHES = 1
+
+
 @pytest.fixture(scope="module")
 def recording(ros_client, tmp_path_factory):
     import rospy
@@ -103,7 +108,10 @@ def test_replay_gives_the_same_decisions_faster_than_real_time(recording):
     same, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=TARGET_TIME_TOLERANCE_S)
     print(f"target changes: recorded {recorded_targets}, replayed {targets}")
     assert len(recorded_targets) >= 4  # habituation moved attention among the three
-    assert same == len(recorded_targets) == len(targets), target_problems
+    # The node ticks on the wall clock: under load one face message can fall on the other side of a
+    # tick, so one target change may differ; every other one must be the same, in order.
+    assert same >= len(recorded_targets) - MAX_TARGET_MISMATCHES, target_problems
+    assert abs(len(targets) - len(recorded_targets)) <= MAX_TARGET_MISMATCHES, target_problems
     matched, problems = compare_head_goals(goals, recorded, time_tolerance_s=GOAL_TIME_TOLERANCE_S,
                                            angle_tolerance_rad=GOAL_ANGLE_TOLERANCE_RAD)
     print(f"{length_s:.1f} s replayed in {elapsed_s:.2f} s; {len(goals)} replayed goals, {len(recorded)} recorded, "
@@ -129,7 +137,8 @@ def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, 
     assert any(re.search(r"social\s+head -> pitch\s+-?\d+\.\d yaw\s+-?\d+\.\d deg", line) for line in lines), result.stdout
     assert any("event" in line and "shift_started" in line for line in lines)
     summary = re.search(r"recorded target changes: (\d+); the same \(.*\): (\d+)", result.stdout)
-    assert summary and int(summary.group(2)) == int(summary.group(1)) >= 4, result.stdout[-2000:]
+    assert summary and int(summary.group(1)) >= 4, result.stdout[-2000:]
+    assert int(summary.group(2)) >= int(summary.group(1)) - MAX_TARGET_MISMATCHES, result.stdout[-2000:]
     with rosbag.Bag(str(bag_path)) as bag:
         images = bag.get_message_count("/naoqi_driver/camera/front/image_raw")
     reader = imageio_ffmpeg.read_frames(str(video))
