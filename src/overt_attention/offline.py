@@ -180,16 +180,27 @@ def compare_head_goals(replayed: List[Tuple[float, float, float]], recorded: Lis
 
 def compare_targets(replayed: List[Tuple[float, str]], recorded: List[Tuple[float, str]], *,
                     time_tolerance_s: float) -> Tuple[int, List[str]]:
-    """Match target changes (time, target id) in order; returns the matches and a line per mismatch."""
-    matched, problems = 0, []
-    for k in range(max(len(replayed), len(recorded))):
-        if k >= len(replayed):
-            problems.append(f"recorded {recorded[k][1]} at {recorded[k][0]:.3f} s has no replayed partner")
-        elif k >= len(recorded):
-            problems.append(f"replayed {replayed[k][1]} at {replayed[k][0]:.3f} s has no recorded partner")
-        elif replayed[k][1] != recorded[k][1] or abs(replayed[k][0] - recorded[k][0]) > time_tolerance_s:
-            problems.append(f"change {k}: replayed {replayed[k][1]} at {replayed[k][0]:.3f} s, "
-                            f"recorded {recorded[k][1]} at {recorded[k][0]:.3f} s")
+    """Match target changes (time, target id) in order; returns the matches and a line per change left over.
+
+    The matching is the longest one in order, so one change decided differently does not shift all
+    that follow it.
+    """
+    def same(a: Tuple[float, str], b: Tuple[float, str]) -> bool:
+        return a[1] == b[1] and abs(a[0] - b[0]) <= time_tolerance_s
+
+    n, m = len(replayed), len(recorded)
+    best = [[0] * (m + 1) for _ in range(n + 1)]
+    for i in range(n - 1, -1, -1):
+        for j in range(m - 1, -1, -1):
+            best[i][j] = best[i + 1][j + 1] + 1 if same(replayed[i], recorded[j]) else max(best[i + 1][j], best[i][j + 1])
+    matched, problems, i, j = 0, [], 0, 0
+    while i < n or j < m:
+        if i < n and j < m and same(replayed[i], recorded[j]) and best[i][j] == best[i + 1][j + 1] + 1:
+            matched, i, j = matched + 1, i + 1, j + 1
+        elif i < n and (j >= m or best[i + 1][j] >= best[i][j + 1]):
+            problems.append(f"replayed {replayed[i][1]} at {replayed[i][0]:.3f} s has no recorded partner")
+            i += 1
         else:
-            matched += 1
+            problems.append(f"recorded {recorded[j][1]} at {recorded[j][0]:.3f} s has no replayed partner")
+            j += 1
     return matched, problems
