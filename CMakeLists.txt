@@ -9,7 +9,7 @@ find_package(catkin REQUIRED COMPONENTS
 # src/overt_attention through setup.py; in the devel space it is used in place.
 catkin_python_setup()
 
-add_message_files(DIRECTORY msg FILES AttentionEvent.msg Status.msg face_detection_msg_file.msg)
+add_message_files(DIRECTORY msg FILES AttentionEvent.msg Status.msg TickTrace.msg face_detection_msg_file.msg)
 add_service_files(DIRECTORY srv FILES setMode.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 

@@ -4,6 +4,10 @@ The node ticks on a fixed-rate timer and, at once, when a face or a sound messag
 active mode has nothing to do the timer ticks run at the idle rate only. :class:`OfflineRunner`
 does the same on the recording's clock, with no clock of its own and no waiting, so a recording
 replays in a fraction of its length and twice the same recording gives the same decisions.
+
+A recording that holds the node's tick trace (:class:`TracedTick`) is replayed at the node's own tick
+times with the inputs its snapshots held (:meth:`OfflineRunner.run_traced`): the wall clock the node
+ticked on, and the load that moved its ticks, then make no difference.
 """
 
 from __future__ import annotations
@@ -48,6 +52,23 @@ class ModeCall:
     stamp_s: float
     state: str
     location_m: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class TracedTick:
+    """One tick as the node ran it: its time, the requests before it, the arrival of each input it held."""
+
+    now_s: float
+    requests: int
+    request_state: str
+    request_location_m: Tuple[float, float, float]
+    head_released: bool
+    arrivals_s: Dict[str, float]
+    #: Of the inputs that have one (joint states, camera): the message's header stamp, which
+    #: identifies it in a recording whatever the transport delays.
+    header_stamps_s: Dict[str, float] = field(default_factory=dict)
+    #: Of the others (faces, sound, pose): a checksum of the message's bytes, for the same reason.
+    checksums: Dict[str, int] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -139,8 +160,31 @@ class OfflineRunner:
                   if role in self._latest and now_s - self._latest[role][0] <= MAX_INPUT_AGE_S[role]}
         return Percepts(**fields)
 
-    def _tick(self, now_s: float) -> TickResult:
-        percepts = self.snapshot(now_s)
+    def run_traced(self, items: Iterable[Union[Tuple[TracedTick, Dict[str, object]], Arrival]]
+                   ) -> Iterator[TickResult]:
+        """Step at the node's own ticks, each with the inputs its snapshot held (role → value).
+
+        An :class:`Arrival` among them only goes to ``on_arrival`` (a video's camera frames).
+        """
+        requests = 0
+        for item in items:
+            if isinstance(item, Arrival):
+                if self._on_arrival is not None:
+                    self._on_arrival(self, item)
+                continue
+            tick, values = item
+            if tick.requests != requests:
+                requests = tick.requests
+                self.controller.set_mode(tick.request_state, tick.request_location_m)
+            if tick.head_released:
+                self.controller.planner.release_head(tick.now_s)
+            self._latest = {role: (tick.arrivals_s[role], value) for role, value in values.items() if value is not None}
+            fields = {SNAPSHOT_FIELDS[role]: value for role, (_, value) in self._latest.items()}
+            self._last_step_s = tick.now_s
+            yield self._tick(tick.now_s, Percepts(**fields))
+
+    def _tick(self, now_s: float, percepts: Optional[Percepts] = None) -> TickResult:
+        percepts = self.snapshot(now_s) if percepts is None else percepts
         decision = self.controller.step(percepts, now_s)
         mode = self.controller.active_mode.name
         pose = percepts.pose

@@ -19,6 +19,7 @@ def main() -> int:
     parser.add_argument("--reject", type=int, default=0, help="reject the first N goals")
     parser.add_argument("--abort", type=int, default=0, help="then abort the next N goals")
     parser.add_argument("--hang", action="store_true", help="accept every goal and never finish it")
+    parser.add_argument("--deaf", action="store_true", help="print cancel requests but leave the goal as it is")
     args = parser.parse_args(rospy.myargv()[1:])
     rospy.init_node("faulty_head_server", anonymous=True)
     count = [0]
@@ -44,7 +45,8 @@ def main() -> int:
 
     def on_cancel(handle) -> None:
         print(f"cancel {time.monotonic():.3f}", flush=True)
-        handle.set_canceled()
+        if not args.deaf:
+            handle.set_canceled()
 
     server = actionlib.ActionServer(args.action, FollowJointTrajectoryAction, on_goal, on_cancel, auto_start=False)
     server.start()

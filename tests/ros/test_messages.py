@@ -17,6 +17,7 @@ EXPECTED_MD5 = {
     "overt_attention/face_detection_msg_file": "a597e3b06c47c64945965f179fe34189",
     # the project's own events type: a change of its definition changes this on purpose
     "overt_attention/AttentionEvent": "015c5de28b2efc56fc6a043af1d13254",
+    "overt_attention/TickTrace": "39a21d7a7cabba12b2bf1429a0a0c5af",
     "control_msgs/FollowJointTrajectoryAction": "bc4f9b743838566551c0390c65f1a248",
     "control_msgs/FollowJointTrajectoryActionGoal": "cff5c1d533bf2f82dd0138d57f4304bb",
     "control_msgs/FollowJointTrajectoryGoal": "69636787b6ecbde4d61d711979bc7ecb",
@@ -82,3 +83,20 @@ def test_setup_bash_gives_the_cli_the_package(tmp_path):
     lines = result.stdout.split()
     assert lines[0] == EXPECTED_MD5["overt_attention/Status"]
     assert Path(lines[1]).resolve() == REPO.resolve()
+
+
+def test_a_tick_trace_goes_through_its_message_unchanged():
+    from overt_attention.offline import TracedTick
+    from overt_attention.ros.tick_trace import message_checksum, trace_from_msg, trace_to_msg
+
+    tick = TracedTick(12.345678901234, 3, "location", (3.0, -1.0, 1.2), True,
+                      {"JointStates": 12.3, "FaceDetection": 12.31, "RobotPose": 12.29},
+                      {"JointStates": 12.2999999}, {"FaceDetection": 4_000_000_000, "RobotPose": 7})
+    msg = trace_to_msg(tick)
+    again = type(msg)()
+    import io
+    buffer = io.BytesIO()
+    msg.serialize(buffer)
+    again.deserialize(buffer.getvalue())
+    assert trace_from_msg(again) == tick
+    assert message_checksum(again) == message_checksum(msg) != 0

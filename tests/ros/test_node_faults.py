@@ -92,7 +92,9 @@ def test_rejected_and_aborted_goals_are_retried_with_a_growing_delay(ros_client)
 
 
 def test_a_server_dying_mid_goal_is_noticed_and_the_goal_re_planned_for_its_successor(ros_client):
-    first = faulty_server("server-hang", "--hang")
+    # A hung server answers nothing, not even a cancel: the node's goal is still active when it dies
+    # (a cancel answered before the kill would end the goal, and nothing would be lost).
+    first = faulty_server("server-hang", "--hang", "--deaf")
     node = Process("node-dying-server", overt_attention("node"))
     inputs = Inputs(ros_client)
     second = None
@@ -100,6 +102,7 @@ def test_a_server_dying_mid_goal_is_noticed_and_the_goal_re_planned_for_its_succ
         wait_until(lambda: "server up" in first.log(), 20, "the server did not start")
         assert set_mode_proxy(ros_client)("location", 3.0, -1.0, 1.2).mode_set_success == 1
         wait_until(lambda: goal_lines(first), 20, "no goal reached the first server\n" + node.log())
+        print("first server before its death:", first.log())
         first.stop(signal.SIGKILL)
         wait_until(lambda: "lost" in node.log(), 10, "the node did not notice the server die\n" + node.log())
         second = faulty_server("server-successor")

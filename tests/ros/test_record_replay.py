@@ -5,14 +5,13 @@ attention from one to the next every couple of seconds), the node and ``overt-at
 run on simulation time; social mode is requested over the service. The bag is then replayed with
 ``overt-attention replay`` (the command a user runs) and in process.
 
-The decisions compared are whom the robot attends and when: the replay's ``target_changed``
-events must be the node's (recorded on ``/overtAttention/events``), the same people in the same
-order, each within 0.25 s (one face message; measured here: 0.03 to 0.11 s later). The head goals
-are compared too and reported, not required to be equal: the replay's ticks run a few milliseconds
-off the live node's (its timer's phase, a joint state more or less in a snapshot), which moves a
-goal for a person's noisy face box by a tick or a degree, and the goals after it follow from a
-different motion state (measured: 40 of 63 the same within 0.1 s and 2°; with a walking person
-45 to 53 of 55). Their numbers must agree within a quarter.
+The recording holds the node's tick trace, so the replay steps the core at the node's own ticks
+with the inputs each one held: every decision must be the node's, whatever the load on the machine
+moved the node's ticks by. The ``target_changed`` events must be the node's (recorded on
+``/overtAttention/events``), each at the same time (to the nanosecond rounding of a message
+stamp), and every head goal the node sent must be the replay's, at the same time with the same
+final angles. A replay without the trace (a recording of an older node) is checked to run, to be
+deterministic and to move attention among the same people.
 """
 
 from __future__ import annotations
@@ -31,9 +30,10 @@ RECORD_S = 14.0
 SCENARIO = "social_quiet_group"
 
 
-#: Target changes a replay may decide differently from the live node (a face message on the other
-#: side of a wall-clock tick).
-MAX_TARGET_MISMATCHES = 1
+#: Times in a message stamp are whole nanoseconds; a replayed decision is at the node's tick time.
+STAMP_TOLERANCE_S = 1e-6
+#: The goals' angles are float64 on the wire: the same decision gives the same numbers.
+ANGLE_TOLERANCE_RAD = 1e-9
 
 
 @pytest.fixture(scope="module")
@@ -88,37 +88,63 @@ def test_replay_gives_the_same_decisions_faster_than_real_time(recording):
 
     from overt_attention.offline import compare_targets
     from overt_attention.ros.replay import (
-        GOAL_ANGLE_TOLERANCE_RAD, GOAL_TIME_TOLERANCE_S, TARGET_TIME_TOLERANCE_S, compare_head_goals, recorded_config,
-        recorded_head_goals, recorded_target_changes, replay, replayed_target_changes,
+        compare_head_goals, recorded_config, recorded_head_goals, recorded_target_changes, replay,
+        replayed_target_changes,
     )
+    from overt_attention.ros.traced_inputs import MatchReport
 
     bag_path, _ = recording
+    report = MatchReport()
     with rosbag.Bag(str(bag_path)) as bag:
         config = recorded_config(bag, None)
         assert config.platform == "simulator"
         started = time.perf_counter()
-        ticks, goals = replay(bag, config, quiet=True)
+        ticks, goals = replay(bag, config, quiet=True, report=report)
         elapsed_s = time.perf_counter() - started
         recorded = recorded_head_goals(bag, config)
         recorded_targets = recorded_target_changes(bag)
         length_s = bag.get_end_time() - bag.get_start_time()
         _, again = replay(bag, config, quiet=True)
     assert again == goals  # deterministic
+    print(report.describe())
+    assert report.ticks > 10 * RECORD_S * 0.5 and report.unmatched == 0
+    assert report.identified == report.inputs  # every input found by its header stamp or checksum
     targets = replayed_target_changes(ticks)
-    same, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=TARGET_TIME_TOLERANCE_S)
+    same, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=STAMP_TOLERANCE_S)
     print(f"target changes: recorded {recorded_targets}, replayed {targets}")
     assert len(recorded_targets) >= 4  # habituation moved attention among the three
-    # The node ticks on the wall clock: under load one face message can fall on the other side of a
-    # tick, so one target change may differ; every other one must be the same, in order.
-    assert same >= len(recorded_targets) - MAX_TARGET_MISMATCHES, target_problems
-    assert abs(len(targets) - len(recorded_targets)) <= MAX_TARGET_MISMATCHES, target_problems
-    matched, problems = compare_head_goals(goals, recorded, time_tolerance_s=GOAL_TIME_TOLERANCE_S,
-                                           angle_tolerance_rad=GOAL_ANGLE_TOLERANCE_RAD)
+    assert same == len(recorded_targets) == len(targets), target_problems
+    matched, problems = compare_head_goals(goals, recorded, time_tolerance_s=STAMP_TOLERANCE_S,
+                                           angle_tolerance_rad=ANGLE_TOLERANCE_RAD)
     print(f"{length_s:.1f} s replayed in {elapsed_s:.2f} s; {len(goals)} replayed goals, {len(recorded)} recorded, "
           f"{matched} the same; {problems[:5]}")
     assert len(recorded) >= len(recorded_targets)
-    assert abs(len(goals) - len(recorded)) <= 0.25 * len(recorded), problems
+    assert matched == len(recorded) == len(goals), problems
     assert elapsed_s < length_s / 2.0
+
+
+def test_a_recording_without_the_trace_replays_as_the_node_would_tick(recording, tmp_path):
+    import rosbag
+
+    from overt_attention.ros.replay import recorded_config, recorded_target_changes, replay, replayed_target_changes
+    from overt_attention.ros.tick_trace import TICKS_TOPIC
+    from overt_attention.ros.traced_inputs import MatchReport
+
+    bag_path, _ = recording
+    untraced = tmp_path / "untraced.bag"
+    with rosbag.Bag(str(bag_path)) as bag, rosbag.Bag(str(untraced), "w") as out:
+        for topic, msg, t in bag.read_messages():
+            if topic != TICKS_TOPIC:
+                out.write(topic, msg, t)
+        recorded_people = {target for _, target in recorded_target_changes(bag)}
+    report = MatchReport()
+    with rosbag.Bag(str(untraced)) as bag:
+        config = recorded_config(bag, None)
+        ticks, goals = replay(bag, config, quiet=True, report=report)
+        _, again = replay(bag, config, quiet=True)
+    assert report.ticks == 0 and again == goals
+    targets = replayed_target_changes(ticks)
+    assert len(targets) >= 4 and {target for _, target in targets} == recorded_people, targets
 
 
 def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, tmp_path):
@@ -138,7 +164,8 @@ def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, 
     assert any("event" in line and "shift_started" in line for line in lines)
     summary = re.search(r"recorded target changes: (\d+); the same \(.*\): (\d+)", result.stdout)
     assert summary and int(summary.group(1)) >= 4, result.stdout[-2000:]
-    assert int(summary.group(2)) >= int(summary.group(1)) - MAX_TARGET_MISMATCHES, result.stdout[-2000:]
+    assert int(summary.group(2)) == int(summary.group(1)), result.stdout[-2000:]
+    assert re.search(r"\d+ traced ticks; (\d+) inputs matched to recorded messages \((\d+) by header stamp or checksum\), 0 not found", result.stdout), result.stdout[-2000:]
     with rosbag.Bag(str(bag_path)) as bag:
         images = bag.get_message_count("/naoqi_driver/camera/front/image_raw")
     reader = imageio_ffmpeg.read_frames(str(video))

@@ -50,21 +50,33 @@ class InputStore:
         self.validator = validator
         self._lock = lock
         self._latest: Dict[str, Tuple[float, object]] = {}
+        #: The ROS time each stored value arrived at (the time its conversion used), its message's
+        #: header stamp (0: none) and checksum (0: not asked): what identifies it in the tick trace.
+        self._arrivals_s: Dict[str, Tuple[float, float, int]] = {}
+        #: Whether the tick trace is recorded (set by the node): only then are checksums computed.
+        self.traced: Callable[[], bool] = lambda: False
         self._throttle = Throttle(WARNING_PERIOD_S)
         self.refused_total = 0
 
-    def accept(self, role: str, convert: Callable[[], object],
-               check: Callable[[object, float], Checked]) -> bool:
-        """Convert, check and store one message; True when it was stored. Never raises."""
+    def accept(self, role: str, convert: Callable[[float], object],
+               check: Callable[[object, float], Checked], header_stamp_s: float = 0.0,
+               checksum: Callable[[], int] = lambda: 0) -> bool:
+        """Convert (at the arrival's ROS time), check and store one message; True when stored. Never raises.
+
+        ``header_stamp_s`` (0: none) or ``checksum()`` (asked only while the tick trace is recorded)
+        identify the message in the trace.
+        """
         arrived_wall = time.monotonic()
+        arrived_s = rospy.get_time()
         if self.health.input_received(role, arrived_wall):
             rospy.loginfo("%s: receiving %s", rospy.get_name(), self.topics[role])
         try:
-            value = convert()
+            value = convert(arrived_s)
+            identity = checksum() if self.traced() else 0
             if value is None:
                 return False  # valid and empty (no face in view)
             with self._lock:
-                checked = check(value, rospy.get_time())
+                checked = check(value, arrived_s)
             if not checked.ok:
                 self._refuse(role, checked.problem, arrived_wall)
                 return False
@@ -73,6 +85,7 @@ class InputStore:
             return False
         with self._lock:
             self._latest[role] = (arrived_wall, checked.value)
+            self._arrivals_s[role] = (arrived_s, header_stamp_s, identity)
         return True
 
     def _refuse(self, role: str, problem: str, now_wall: float) -> None:
@@ -85,14 +98,20 @@ class InputStore:
 
     def snapshot(self, now_wall: Optional[float] = None) -> Percepts:
         """The fresh inputs, one consistent set."""
+        return self.traced_snapshot(now_wall)[0]
+
+    def traced_snapshot(self, now_wall: Optional[float] = None
+                        ) -> Tuple[Percepts, Dict[str, Tuple[float, float, int]]]:
+        """The fresh inputs, and of each one (by role) its ROS arrival time, header stamp and checksum."""
         now_wall = time.monotonic() if now_wall is None else now_wall
-        fields = {}
+        fields, arrivals_s = {}, {}
         with self._lock:
-            latest = list(self._latest.items())
-        for role, (arrived, value) in latest:
+            latest = [(role, arrived, value, self._arrivals_s[role]) for role, (arrived, value) in self._latest.items()]
+        for role, arrived, value, arrived_s in latest:
             if now_wall - arrived <= MAX_INPUT_AGE_S[role]:
                 fields[ROLE_FIELDS[role]] = value
-        return Percepts(**fields)
+                arrivals_s[role] = arrived_s
+        return Percepts(**fields), arrivals_s
 
     def ages_s(self, now_wall: Optional[float] = None) -> Dict[str, Optional[float]]:
         """Wall-clock age of each input's last good message, by snapshot field (None: never came)."""
@@ -104,6 +123,7 @@ class InputStore:
         """Drop the stored value of ``role`` (its topic is no longer received)."""
         with self._lock:
             self._latest.pop(role, None)
+            self._arrivals_s.pop(role, None)
 
     def latest(self, role: str):
         with self._lock:

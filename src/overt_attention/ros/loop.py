@@ -135,12 +135,15 @@ class ControlLoop:
             self._last_step_wall = start
             if retry:
                 controller.planner.release_head(now)  # the next gaze is planned from the measured joints
-            snapshot = node.inputs.snapshot()
+            snapshot, arrivals = node.inputs.traced_snapshot()
+            trace = node.supervisor.traced(now, retry, arrivals) if node.tracer.wanted() else None
             decision = node.supervisor.step(snapshot, now)
             node.explainer.after_tick(now, snapshot, decision, node.inputs.ages_s())
             waiting = controller.active_mode.waiting_for
             mode = controller.mode.value
         node.act(decision, now)
+        if trace is not None:
+            node.tracer.publish(trace)
         node.health.tick_done(time.monotonic(), time.monotonic() - start)
         if waiting and start - self._last_wait_log_wall > WAIT_LOG_PERIOD_S:
             self._last_wait_log_wall = start

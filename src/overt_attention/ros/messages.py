@@ -54,7 +54,7 @@ from control_msgs.msg import (  # noqa: E402
     FollowJointTrajectoryGoal,
     FollowJointTrajectoryResult,
 )
-from overt_attention.msg import AttentionEvent, Status, face_detection_msg_file  # noqa: E402
+from overt_attention.msg import AttentionEvent, Status, TickTrace, face_detection_msg_file  # noqa: E402
 from overt_attention.srv import setMode, setModeRequest, setModeResponse  # noqa: E402
 
 __all__ = [
@@ -64,6 +64,7 @@ __all__ = [
     "FollowJointTrajectoryGoal",
     "FollowJointTrajectoryResult",
     "Status",
+    "TickTrace",
     "face_detection_msg_file",
     "setMode",
     "setModeRequest",

@@ -36,6 +36,7 @@ from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
 from .explainer import NodeExplainer
 from .head_client import HeadGoals
 from .inputs import MAX_INPUT_AGE_S, InputStore
+from .tick_trace import TickTracer, message_checksum
 from .logging_bridge import route_core_logging
 from .loop import ControlLoop, Reporter, SupervisedThread
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
@@ -108,6 +109,8 @@ class OvertAttentionNode:
         rospy.loginfo("%s: serving %s; publishing %s at %.0f Hz and %s at 1 Hz", rospy.get_name(), SERVICE_NAME,
                       STATUS_TOPIC, config.status_rate_hz, DIAGNOSTICS_TOPIC)
         self.publish_status(force=True)
+        self.tracer = TickTracer()  # before the loop: each tick asks it whether anyone records
+        self.inputs.traced = self.tracer.wanted
         self.loop = ControlLoop(self)
         # The explanation topics (events, gaze target, debug images on demand) beside the loop.
         self.explainer = NodeExplainer(config, self.controller, stale_after_s=MAX_INPUT_AGE_S)
@@ -161,27 +164,29 @@ class OvertAttentionNode:
 
     # -- callbacks: convert, check and store ---------------------------------------------------
     def _on_joint_state(self, msg: JointState) -> None:
-        self.inputs.accept("JointStates", lambda: conv.joint_state_from_msg(msg, rospy.get_time()),
-                           self.inputs.validator.joints)
+        self.inputs.accept("JointStates", lambda t_s: conv.joint_state_from_msg(msg, t_s),
+                           self.inputs.validator.joints, msg.header.stamp.to_sec())
 
     def _on_faces(self, msg) -> None:
         # The face message carries no time stamp: its capture time is the arrival minus the latency.
-        if self.inputs.accept("FaceDetection", lambda: conv.faces_from_msg(msg, rospy.get_time() - self._face_latency_s),
-                              self.inputs.validator.faces):
+        if self.inputs.accept("FaceDetection", lambda t_s: conv.faces_from_msg(msg, t_s - self._face_latency_s),
+                              self.inputs.validator.faces, checksum=lambda: message_checksum(msg)):
             self.percept_arrived.set()
 
     def _on_sound(self, msg: Float32) -> None:
         sign = self.config.value("soundAngleSign")
         if self.inputs.accept("SoundLocalization",
-                              lambda: conv.sound_from_msg(msg, rospy.get_time() - self._sound_latency_s, sign=sign),
-                              self.inputs.validator.sound):
+                              lambda t_s: conv.sound_from_msg(msg, t_s - self._sound_latency_s, sign=sign),
+                              self.inputs.validator.sound, checksum=lambda: message_checksum(msg)):
             self.percept_arrived.set()
 
     def _on_pose(self, msg: Pose2D) -> None:
-        self.inputs.accept("RobotPose", lambda: conv.pose_from_msg(msg, rospy.get_time()), self.inputs.validator.pose)
+        self.inputs.accept("RobotPose", lambda t_s: conv.pose_from_msg(msg, t_s), self.inputs.validator.pose,
+                           checksum=lambda: message_checksum(msg))
 
     def _on_image(self, msg: Image) -> None:
-        self.inputs.accept("Camera", lambda: conv.image_from_msg(msg, rospy.get_time()), self.inputs.validator.image)
+        self.inputs.accept("Camera", lambda t_s: conv.image_from_msg(msg, t_s), self.inputs.validator.image,
+                           msg.header.stamp.to_sec())
 
     # -- the service: answers at once ------------------------------------------------------------
     def _on_set_mode(self, request) -> "setModeResponse":

@@ -2,7 +2,8 @@
 
 Recorded, each message at its arrival time here (on ROS time, so on simulation time in the
 simulator): the five inputs (joint states, faces, sound, pose, camera), the mode status (the mode
-requests replay takes from it), the events, and the node's outputs (the head goals and the base
+requests replay takes from it), the events, the node's tick trace (its tick times and the inputs
+each tick held, see :mod:`overt_attention.ros.tick_trace`), and the node's outputs (the head goals and the base
 commands) that a replay is compared against. The node's private parameters go in first, as JSON
 on :data:`CONFIG_TOPIC`, so a replay runs the core with the same configuration.
 
@@ -28,6 +29,7 @@ IMAGE_BUFF_SIZE = 2**24
 def recorded_topics(config, *, camera: bool = True) -> Dict[str, Tuple[str, str]]:
     """Topic → (role, message type name) of everything a recording holds."""
     from .debug_topics import EVENTS_TOPIC
+    from .tick_trace import TICKS_TOPIC
 
     topics = config.topics
     table = {
@@ -37,6 +39,7 @@ def recorded_topics(config, *, camera: bool = True) -> Dict[str, Tuple[str, str]
         topics.robot_pose: ("RobotPose", "geometry_msgs/Pose2D"),
         STATUS_TOPIC: ("Status", "overt_attention/Status"),
         EVENTS_TOPIC: ("Events", "overt_attention/AttentionEvent"),
+        TICKS_TOPIC: ("Ticks", "overt_attention/TickTrace"),
         topics.head + "/goal": ("HeadGoal", "control_msgs/FollowJointTrajectoryActionGoal"),
         topics.wheels: ("Wheels", "geometry_msgs/Twist"),
     }

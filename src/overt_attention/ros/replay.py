@@ -1,7 +1,10 @@
 """``overt-attention replay BAG``: a recording through the core offline, faster than real time.
 
-Each recorded input is converted as the node converts it at its arrival (the bag time), the mode
-requests are taken from the recorded mode status, and the core ticks as the node does (see
+A recording holds the node's tick trace (:mod:`overt_attention.ros.tick_trace`): the core steps at
+the node's own tick times, with the requests it had accepted and, for each input its snapshot held,
+the recorded message nearest the node's arrival, converted as the node converted it, so the replay
+decides as the node did. A recording without the trace (made by an older node) is converted at
+the bag times, its mode requests taken from the mode status, and ticked as the node ticks (see
 :mod:`overt_attention.offline`). Every tick that sends something is printed; at the end the head
 goals are compared with the ones the node sent during the recording (recorded on the action's goal
 topic), so a change to the core can be judged on a session recorded before it.
@@ -26,15 +29,20 @@ from ..events import EventKind
 from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals, compare_targets
 from . import conversions as conv
 from .recording import CONFIG_TOPIC, STATUS_TOPIC
+from .traced_inputs import MatchReport, has_trace, traced_ticks
 
-#: A replayed and a recorded change of target this close in time are the same decision: a change is
-#: decided on a face message, and the replay may take it one message later or earlier than the node
-#: (face messages come at 5 Hz or more).
+#: With the node's tick trace a replayed decision is at the node's tick time (its message stamp is
+#: rounded to the nanosecond) with the same float64 angles.
+TRACED_TIME_TOLERANCE_S = 1e-6
+TRACED_ANGLE_TOLERANCE_RAD = 1e-9
+#: Without the trace, a replayed and a recorded change of target this close in time are the same
+#: decision: a change is decided on a face message, and the replay may take it one message later or
+#: earlier than the node (face messages come at 5 Hz or more).
 TARGET_TIME_TOLERANCE_S = 0.25
-#: A replayed and a recorded goal this close in time and in aim are the same decision. The node's
-#: ticks and snapshots differ from the replay's by the few milliseconds its messages and timer take
-#: (a joint state more or less in a snapshot), which moves a goal for a walking person by a tick
-#: (up to 0.07 s) and a degree or so; the replay itself is deterministic.
+#: Without the trace, a replayed and a recorded goal this close in time and in aim are the same
+#: decision: the node's ticks and snapshots differ from the replay's by the few milliseconds its
+#: messages and timer take, which moves a goal for a walking person by a tick (up to 0.07 s) and a
+#: degree or so.
 GOAL_TIME_TOLERANCE_S = 0.1
 GOAL_ANGLE_TOLERANCE_RAD = math.radians(2.0)
 
@@ -80,13 +88,15 @@ class Converter:
         role = self.roles.get(topic)
         if role is None:
             return None
+        return Arrival(t_s, role, self.value_at(role, msg, t_s))
+
+    def value_at(self, role: str, msg, t_s: float):
+        """The value the node stores for ``msg`` arriving at ``t_s``; None when it refuses it."""
         try:
             value = self._value(role, msg, t_s)
         except Exception:  # the node refuses a message its conversion cannot read
-            value = None
-        if value is not None:
-            value = self._checks[role](value, t_s).value
-        return Arrival(t_s, role, value)
+            return None
+        return self._checks[role](value, t_s).value if value is not None else None
 
     def _value(self, role: str, msg, t_s: float):
         if role == "JointStates":
@@ -156,12 +166,21 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
 
 
 def replay(bag, config: Config, *, events: bool = False, quiet: bool = False, out=sys.stdout,
-           video: Optional["ReplayVideo"] = None) -> Tuple[List[TickResult], List[Tuple[float, float, float]]]:
-    """Run the bag through the core; prints as it goes; returns the ticks and the replayed head goals."""
+           video: Optional["ReplayVideo"] = None, report: Optional[MatchReport] = None
+           ) -> Tuple[List[TickResult], List[Tuple[float, float, float]]]:
+    """Run the bag through the core; prints as it goes; returns the ticks and the replayed head goals.
+
+    A recording with the node's tick trace steps at the node's ticks with the inputs each one held
+    (``report`` then says how closely the recorded messages matched); one without ticks as the node would.
+    """
     runner = OfflineRunner(config, on_arrival=video.on_arrival if video is not None else None)
     ticks: List[TickResult] = []
     goals: List[Tuple[float, float, float]] = []
-    for tick in runner.run(read_items(bag, Converter(config))):
+    if has_trace(bag):
+        results = runner.run_traced(traced_ticks(bag, Converter(config), report, camera_frames=video is not None))
+    else:  # a recording without the node's tick trace: tick as the node would
+        results = runner.run(read_items(bag, Converter(config)))
+    for tick in results:
         ticks.append(tick)
         if tick.decision.head is not None:
             final = tick.decision.head.final
@@ -231,8 +250,9 @@ def main(argv: List[str]) -> int:
             return 1
         video = ReplayVideo(args.video, config) if args.video else None
         started = time.perf_counter()
+        report = MatchReport()
         try:
-            ticks, goals = replay(bag, config, events=args.events, quiet=args.quiet, video=video)
+            ticks, goals = replay(bag, config, events=args.events, quiet=args.quiet, video=video, report=report)
         finally:
             if video is not None:
                 video.close()
@@ -240,17 +260,22 @@ def main(argv: List[str]) -> int:
         recorded = recorded_head_goals(bag, config)
         recorded_targets = recorded_target_changes(bag)
         length_s = bag.get_end_time() - bag.get_start_time() if bag.get_message_count() else 0.0
-    matched, problems = compare_head_goals(goals, recorded, time_tolerance_s=GOAL_TIME_TOLERANCE_S,
-                                           angle_tolerance_rad=GOAL_ANGLE_TOLERANCE_RAD)
+    traced = report.ticks > 0
+    goal_time_s, goal_angle_rad, target_time_s = (
+        (TRACED_TIME_TOLERANCE_S, TRACED_ANGLE_TOLERANCE_RAD, TRACED_TIME_TOLERANCE_S) if traced
+        else (GOAL_TIME_TOLERANCE_S, GOAL_ANGLE_TOLERANCE_RAD, TARGET_TIME_TOLERANCE_S))
+    matched, problems = compare_head_goals(goals, recorded, time_tolerance_s=goal_time_s,
+                                           angle_tolerance_rad=goal_angle_rad)
     targets = replayed_target_changes(ticks)
-    same_targets, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=TARGET_TIME_TOLERANCE_S)
+    same_targets, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=target_time_s)
     speed = length_s / elapsed_s if elapsed_s > 0 else math.inf
     print(f"replayed {length_s:.1f} s of recording in {elapsed_s:.2f} s ({speed:.1f}x real time): "
           f"{len(ticks)} ticks, {len(goals)} head goals")
-    print(f"recorded head goals: {len(recorded)}; the same decision (within {GOAL_TIME_TOLERANCE_S:.2f} s and "
-          f"{math.degrees(GOAL_ANGLE_TOLERANCE_RAD):.1f} deg): {matched}")
+    print(report.describe() if traced else "no tick trace in the recording: ticked as the node would")
+    print(f"recorded head goals: {len(recorded)}; the same decision (within {goal_time_s:g} s and "
+          f"{math.degrees(goal_angle_rad):g} deg): {matched}")
     print(f"recorded target changes: {len(recorded_targets)}; the same (in order, within "
-          f"{TARGET_TIME_TOLERANCE_S:.2f} s): {same_targets}")
+          f"{target_time_s:g} s): {same_targets}")
     for line in (target_problems + problems)[:20]:
         print(f"  differs: {line}")
     if video is not None:

@@ -15,10 +15,11 @@ import logging
 import math
 import traceback
 from dataclasses import dataclass
-from typing import Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 from ..controller import AttentionController, SetModeResult
 from ..geometry import point_to_head_angles, world_to_base
+from ..offline import TracedTick
 from ..types import BaseRotation, Decision, ModeStatus, Percepts, RobotPose
 from .throttle import Throttle, with_count
 
@@ -60,6 +61,8 @@ class TickSupervisor:
         self._log = logger
         self._throttle = Throttle(throttle_period_s)
         self._request: Tuple[str, Tuple[float, float, float]] = ("disabled", (0.0, 0.0, 0.0))
+        #: Accepted requests so far: with :attr:`request`, what a tick trace carries for a replay.
+        self.requests_accepted = 0
         self._errors_total = 0
         self._failures_in_row = 0
         self._held = False
@@ -85,12 +88,29 @@ class TickSupervisor:
             return SetModeResult(False, f"the request could not be handled: {error}")
         if result.success:
             self._request = (state, tuple(float(v) for v in location_m))  # type: ignore[assignment]
+            self.requests_accepted += 1
             if self._held:
                 self._log.warning("a new request ends the hold after %d failures", self._failures_in_row)
             self._held = False
             self._failures_in_row = 0
             self._retry_at_s = None
         return result
+
+    @property
+    def request(self) -> Tuple[str, Tuple[float, float, float]]:
+        """The last accepted request: its state and location."""
+        return self._request
+
+    def traced(self, now_s: float, head_released: bool, inputs: Dict[str, Tuple[float, float, int]]) -> TracedTick:
+        """The trace of a tick about to step: what a replay needs to step the core the same way.
+
+        ``inputs``: role → (arrival, header stamp or 0, checksum or 0) of each input in the snapshot.
+        """
+        state, location = self._request
+        return TracedTick(now_s, self.requests_accepted, state, location, head_released,
+                          {role: arrived_s for role, (arrived_s, _, _) in inputs.items()},
+                          {role: stamp_s for role, (_, stamp_s, _) in inputs.items() if stamp_s},
+                          {role: checksum for role, (_, _, checksum) in inputs.items() if checksum})
 
     # -- the tick --------------------------------------------------------------------------------
     def step(self, percepts: Percepts, now_s: float) -> Decision:
