@@ -1,8 +1,10 @@
-"""The ``overt-attention`` command: ``node``, ``naoqi``, ``check-config``, ``standin-robot``, ``standin-naoqi``, ``sim``, ``demo``."""
+"""The ``overt-attention`` command: ``node``, ``naoqi``, ``check-config``, ``standin-robot``,
+``standin-naoqi``, ``sim``, ``demo``, ``view``, ``record``, ``replay``."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import List, Optional
 
@@ -23,21 +25,33 @@ def _check_config(args: argparse.Namespace) -> int:
     return 0
 
 
+def single_threaded_numerics() -> None:
+    """One thread for numpy's OpenBLAS and for OpenCV in this process (call before numpy is imported).
+
+    The node's matrices and images are small: on a robot's few cores, shared with its other
+    nodes, the libraries' worker threads cost more than they save (a small matrix product from
+    OpenBLAS's threads took 10-100x its single-thread time on a busy two-core machine). An
+    explicit ``OPENBLAS_NUM_THREADS`` in the environment is kept.
+    """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    import cv2
+
+    cv2.setNumThreads(1)
+
+
 def _node(args: argparse.Namespace, ros_args: List[str]) -> int:
     sys.argv = [sys.argv[0]] + ros_args  # rospy reads remappings (name:=value) from sys.argv
+    single_threaded_numerics()
     from .ros import node
 
     return node.main(args.config)
 
 
 def _standin_robot(args: argparse.Namespace, rest: List[str]) -> int:
-    from .config import ConfigError, load_config
+    from .config import load_config_for_command
 
-    try:
-        config = load_config(args.config) if args.config else load_config()
-    except ConfigError as error:
-        for problem in error.problems:
-            print(f"error: {problem}", file=sys.stderr)
+    config = load_config_for_command(args.config)
+    if config is None:
         return 1
     ros_args = [a for a in rest if ":=" in a]
     sys.argv = [sys.argv[0]] + ros_args
@@ -84,6 +98,22 @@ def _standin_naoqi(rest: List[str]) -> int:
     from .naoqi import standin_naoqi
 
     return standin_naoqi.main(rest)
+def _view(rest: List[str]) -> int:
+    from .ros import live_view
+
+    return live_view.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
+def _record(rest: List[str]) -> int:
+    from .ros import recording
+
+    return recording.record_main([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
+def _replay(rest: List[str]) -> int:
+    from .ros import replay
+
+    return replay.main(rest)
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -121,6 +151,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     sub.add_parser("sim", help="run the simulated Pepper in a scenario (see `overt-attention sim -h`)",
                    add_help=False)
 
+    sub.add_parser("view", help="serve a live view of the node's attention in the browser (needs rerun-sdk)",
+                   add_help=False)
+    sub.add_parser("record", help="record the node's inputs to a rosbag", add_help=False)
+    sub.add_parser("replay", help="feed a recording through the core offline and print the decisions",
+                   add_help=False)
+
     p_demo = sub.add_parser("demo", help="start a master, the robot and the node, and drive the modes")
     p_demo.add_argument("--output", default="output", help="folder for the demo's outputs")
 
@@ -136,6 +172,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _sim(rest)
     if args.command == "standin-naoqi":
         return _standin_naoqi(rest)
+    if args.command == "view":
+        return _view(rest)
+    if args.command == "record":
+        return _record(rest)
+    if args.command == "replay":
+        return _replay(rest)
     if rest:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     if args.command == "check-config":

@@ -14,10 +14,11 @@ Nothing the node sends to the robot may leave this envelope. The numbers and the
 
 from __future__ import annotations
 
+import bisect
 import logging
 import math
-from dataclasses import dataclass, replace
-from typing import List, Optional, Tuple
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -35,6 +36,23 @@ PITCH_ENVELOPE_DEG: Tuple[Tuple[float, float, float], ...] = (
 )
 
 
+_BREAKS_DEG = tuple(b[0] for b in PITCH_ENVELOPE_DEG)
+_LOW_DEG = tuple(b[1] for b in PITCH_ENVELOPE_DEG)
+_HIGH_DEG = tuple(b[2] for b in PITCH_ENVELOPE_DEG)
+
+
+def _interp(x: float, xs: Sequence[float], ys: Sequence[float]) -> float:
+    """``numpy.interp`` for one value, with its arithmetic (the envelope is checked for every point of
+    every head goal: numpy's call overhead on a scalar was most of a social tick's time)."""
+    if x <= xs[0]:
+        return float(ys[0])
+    if x >= xs[-1]:
+        return float(ys[-1])
+    j = bisect.bisect_right(xs, x) - 1
+    slope = (ys[j + 1] - ys[j]) / (xs[j + 1] - xs[j])
+    return slope * (x - xs[j]) + ys[j]
+
+
 @dataclass(frozen=True)
 class HeadLimits:
     """Joint ranges and speed limits of Pepper's head (radians, rad/s)."""
@@ -49,9 +67,8 @@ class HeadLimits:
     def pitch_range_at_yaw(self, yaw_rad: float) -> Tuple[float, float]:
         """Return (min, max) pitch in radians allowed at ``yaw_rad`` (the anti-collision envelope)."""
         abs_yaw_deg = min(abs(math.degrees(yaw_rad)), PITCH_ENVELOPE_DEG[-1][0])
-        breaks = np.array([b[0] for b in PITCH_ENVELOPE_DEG])
-        low_deg = float(np.interp(abs_yaw_deg, breaks, [b[1] for b in PITCH_ENVELOPE_DEG]))
-        high_deg = float(np.interp(abs_yaw_deg, breaks, [b[2] for b in PITCH_ENVELOPE_DEG]))
+        low_deg = _interp(abs_yaw_deg, _BREAKS_DEG, _LOW_DEG)
+        high_deg = _interp(abs_yaw_deg, _BREAKS_DEG, _HIGH_DEG)
         return (
             max(math.radians(low_deg), self.pitch_min_rad),
             min(math.radians(high_deg), self.pitch_max_rad),
@@ -63,6 +80,15 @@ class HeadLimits:
         low, high = self.pitch_range_at_yaw(yaw)
         pitch = min(max(pose.pitch_rad, low), high)
         return HeadPose(pitch, yaw)
+
+    def clamp_arrays(self, pitch_rad: np.ndarray, yaw_rad: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """:meth:`clamp` for arrays of poses, with the same arithmetic (the same floats, pose by pose)."""
+        yaw = np.minimum(np.maximum(np.asarray(yaw_rad, dtype=float), self.yaw_min_rad), self.yaw_max_rad)
+        abs_yaw_deg = np.minimum(np.abs(np.degrees(yaw)), PITCH_ENVELOPE_DEG[-1][0])
+        low = np.maximum(np.radians(np.interp(abs_yaw_deg, _BREAKS_DEG, _LOW_DEG)), self.pitch_min_rad)
+        high = np.minimum(np.radians(np.interp(abs_yaw_deg, _BREAKS_DEG, _HIGH_DEG)), self.pitch_max_rad)
+        pitch = np.minimum(np.maximum(np.asarray(pitch_rad, dtype=float), low), high)
+        return pitch, yaw
 
     def contains(self, pose: HeadPose, tolerance_rad: float = 1e-9) -> bool:
         """True when ``pose`` lies inside the envelope (within ``tolerance_rad``)."""
@@ -117,38 +143,29 @@ class SafetyEnvelope:
         """Return a trajectory inside the envelope, or ``None`` when it cannot be made safe."""
         if not trajectory.points:
             return None
-        for point in trajectory.points:
-            values = (
-                point.time_from_start_s, point.pitch_rad, point.yaw_rad, point.pitch_vel_rad_s,
-                point.yaw_vel_rad_s, point.pitch_acc_rad_s2, point.yaw_acc_rad_s2,
-            )
-            if not all(math.isfinite(v) for v in values):
-                LOGGER.error("rejected a head goal with a non-finite value: %s", point)
-                return None
-        clamped = [self._clamp_point(p) for p in trajectory.points]
+        # Every point at once (this runs for every head goal): (time, pitch, yaw, pitch vel, yaw
+        # vel, pitch acc, yaw acc) per row.
+        values = np.array([(p.time_from_start_s, p.pitch_rad, p.yaw_rad, p.pitch_vel_rad_s, p.yaw_vel_rad_s,
+                             p.pitch_acc_rad_s2, p.yaw_acc_rad_s2) for p in trajectory.points], dtype=float)
+        finite = np.isfinite(values).all(axis=1)
+        if not finite.all():
+            LOGGER.error("rejected a head goal with a non-finite value: %s", trajectory.points[int(np.argmin(finite))])
+            return None
+        clamped = self._clamp_points(values)
         timed = self._limit_speed(clamped)
         return HeadTrajectory(start_s=trajectory.start_s, points=tuple(timed))
 
-    def _clamp_point(self, point: TrajectoryPoint) -> TrajectoryPoint:
-        safe = self.head.clamp(HeadPose(point.pitch_rad, point.yaw_rad))
-        pitch_vel, pitch_acc = point.pitch_vel_rad_s, point.pitch_acc_rad_s2
-        yaw_vel, yaw_acc = point.yaw_vel_rad_s, point.yaw_acc_rad_s2
-        if safe.pitch_rad != point.pitch_rad:
-            pitch_vel, pitch_acc = 0.0, 0.0  # saturated: the joint rests at the bound
-        if safe.yaw_rad != point.yaw_rad:
-            yaw_vel, yaw_acc = 0.0, 0.0
-        pitch_vel = _clip(pitch_vel, self.pitch_vel_max_rad_s)
-        yaw_vel = _clip(yaw_vel, self.yaw_vel_max_rad_s)
-        return replace(
-            point,
-            pitch_rad=safe.pitch_rad,
-            yaw_rad=safe.yaw_rad,
-            pitch_vel_rad_s=pitch_vel,
-            yaw_vel_rad_s=yaw_vel,
-            pitch_acc_rad_s2=pitch_acc,
-            yaw_acc_rad_s2=yaw_acc,
-            time_from_start_s=max(0.0, point.time_from_start_s),
-        )
+    def _clamp_points(self, values: np.ndarray) -> List[TrajectoryPoint]:
+        """Positions into the envelope (a saturated joint rests at the bound), speeds into the limits."""
+        pitch, yaw = self.head.clamp_arrays(values[:, 1], values[:, 2])
+        pitch_moving, yaw_moving = pitch == values[:, 1], yaw == values[:, 2]
+        pitch_vel = np.clip(np.where(pitch_moving, values[:, 3], 0.0), -self.pitch_vel_max_rad_s, self.pitch_vel_max_rad_s)
+        yaw_vel = np.clip(np.where(yaw_moving, values[:, 4], 0.0), -self.yaw_vel_max_rad_s, self.yaw_vel_max_rad_s)
+        pitch_acc = np.where(pitch_moving, values[:, 5], 0.0)
+        yaw_acc = np.where(yaw_moving, values[:, 6], 0.0)
+        times = np.maximum(values[:, 0], 0.0)
+        columns = (times, pitch, yaw, pitch_vel, yaw_vel, pitch_acc, yaw_acc)
+        return [TrajectoryPoint(*row) for row in zip(*(c.tolist() for c in columns))]
 
     def _limit_speed(self, points: List[TrajectoryPoint]) -> List[TrajectoryPoint]:
         """Stretch the time between points where the mean speed would exceed the limits.
@@ -166,16 +183,10 @@ class SafetyEnvelope:
             )
             dt_out = max(dt_in, need)
             scale = min(1.0, dt_in / dt_out) if dt_in > 0 else 1.0
-            out.append(
-                replace(
-                    cur,
-                    time_from_start_s=out[-1].time_from_start_s + dt_out,
-                    pitch_vel_rad_s=cur.pitch_vel_rad_s * scale,
-                    yaw_vel_rad_s=cur.yaw_vel_rad_s * scale,
-                    pitch_acc_rad_s2=cur.pitch_acc_rad_s2 * scale * scale,
-                    yaw_acc_rad_s2=cur.yaw_acc_rad_s2 * scale * scale,
-                )
-            )
+            out.append(TrajectoryPoint(
+                out[-1].time_from_start_s + dt_out, cur.pitch_rad, cur.yaw_rad, cur.pitch_vel_rad_s * scale,
+                cur.yaw_vel_rad_s * scale, cur.pitch_acc_rad_s2 * scale * scale, cur.yaw_acc_rad_s2 * scale * scale,
+            ))
         return out
 
     def violations(self, trajectory: HeadTrajectory) -> List[str]:

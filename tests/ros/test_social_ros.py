@@ -92,11 +92,11 @@ class SimRun:
 
     def __init__(self, rospy, scenario: str, *node_params: str) -> None:
         from geometry_msgs.msg import Twist
-        from rosgraph_msgs.msg import Log
         from std_msgs.msg import String
 
         from control_msgs.msg import FollowJointTrajectoryActionGoal
-        from overt_attention.ros.messages import Status, setMode
+        from overt_attention.ros.debug_topics import EVENTS_TOPIC
+        from overt_attention.ros.messages import AttentionEvent, Status, setMode
 
         self.scenario = load_scenario(scenario)
         rospy.set_param("/use_sim_time", True)
@@ -108,7 +108,7 @@ class SimRun:
         self.status = Recorder(rospy, "/overtAttention/mode", Status, self.clock)
         self.goals = Recorder(rospy, TOPICS.head + "/goal", FollowJointTrajectoryActionGoal, self.clock)
         self.wheels = Recorder(rospy, TOPICS.wheels, Twist, self.clock)
-        self.rosout = Recorder(rospy, "/rosout", Log, self.clock)
+        self.events = Recorder(rospy, EVENTS_TOPIC, AttentionEvent, self.clock)
         self.sim = Process(f"sim-{self.scenario.name}", overt_attention(
             "sim", scenario, "--real-time-factor", str(REAL_TIME_FACTOR),
             "--ground-truth-rate", str(GROUND_TRUTH_RATE_HZ)))
@@ -145,14 +145,10 @@ class SimRun:
                         HeadPose(final[names.index("HeadPitch")], final[names.index("HeadYaw")])))
         return out
 
-    def reasons(self) -> List[Tuple[float, str]]:
-        """The node's decision reasons (``verboseMode``) with the simulation time of their decision."""
-        out = []
-        for _, m in self.rosout.all():
-            if m.name == "/overtAttention" and ": social: " in m.msg:
-                text, _, when = m.msg.rpartition(" [decided at ")
-                out.append((float(when.rstrip("] s")), text))
-        return out
+    def target_changes(self) -> List[Tuple[float, str, str]]:
+        """(simulation time of the decision, target id, reason) of the node's ``target_changed`` events."""
+        return [(m.header.stamp.to_sec(), m.target_id, m.reason) for _, m in self.events.all()
+                if m.kind == "target_changed"]
 
     def node_lag_s(self) -> List[float]:
         """How far the node's clock trailed the simulator's when each head goal arrived here."""
@@ -162,7 +158,7 @@ class SimRun:
         wall_s = time.monotonic() - self.wall_start_s
         self.factor = (self.clock.now_s - self.sim_start_s) / wall_s if wall_s > 0 else math.nan
         self.set_mode.close()
-        for recorder in (self.truth, self.status, self.goals, self.wheels, self.rosout):
+        for recorder in (self.truth, self.status, self.goals, self.wheels, self.events):
             recorder.close()
         self.clock.close()
         node_code, sim_code = self.node.stop(), self.sim.stop()
@@ -248,7 +244,7 @@ def test_group_of_three_head_reaches_the_speaker_within_1s_of_speech_onset(group
     assert reached, "the head never reached the speaker"
     print(f"speaker reached {reached[0] - onset_s:.2f} s after speech onset "
           f"(was {person(at_onset, 'kofi')['angle_from_axis_deg']:.1f} deg away)")
-    decisions = [f"{t:.3f} {reason}" for t, reason in group.reasons() if t <= reached[0]]
+    decisions = [f"{t:.3f} {target}: {reason}" for t, target, reason in group.target_changes() if t <= reached[0]]
     assert reached[0] - onset_s <= 1.0, "the node's decisions up to the reach:\n" + "\n".join(decisions)
     stays = [person(g, "kofi")["angle_from_axis_deg"] for g in truths if reached[0] + 0.2 <= g["stamp_s"] <= onset_s + 3.0]
     assert len(stays) >= 0.9 * GROUND_TRUTH_RATE_HZ * (onset_s + 2.8 - reached[0])
@@ -273,34 +269,20 @@ def test_walker_stays_within_3_deg_of_the_image_centre(walker):
     assert statistics.median(errors) <= 1.5
 
 
-def test_voice_from_behind_turns_the_base_toward_it_and_then_finds_the_face(behind):
+def test_voice_from_behind_heard_once_turns_the_head_and_not_the_base(behind):
+    # Issue 14 (D5.3's case 3): the head turns toward the voice as heard (45 deg: two microphones
+    # cannot tell front from back) and stays; the back search is an option, off by default.
     onset_s = behind.scenario.person("amara").speaks[0][0]  # 3.0 s
     truths = behind.truths()
     assert not any(person(g, "amara")["face_visible"] for g in truths if g["stamp_s"] <= onset_s), \
         "the person behind must not be in view before they speak"
     turns = [(t, m.angular.z) for t, m in behind.wheels.all() if m.angular.z != 0.0]
-    assert turns, "the node sent no base turn"
-    assert turns[0][0] > onset_s
-    assert max(g["robot"]["theta_deg"] for g in truths) >= 60.0  # toward the person behind-left (135 deg)
-    first_seen = next(g["stamp_s"] for g in truths if person(g, "amara")["face_visible"])
-    centred = [g["stamp_s"] for g in truths if person(g, "amara")["angle_from_axis_deg"] < 5.0]
-    print(f"person behind: first base turn {math.degrees(turns[0][1]):.1f} deg at {turns[0][0]:.2f} s, face first "
-          f"seen at {first_seen:.2f} s, within 5 deg first at {centred[0] if centred else None}; heading at the end "
-          f"{truths[-1]['robot']['theta_deg']:.1f} deg")
-    assert turns[0][0] < first_seen  # turned toward the voice first, then found the face
-    assert centred, "the face found was never centred"
-    # The node engaged the face it found: once centred, the head stays on it (within 5 deg) for 1 s.
-    held = [g for g in truths if centred[0] <= g["stamp_s"] <= centred[0] + 1.0]
-    assert len(held) >= 0.9 * GROUND_TRUTH_RATE_HZ
-    assert max(person(g, "amara")["angle_from_axis_deg"] for g in held) < 5.0, "the face found was not followed"
-    assert person(truths[-1], "amara")["face_visible"]
-
-
-def test_voice_from_behind_the_face_found_stays_centred(behind):
-    end = [person(g, "amara")["angle_from_axis_deg"] for g in behind.truths() if g["stamp_s"] >= 8.0]
-    print(f"person behind, last second: within {max(end):.2f} deg of the optical axis")
-    assert len(end) >= 0.9 * GROUND_TRUTH_RATE_HZ
-    assert max(end) < 5.0
+    headings = [abs(g["robot"]["theta_deg"]) for g in truths]
+    yaws = [g["head"]["yaw_deg"] for g in truths if onset_s + 1.5 <= g["stamp_s"] <= 8.5]
+    print(f"person behind: {len(turns)} base turn commands, heading within {max(headings):.2f} deg, "
+          f"head yaw {min(yaws):.1f}..{max(yaws):.1f} deg from {onset_s + 1.5:.1f} s")
+    assert not turns and max(headings) < 0.5
+    assert min(yaws) > 35.0 and max(yaws) < 60.0
 
 
 def test_mutual_gaze_gives_success_within_half_a_second(visitor):
@@ -322,14 +304,9 @@ def test_mutual_gaze_gives_success_within_half_a_second(visitor):
 def test_no_face_switch_faster_than_min_fixation(quiet_group):
     min_fixation_s = float(CONFIG.value("minFixationTime"))
     assert min_fixation_s == pytest.approx(1.5)
-    switches = []  # (simulation time of the decision, face label), from the node's own reasons
-    previous = None
-    for t, reason in quiet_group.reasons():
-        if " wins with " in reason and "; stays" not in reason:
-            label = reason.split(" face ", 1)[1].split(" ", 1)[0]
-            if label != previous:
-                switches.append((t, label))
-                previous = label
+    # (simulation time of the decision, face label), from the node's own target_changed events
+    switches = [(t, target.split(" ", 1)[1]) for t, target, _ in quiet_group.target_changes()
+                if target.startswith("face ")]
     gaps = [b[0] - a[0] for a, b in zip(switches, switches[1:])]
     print(f"quiet group: {len(switches)} switches {[(round(t, 2), n) for t, n in switches]}; "
           f"shortest fixation {min(gaps):.3f} s")

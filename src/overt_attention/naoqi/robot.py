@@ -208,7 +208,7 @@ class NaoqiRobot:
             self.inputs.health.input_received(role, time.monotonic())
             return False
         self._raw_stamps[role] = raw_stamp
-        return self.inputs.accept(role, convert, check)
+        return self.inputs.accept(role, lambda _arrived_s: convert(), check)  # stamped by NAOqi's own times
 
     def poll_inputs(self) -> None:
         """One round of the head, odometry and perception keys: three calls in flight at once."""

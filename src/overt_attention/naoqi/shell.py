@@ -155,6 +155,18 @@ class NaoqiShell:
     def describe_inputs(self, roles: Sequence[str]) -> str:
         return ", ".join(SOURCES.get(role, role) for role in roles)
 
+    def after_step(self, now_s: float, percepts, decision: Decision) -> None:
+        pass  # no explanation topics in the NAOqi shell (yet)
+
+    def tick_traced(self) -> bool:
+        return False  # no recording in the NAOqi shell
+
+    def publish_trace(self, trace) -> None:
+        pass
+
+    def update_inputs(self, now_wall: float) -> None:
+        pass  # the camera subscription is the robot's (naoqi/robot.py)
+
     def thread_errors(self) -> int:
         return sum(t.errors for t in self.threads) + sum(t.errors for t in self.robot.threads)
 

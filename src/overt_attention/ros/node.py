@@ -25,6 +25,7 @@ from std_msgs.msg import Float32
 
 from ..config import Config
 from ..controller import AttentionController
+from ..explain import face_image_size_of
 from ..modes.base import CENTRE_POSE
 from ..motion import plan_head_move
 from ..runtime.health import HealthMonitor
@@ -33,16 +34,20 @@ from ..runtime.validation import InputValidator
 from ..types import BaseRotation, Decision
 from . import conversions as conv
 from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
+from .explainer import NodeExplainer
 from .head_client import HeadGoals
 from ..runtime.inputs import MAX_INPUT_AGE_S, InputStore
 from ..runtime.loop import EXIT_LOOP_STALLED, ControlLoop, Reporter, SupervisedThread, note_base_command  # noqa: F401
 from .logging_bridge import route_core_logging
+from .tick_trace import TickTracer, message_checksum
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
 
 NODE_NAME = "overtAttention"
 SERVICE_NAME = "/overtAttention/set_mode"
 STATUS_TOPIC = "/overtAttention/mode"
 IMAGE_BUFF_SIZE = 2**24
+#: The camera subscription is dropped when no mode has read images for this long.
+CAMERA_RELEASE_S = 2.0
 SHUTDOWN_CENTRE_TIMEOUT_S = 2.5
 #: The exit code when the ROS master was restarted under the node (roslaunch's respawn restarts it).
 EXIT_MASTER_RESTARTED = 3
@@ -53,11 +58,6 @@ MASTER_CHECK_PERIOD_S = 1.0
 INPUT_ROLES = ("JointStates", "FaceDetection", "SoundLocalization", "RobotPose", "Camera")
 #: The shared loop's and input store's messages, routed to rospy (``route_core_logging``).
 LOG = logging.getLogger("overt_attention.node")
-
-
-def _face_image_size(config: Config):
-    size = str(config.value("faceImageSize"))
-    return None if size == "camera" else tuple(int(v) for v in size.split("x"))
 
 
 class OvertAttentionNode:
@@ -87,7 +87,9 @@ class OvertAttentionNode:
         }
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (self.topic_of_role[role], MAX_INPUT_AGE_S[role]) for role in INPUT_ROLES})
-        validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
+        face_image_size = face_image_size_of(config)
+        validator = InputValidator(self.controller.envelope.head, face_image_size=face_image_size)
+        self._faces_sized_by_camera = face_image_size is None
         self.inputs = InputStore(self.topic_of_role, self.health, validator, threading.Lock(), clock=rospy.get_time,
                                  log=LOG)
         #: Set by the face and sound callbacks to wake the loop; made before the first subscription.
@@ -106,14 +108,19 @@ class OvertAttentionNode:
                       config.base_interface)
         self._status = rospy.Publisher(STATUS_TOPIC, Status, queue_size=1, latch=True)
         self._diagnostics = rospy.Publisher(DIAGNOSTICS_TOPIC, DiagnosticArray, queue_size=10)
+        self.reporter = Reporter(self)  # before the service: a request hands its log line to it
         self._service = rospy.Service(SERVICE_NAME, setMode, self._on_set_mode)
         rospy.loginfo("%s: serving %s; publishing %s at %.0f Hz and %s at 1 Hz", rospy.get_name(), SERVICE_NAME,
                       STATUS_TOPIC, config.status_rate_hz, DIAGNOSTICS_TOPIC)
         self.publish_status(force=True)
+        self.tracer = TickTracer()  # before the loop: each tick asks it whether anyone records
+        self.inputs.traced = self.tracer.wanted
         self.loop = ControlLoop(self)
-        self.reporter = Reporter(self)
+        # The explanation topics (events, gaze target, debug images on demand) beside the loop.
+        self.explainer = NodeExplainer(config, self.controller, stale_after_s=MAX_INPUT_AGE_S)
         self.threads = [SupervisedThread("control-loop", self.loop.iteration, lambda: self.stopping),
-                        SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping)]
+                        SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping),
+                        SupervisedThread("debug-images", self.explainer.render_iteration, lambda: self.stopping)]
         rospy.loginfo("%s: initialisation complete; mode disabled", rospy.get_name())
 
     def _subscribe(self, topics) -> None:
@@ -122,35 +129,68 @@ class OvertAttentionNode:
             rospy.Subscriber(topics.face_detection, face_detection_msg_file, self._on_faces, queue_size=1),
             rospy.Subscriber(topics.sound_localization, Float32, self._on_sound, queue_size=1),
             rospy.Subscriber(topics.robot_pose, Pose2D, self._on_pose, queue_size=1),
-            rospy.Subscriber(topics.camera, Image, self._on_image, queue_size=1, buff_size=IMAGE_BUFF_SIZE),
         ]
         for role in INPUT_ROLES:
-            rospy.loginfo("%s: subscribed to %s (%s), waiting for its first message",
-                          rospy.get_name(), self.topic_of_role[role], role)
+            when = " while a mode that reads images runs" if role == "Camera" else ", waiting for its first message"
+            rospy.loginfo("%s: subscribed to %s (%s)%s", rospy.get_name(), self.topic_of_role[role], role, when)
+        self._camera: Optional[rospy.Subscriber] = None
+        self._camera_unread_since: Optional[float] = None
+        self.health.input_subscribed("Camera", False)
+
+    def update_camera_subscription(self, now_wall: float) -> None:
+        """Receive camera images only while the mode in use reads them (the reporter thread calls this).
+
+        Images are the node's largest input by far (27 MB/s at 640 x 480 and 30 Hz) and only some
+        modes read them. A mode that does subscribes at once; the subscription is dropped once no
+        mode has read images for ``CAMERA_RELEASE_S`` (a quick succession of modes keeps it).
+        """
+        # Read without the tick lock (one attribute): the reporter never waits for a tick that hangs.
+        # With faceImageSize "camera" the face pixels refer to the received images' size, so a
+        # mode that reads faces needs the camera too.
+        mode = self.controller.active_mode
+        wanted = mode.reads_images or (mode.reads_faces and self._faces_sized_by_camera)
+        if wanted:
+            self._camera_unread_since = None
+            if self._camera is None:
+                self._camera = rospy.Subscriber(self.topic_of_role["Camera"], Image, self._on_image, queue_size=1,
+                                                buff_size=IMAGE_BUFF_SIZE)
+                self.health.input_subscribed("Camera", True)
+            return
+        if self._camera is None:
+            return
+        if self._camera_unread_since is None:
+            self._camera_unread_since = now_wall
+        elif now_wall - self._camera_unread_since >= CAMERA_RELEASE_S:
+            self._camera.unregister()
+            self._camera = None
+            self.health.input_subscribed("Camera", False)
+            self.inputs.forget("Camera")
 
     # -- callbacks: convert, check and store ---------------------------------------------------
     def _on_joint_state(self, msg: JointState) -> None:
-        self.inputs.accept("JointStates", lambda: conv.joint_state_from_msg(msg, rospy.get_time()),
-                           self.inputs.validator.joints)
+        self.inputs.accept("JointStates", lambda t_s: conv.joint_state_from_msg(msg, t_s),
+                           self.inputs.validator.joints, msg.header.stamp.to_sec())
 
     def _on_faces(self, msg) -> None:
         # The face message carries no time stamp: its capture time is the arrival minus the latency.
-        if self.inputs.accept("FaceDetection", lambda: conv.faces_from_msg(msg, rospy.get_time() - self._face_latency_s),
-                              self.inputs.validator.faces):
+        if self.inputs.accept("FaceDetection", lambda t_s: conv.faces_from_msg(msg, t_s - self._face_latency_s),
+                              self.inputs.validator.faces, checksum=lambda: message_checksum(msg)):
             self.percept_arrived.set()
 
     def _on_sound(self, msg: Float32) -> None:
         sign = self.config.value("soundAngleSign")
         if self.inputs.accept("SoundLocalization",
-                              lambda: conv.sound_from_msg(msg, rospy.get_time() - self._sound_latency_s, sign=sign),
-                              self.inputs.validator.sound):
+                              lambda t_s: conv.sound_from_msg(msg, t_s - self._sound_latency_s, sign=sign),
+                              self.inputs.validator.sound, checksum=lambda: message_checksum(msg)):
             self.percept_arrived.set()
 
     def _on_pose(self, msg: Pose2D) -> None:
-        self.inputs.accept("RobotPose", lambda: conv.pose_from_msg(msg, rospy.get_time()), self.inputs.validator.pose)
+        self.inputs.accept("RobotPose", lambda t_s: conv.pose_from_msg(msg, t_s), self.inputs.validator.pose,
+                           checksum=lambda: message_checksum(msg))
 
     def _on_image(self, msg: Image) -> None:
-        self.inputs.accept("Camera", lambda: conv.image_from_msg(msg, rospy.get_time()), self.inputs.validator.image)
+        self.inputs.accept("Camera", lambda t_s: conv.image_from_msg(msg, t_s), self.inputs.validator.image,
+                           msg.header.stamp.to_sec())
 
     # -- the service: answers at once ------------------------------------------------------------
     def _on_set_mode(self, request) -> "setModeResponse":
@@ -164,19 +204,19 @@ class OvertAttentionNode:
             mode = self.controller.mode.value
         finally:
             self.lock.release()
+        # The log line (0.6 ms in rospy) and the status (0.1 ms) go out from the reporter thread,
+        # woken now: the answer does not wait for them.
         if result.success:
-            rospy.loginfo("%s: set_mode(%r): %s", rospy.get_name(), request.state, result.message)
+            self.reporter.later(rospy.loginfo, "%s: set_mode(%r): %s", rospy.get_name(), request.state, result.message)
         else:
-            rospy.logerr("%s: set_mode(%r) refused: %s; the mode stays %s", rospy.get_name(), request.state,
-                         result.message, mode)
-        self.publish_status(force=True)
+            self.reporter.later(rospy.logerr, "%s: set_mode(%r) refused: %s; the mode stays %s", rospy.get_name(),
+                                request.state, result.message, mode)
+        self.reporter.wake()
         return setModeResponse(mode_set_success=1 if result.success else 0)
 
     # -- acting ----------------------------------------------------------------------------------
     def act(self, decision: Decision, now_s: float) -> None:
-        if decision.reason and self.config.verbose:
-            # The tick's own time: the log record's stamp is taken later, after the step.
-            rospy.loginfo("%s: %s [decided at %.3f s]", rospy.get_name(), decision.reason, now_s)
+        # verboseMode's per-decision lines come from the explainer (throttled), with the tick's time.
         try:
             if decision.cancel_head and decision.head is None:
                 self.head.cancel()
@@ -225,6 +265,18 @@ class OvertAttentionNode:
     def describe_inputs(self, roles) -> str:
         return ", ".join(self.topic_of_role.get(role, role) for role in roles)
 
+    def after_step(self, now_s: float, percepts, decision: Decision) -> None:
+        self.explainer.after_tick(now_s, percepts, decision, self.inputs.ages_s())
+
+    def tick_traced(self) -> bool:
+        return self.tracer.wanted()
+
+    def publish_trace(self, trace) -> None:
+        self.tracer.publish(trace)
+
+    def update_inputs(self, now_wall: float) -> None:
+        self.update_camera_subscription(now_wall)
+
     def thread_errors(self) -> int:
         return self.control_thread_errors()
 
@@ -269,6 +321,11 @@ class OvertAttentionNode:
         for thread in self.threads:
             thread.join(1.0)
         self.stop_base()
+        if self.lock.acquire(timeout=0.2):  # a hung tick may hold it: then the last events are not sent
+            try:
+                self.explainer.close(rospy.get_time())
+            finally:
+                self.lock.release()
         joints = self.inputs.latest("JointStates")
         if self.head.connected():
             goal = self.controller.envelope.enforce_head(plan_head_move(CENTRE_POSE, rospy.get_time(), joints))

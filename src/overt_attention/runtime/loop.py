@@ -18,15 +18,17 @@ health report go) comes in through :class:`Shell`; the ROS node and the NAOqi sh
 
 from __future__ import annotations
 
+import collections
 import logging
 import threading
 import time
 import traceback
-from typing import Callable, List, Optional, Protocol, Sequence
+from typing import Callable, Deque, List, Optional, Protocol, Sequence, Tuple
 
 from ..config import Config
 from ..controller import AttentionController
-from ..types import BaseRotation, Decision
+from ..offline import TracedTick
+from ..types import BaseRotation, Decision, Percepts
 from .health import Entry, HealthMonitor, Level, summary_line
 from .inputs import InputStore
 from .supervisor import TickSupervisor
@@ -96,6 +98,17 @@ class Shell(Protocol):
 
     def thread_errors(self) -> int: ...
 
+    def after_step(self, now_s: float, percepts: Percepts, decision: Decision) -> None:
+        """Within the tick, after the step (the explanation's events; cheap)."""
+
+    def tick_traced(self) -> bool:
+        """Whether someone records the tick trace (then :meth:`publish_trace` gets one per step)."""
+
+    def publish_trace(self, trace: TracedTick) -> None: ...
+
+    def update_inputs(self, now_wall: float) -> None:
+        """The reporter's period: (un)subscribe inputs nobody needs (the camera outside scanning)."""
+
 
 def note_base_command(shell: Shell, command: BaseRotation) -> None:
     """Keep the shell's record of the base, which the reporter's base watchdog reads."""
@@ -160,6 +173,7 @@ class ControlLoop:
         self.percept_arrived = shell.percept_arrived
         self._next_tick_wall = time.monotonic()
         self._last_tick_wall = -1e9
+        self._last_woken_wall = -1e9
         self._last_step_wall = -1e9
         self._last_now_s: Optional[float] = None
         self._last_wait_log_wall = -1e9
@@ -168,9 +182,12 @@ class ControlLoop:
         woken = self.percept_arrived.wait(max(0.0, self._next_tick_wall - time.monotonic()))
         if woken:
             self.percept_arrived.clear()
-            rest = MIN_WOKEN_INTERVAL_S - (time.monotonic() - self._last_tick_wall)
+            # Only against the last woken tick: a face arriving just after a timed tick is decided
+            # at once (waiting out the interval added up to 10 ms to the decision latency).
+            rest = MIN_WOKEN_INTERVAL_S - (time.monotonic() - self._last_woken_wall)
             if rest > 0:
                 time.sleep(rest)
+            self._last_woken_wall = time.monotonic()
         else:
             self._next_tick_wall = max(self._next_tick_wall + self.period_s, time.monotonic())
         if self.shell.stopping:
@@ -192,10 +209,15 @@ class ControlLoop:
             self._last_step_wall = start
             if retry:
                 controller.planner.release_head(now)  # the next gaze is planned from the measured joints
-            decision = shell.supervisor.step(shell.inputs.snapshot(), now)
+            snapshot, arrivals = shell.inputs.traced_snapshot()
+            trace = shell.supervisor.traced(now, retry, arrivals) if shell.tick_traced() else None
+            decision = shell.supervisor.step(snapshot, now)
+            shell.after_step(now, snapshot, decision)
             waiting = controller.active_mode.waiting_for
             mode = controller.mode.value
         shell.act(decision, now)
+        if trace is not None:
+            shell.publish_trace(trace)
         shell.health.tick_done(time.monotonic(), time.monotonic() - start)
         if waiting and start - self._last_wait_log_wall > WAIT_LOG_PERIOD_S:
             self._last_wait_log_wall = start
@@ -224,13 +246,33 @@ class Reporter:
         self._next_heartbeat_wall = self.started_wall + HEARTBEAT_PERIOD_S
         self._stall_handled = False
         self.stalls = 0
+        self._woken = threading.Event()
+        self._later: Deque[Tuple[Callable[..., None], tuple]] = collections.deque()
+
+    def later(self, log: Callable[..., None], *args) -> None:
+        """Log from this thread, soon: for a caller that must not wait for the shell's logging."""
+        self._later.append((log, args))
+
+    def wake(self) -> None:
+        """Publish the status (and what :meth:`later` holds) now, not at the next period."""
+        self._woken.set()
 
     def iteration(self) -> None:
-        self._next_wall = max(self._next_wall + self.period_s, time.monotonic())
-        time.sleep(max(0.0, self._next_wall - time.monotonic()))
+        woken = self._woken.wait(max(0.0, self._next_wall - time.monotonic()))
+        if woken:
+            self._woken.clear()
         if self.shell.stopping:
             return
+        self.shell.update_inputs(time.monotonic())
+        if woken:
+            self.shell.publish_status(force=True, wait_s=0.0)
+        while self._later:
+            log, args = self._later.popleft()
+            log(*args)
         now = time.monotonic()
+        if now < self._next_wall:
+            return
+        self._next_wall = max(self._next_wall + self.period_s, now)
         self.shell.publish_status(force=True, wait_s=0.0)  # a tick in progress: the last known status
         self._watch_base(now)
         self._watch_loop(now)
