@@ -55,18 +55,19 @@ def behind():
         yield run
 
 
-def test_social_turns_to_a_voice_from_behind_then_finds_and_centres_the_face(behind):
+def test_a_voice_from_behind_turns_the_head_toward_it_as_heard_and_not_the_base(behind):
+    # As over ROS (tests/ros/test_social_ros.py), D5.3's case 3: the head turns toward the voice as
+    # the two microphones hear it (45 deg: they cannot tell front from back) and stays; the base
+    # does not move for a single burst (the back search is an option, off by default).
     onset_s = 3.0  # person_behind.yaml: amara speaks from 3 s on
     truths = behind.truths
     assert not any(person(t, "amara")["face_visible"] for t in truths if t["stamp_s"] <= onset_s)
-    turns = [c for c in behind.calls("ALMotion") if c["method"] in ("moveTo", "move")]
-    assert turns, "no base command was sent\n" + behind.logs()
-    heading_deg = max(math.degrees(t["base_heading_unwrapped_rad"]) for t in truths)
-    end = [math.degrees(person(t, "amara")["angle_from_axis_rad"]) for t in truths if t["stamp_s"] >= 10.0]
-    print(f"person behind: {len(turns)} base calls (first {turns[0]['method']}{tuple(turns[0]['args'])}), "
-          f"heading up to {heading_deg:.1f} deg; after 10 s the face within {max(end):.2f} deg")
-    assert heading_deg >= 60.0
-    assert end and max(end) < 5.0, behind.logs()
+    headings = [abs(math.degrees(t["base_heading_unwrapped_rad"])) for t in truths if t["stamp_s"] <= 9.0]
+    yaws = [math.degrees(t["head"]["yaw_rad"]) for t in truths if onset_s + 1.5 <= t["stamp_s"] <= 8.5]
+    print(f"person behind: heading within {max(headings):.2f} deg up to 9 s, "
+          f"head yaw {min(yaws):.1f}..{max(yaws):.1f} deg from {onset_s + 1.5:.1f} s")
+    assert max(headings) < 0.5, behind.logs()
+    assert min(yaws) > 35.0 and max(yaws) < 60.0
 
 
 def seek(scenario: str, request: str, limit_s: float):
