@@ -122,7 +122,7 @@ def _demo(args: argparse.Namespace) -> int:
     return demo.main(output_dir=args.output)
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="overt-attention", description="Overt attention for the Pepper robot.")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -160,6 +160,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     p_demo = sub.add_parser("demo", help="start a master, the robot and the node, and drive the modes")
     p_demo.add_argument("--output", default="output", help="folder for the demo's outputs")
 
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = _parser()
     args, rest = parser.parse_known_args(argv)
     if args.command == "node":
         unknown = [a for a in rest if ":=" not in a]
@@ -168,16 +173,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _node(args, rest)
     if args.command == "standin-robot":
         return _standin_robot(args, rest)
-    if args.command == "sim":
-        return _sim(rest)
-    if args.command == "standin-naoqi":
-        return _standin_naoqi(rest)
-    if args.command == "view":
-        return _view(rest)
-    if args.command == "record":
-        return _record(rest)
-    if args.command == "replay":
-        return _replay(rest)
+    passing_on = {"sim": _sim, "standin-naoqi": _standin_naoqi, "view": _view, "record": _record, "replay": _replay}
+    if args.command in passing_on:
+        return passing_on[args.command](rest)
     if rest:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     if args.command == "check-config":

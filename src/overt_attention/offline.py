@@ -27,11 +27,11 @@ WAKING_ROLES = ("FaceDetection", "SoundLocalization")
 #: The roles of the snapshot's fields.
 SNAPSHOT_FIELDS = {"JointStates": "joints", "FaceDetection": "faces", "SoundLocalization": "sound",
                    "RobotPose": "pose", "Camera": "image"}
-#: As in the node's loop (``ros/loop.py``): with nothing to do, timer ticks run at this rate only,
+#: As in the shells' loop (``runtime/loop.py``): with nothing to do, timer ticks run at this rate only,
 #: and ticks woken by a face or sound message come at most once per ``MIN_WOKEN_INTERVAL_S``.
 IDLE_RATE_HZ = 5.0
 MIN_WOKEN_INTERVAL_S = 0.01
-#: As in the node's inputs (``ros/inputs.py``): an input older than this is left out of a snapshot.
+#: As in the shells' inputs (``runtime/inputs.py``): an input older than this is left out of a snapshot.
 MAX_INPUT_AGE_S = {"JointStates": 1.0, "FaceDetection": 2.0, "SoundLocalization": 2.0, "RobotPose": 1.0,
                    "Camera": 2.0}
 

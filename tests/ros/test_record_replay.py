@@ -178,9 +178,9 @@ def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, 
 
 
 def test_the_replay_ticks_with_the_node_s_constants():
-    """The offline runner mirrors the node's loop and inputs (it cannot import them: they are ROS)."""
+    """The offline runner mirrors the shells' loop and inputs."""
     from overt_attention import offline
-    from overt_attention.ros import inputs, loop
+    from overt_attention.runtime import inputs, loop
 
     assert offline.MIN_WOKEN_INTERVAL_S == loop.MIN_WOKEN_INTERVAL_S
     assert offline.IDLE_RATE_HZ == loop.IDLE_RATE_HZ
