@@ -1,5 +1,5 @@
-"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``sim``, ``demo``,
-``view``, ``record``, ``replay``."""
+"""The ``overt-attention`` command: ``node``, ``naoqi``, ``check-config``, ``standin-robot``,
+``standin-naoqi``, ``sim``, ``demo``, ``view``, ``record``, ``replay``."""
 
 from __future__ import annotations
 
@@ -66,6 +66,38 @@ def _sim(rest: List[str]) -> int:
     return sim_node.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
 
 
+def _naoqi(args: argparse.Namespace) -> int:
+    from .naoqi import QiMissingError, require_qi
+
+    try:
+        require_qi()
+    except QiMissingError as error:
+        print(f"overt-attention naoqi: {error}", file=sys.stderr)
+        return 1
+    from .naoqi.robot import NaoqiSettings
+    from .naoqi import shell
+
+    width, _, height = args.resolution.partition("x")
+    try:
+        size = (int(width), int(height))
+    except ValueError:
+        print(f"overt-attention naoqi: --resolution must be WxH (e.g. 320x240); got {args.resolution!r}", file=sys.stderr)
+        return 1
+    settings = NaoqiSettings(url=args.url, listen=args.listen, width_px=size[0], height_px=size[1], head_command=args.head_command)
+    return shell.main(args.config, settings)
+
+
+def _standin_naoqi(rest: List[str]) -> int:
+    from .naoqi import QiMissingError, require_qi
+
+    try:
+        require_qi()
+    except QiMissingError as error:
+        print(f"overt-attention standin-naoqi: {error}", file=sys.stderr)
+        return 1
+    from .naoqi import standin_naoqi
+
+    return standin_naoqi.main(rest)
 def _view(rest: List[str]) -> int:
     from .ros import live_view
 
@@ -90,12 +122,25 @@ def _demo(args: argparse.Namespace) -> int:
     return demo.main(output_dir=args.output)
 
 
-def main(argv: Optional[List[str]] = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="overt-attention", description="Overt attention for the Pepper robot.")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p_node = sub.add_parser("node", help="run the overtAttention ROS node")
     p_node.add_argument("--config", help="configuration file (default: the package's config/overtAttentionConfiguration.ini)")
+
+    p_naoqi = sub.add_parser("naoqi", help="run overt attention on a NAOqi robot, without ROS (needs qi)")
+    p_naoqi.add_argument("--url", default="tcp://127.0.0.1:9559", help="the robot's NAOqi endpoint, tcp://ROBOT:9559")
+    p_naoqi.add_argument("--config", help="configuration file (default: the package's config/overtAttentionConfiguration.ini)")
+    p_naoqi.add_argument("--listen", default="tcp://127.0.0.1:0",
+                         help="where this process serves OvertAttention to the robot's clients: the default when it "
+                              "runs on the robot; tcp://ADDRESS:0 with an address the robot reaches when it runs elsewhere")
+    p_naoqi.add_argument("--resolution", default="320x240", help="top camera resolution WxH (an ALVideoDevice size)")
+    p_naoqi.add_argument("--head-command", default="interpolation", choices=("interpolation", "stream"),
+                         help="head trajectories as ALMotion.angleInterpolation calls, or streamed with setAngles")
+
+    sub.add_parser("standin-naoqi", help="run a stand-in NAOqi robot driven by the simulator (for tests)",
+                   add_help=False)
 
     p_check = sub.add_parser("check-config", help="validate a configuration file without ROS")
     p_check.add_argument("file")
@@ -115,6 +160,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     p_demo = sub.add_parser("demo", help="start a master, the robot and the node, and drive the modes")
     p_demo.add_argument("--output", default="output", help="folder for the demo's outputs")
 
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = _parser()
     args, rest = parser.parse_known_args(argv)
     if args.command == "node":
         unknown = [a for a in rest if ":=" not in a]
@@ -123,18 +173,15 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _node(args, rest)
     if args.command == "standin-robot":
         return _standin_robot(args, rest)
-    if args.command == "sim":
-        return _sim(rest)
-    if args.command == "view":
-        return _view(rest)
-    if args.command == "record":
-        return _record(rest)
-    if args.command == "replay":
-        return _replay(rest)
+    passing_on = {"sim": _sim, "standin-naoqi": _standin_naoqi, "view": _view, "record": _record, "replay": _replay}
+    if args.command in passing_on:
+        return passing_on[args.command](rest)
     if rest:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     if args.command == "check-config":
         return _check_config(args)
+    if args.command == "naoqi":
+        return _naoqi(args)
     return _demo(args)
 
 

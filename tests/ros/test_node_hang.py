@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from overt_attention.ros.loop import BASE_COMMAND_TIMEOUT_S, EXIT_LOOP_STALLED, STALL_EXIT_S
+from overt_attention.runtime.loop import BASE_COMMAND_TIMEOUT_S, EXIT_LOOP_STALLED, STALL_EXIT_S
 
 from conftest import REPO, VENV_BIN, Process, TopicWatcher, wait_until
 from test_node_faults import TOPICS, Inputs, faulty_server, goal_lines, set_mode_proxy

@@ -8,6 +8,7 @@ what it decides sent. The service answers at once. Nothing in the loop waits for
 
 from __future__ import annotations
 
+import logging
 import signal
 import sys
 import threading
@@ -35,10 +36,10 @@ from . import conversions as conv
 from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
 from .explainer import NodeExplainer
 from .head_client import HeadGoals
-from .inputs import MAX_INPUT_AGE_S, InputStore
-from .tick_trace import TickTracer, message_checksum
+from ..runtime.inputs import MAX_INPUT_AGE_S, InputStore
+from ..runtime.loop import EXIT_LOOP_STALLED, ControlLoop, Reporter, SupervisedThread, note_base_command  # noqa: F401
 from .logging_bridge import route_core_logging
-from .loop import ControlLoop, Reporter, SupervisedThread
+from .tick_trace import TickTracer, message_checksum
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
 
 NODE_NAME = "overtAttention"
@@ -55,6 +56,8 @@ LOCK_WAIT_S = 0.25
 MASTER_CHECK_PERIOD_S = 1.0
 
 INPUT_ROLES = ("JointStates", "FaceDetection", "SoundLocalization", "RobotPose", "Camera")
+#: The shared loop's and input store's messages, routed to rospy (``route_core_logging``).
+LOG = logging.getLogger("overt_attention.node")
 
 
 class OvertAttentionNode:
@@ -87,7 +90,8 @@ class OvertAttentionNode:
         face_image_size = face_image_size_of(config)
         validator = InputValidator(self.controller.envelope.head, face_image_size=face_image_size)
         self._faces_sized_by_camera = face_image_size is None
-        self.inputs = InputStore(self.topic_of_role, self.health, validator, threading.Lock())
+        self.inputs = InputStore(self.topic_of_role, self.health, validator, threading.Lock(), clock=rospy.get_time,
+                                 log=LOG)
         #: Set by the face and sound callbacks to wake the loop; made before the first subscription.
         self.percept_arrived = threading.Event()
         self._face_latency_s = float(config.value("faceDetectionLatency"))
@@ -226,12 +230,7 @@ class OvertAttentionNode:
             raise
 
     def publish_base(self, command: BaseRotation) -> None:
-        now = time.monotonic()
-        self.base_last_command_wall = now
-        if command.stop:
-            self.base_moving_since_wall = None
-        elif self.base_moving_since_wall is None:
-            self.base_moving_since_wall = now
+        note_base_command(self, command)
         try:
             self._wheels.publish(conv.base_to_twist(command))
         except rospy.ROSException:
@@ -250,6 +249,39 @@ class OvertAttentionNode:
 
     def control_thread_errors(self) -> int:
         return sum(thread.errors for thread in self.threads)
+
+    # -- what the shared loop asks of the shell (runtime.loop.Shell) -------------------------------
+    clock_name = "ROS clock"
+
+    def now(self) -> float:
+        return rospy.get_time()
+
+    def retry_due(self, now_s: float) -> bool:
+        return self.head.retry_due(now_s)
+
+    def head_description(self) -> str:
+        return self.head.describe()
+
+    def describe_inputs(self, roles) -> str:
+        return ", ".join(self.topic_of_role.get(role, role) for role in roles)
+
+    def after_step(self, now_s: float, percepts, decision: Decision) -> None:
+        self.explainer.after_tick(now_s, percepts, decision, self.inputs.ages_s())
+
+    def tick_traced(self) -> bool:
+        return self.tracer.wanted()
+
+    def publish_trace(self, trace) -> None:
+        self.tracer.publish(trace)
+
+    def update_inputs(self, now_wall: float) -> None:
+        self.update_camera_subscription(now_wall)
+
+    def thread_errors(self) -> int:
+        return self.control_thread_errors()
+
+    def publish_health(self, entries) -> None:
+        self.publish_diagnostics(entries)
 
     # -- status and diagnostics ------------------------------------------------------------------
     def publish_status(self, force: bool = False, wait_s: float = LOCK_WAIT_S) -> None:
