@@ -7,7 +7,7 @@ next to it as a ratio; the target is a ``setMode`` answer in ≤ 20 ms (median a
 percentile). A missed target is reported, not fatal. It also reports the shell's CPU in disabled
 mode: its reader threads poll the robot at 50 Hz and the camera at 10 Hz whatever the mode.
 
-Run: ``.venv/bin/python bench/bench_naoqi.py``
+Run: ``.venv/bin/python bench/bench_naoqi.py [--quick] [--json-out FILE]`` (or in ``make bench``)
 """
 
 from __future__ import annotations
@@ -21,9 +21,11 @@ import tempfile
 import textwrap
 import time
 from pathlib import Path
+from typing import List
 
 import numpy as np
 import qi
+from _harness import Row, cli  # the bench folder is on sys.path
 
 REPO = Path(__file__).resolve().parents[1]
 VENV_BIN = REPO / ".venv" / "bin"
@@ -81,7 +83,8 @@ def latencies_ms(service, requests) -> np.ndarray:
     return np.array(out)
 
 
-def main() -> int:
+def measure(calls: int, idle_s: float):
+    """(setMode latencies of the baseline and of the shell in ms, the shell's idle CPU in % of a core)."""
     log_dir = Path(tempfile.mkdtemp(prefix="bench-naoqi-"))
     processes = []
     session = qi.Session()
@@ -97,9 +100,9 @@ def main() -> int:
         wait_for(lambda: {"OvertAttention", "Baseline"} <= {s["name"] for s in session.services()}, 60, "the services")
         time.sleep(2.0)
         cpu0, wall0 = cpu_seconds(shell.pid), time.monotonic()
-        time.sleep(IDLE_SECONDS)
+        time.sleep(idle_s)
         idle_percent = 100.0 * (cpu_seconds(shell.pid) - cpu0) / (time.monotonic() - wall0)
-        requests = [("disabled", 0.0, 0.0, 0.0), ("location", 2.0, 0.5, 1.2), ("nonsense", 0.0, 0.0, 0.0)] * (CALLS // 3)
+        requests = [("disabled", 0.0, 0.0, 0.0), ("location", 2.0, 0.5, 1.2), ("nonsense", 0.0, 0.0, 0.0)] * (calls // 3)
         baseline = latencies_ms(session.service("Baseline"), requests)
         node = latencies_ms(session.service("OvertAttention"), requests)
     finally:
@@ -111,18 +114,20 @@ def main() -> int:
                     process.wait(15)
                 except subprocess.TimeoutExpired:
                     os.killpg(process.pid, signal.SIGKILL)
-    missed = []
-    for name, values in (("baseline", baseline), ("OvertAttention", node)):
-        print(f"setMode {name:15s} median {np.median(values):6.2f} ms, p95 {np.percentile(values, 95):6.2f} ms, "
-              f"max {values.max():6.2f} ms ({len(values)} calls)")
-    ratio = np.median(node) / np.median(baseline)
-    print(f"setMode median ratio shell / baseline: {ratio:.2f}")
-    print(f"disabled mode CPU of the shell: {idle_percent:.1f} % of one core over {IDLE_SECONDS:.0f} s")
-    if np.median(node) > TARGET_MS or np.percentile(node, 95) > TARGET_MS:
-        missed.append(f"setMode above {TARGET_MS} ms")
-    print("targets met" if not missed else "MISSED: " + "; ".join(missed))
-    return 0
+    return baseline, node, idle_percent
+
+
+def run(quick: bool) -> List[Row]:
+    baseline, node, idle_percent = measure(30 if quick else CALLS, 2.0 if quick else IDLE_SECONDS)
+    label = "do-nothing qi service"
+    return [
+        Row("naoqi", "setMode median", float(np.median(node)), "ms", float(np.median(baseline)), label,
+            target_max=TARGET_MS),
+        Row("naoqi", "setMode p95", float(np.percentile(node, 95)), "ms", float(np.percentile(baseline, 95)), label,
+            target_max=TARGET_MS),
+        Row("naoqi", "CPU, disabled mode (polls the robot at 50 Hz)", idle_percent, "% core"),
+    ]
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)

@@ -9,6 +9,7 @@ role's messages (a camera at 30 Hz: about 90 frames), so a long recording needs 
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Deque, Dict, Iterator, Optional, Tuple, Union
@@ -19,6 +20,9 @@ from .tick_trace import TICKS_TOPIC, message_checksum, trace_from_msg
 #: A traced tick is resolved once the bag has passed its time by this much (the recorder may receive
 #: an input after the trace of the tick that used it).
 LOOKAHEAD_S = 0.5
+#: A message the node received this soon after the recording's first of its role, or before it,
+#: may be one the recorder never got (it was still subscribing).
+EARLY_MARGIN_S = 0.1
 #: Messages held per role: the oldest input a snapshot holds (2 s), the look-ahead, and a margin.
 WINDOW_S = max(MAX_INPUT_AGE_S.values()) + LOOKAHEAD_S + 0.5
 
@@ -31,18 +35,21 @@ class MatchReport:
     ticks: int = 0
     inputs: int = 0
     identified: int = 0  # by the header stamp or the checksum the node traced
+    before_recording: int = 0  # arrived at the node before the recorder received anything of its role
     unmatched: int = 0
     worst_offset_s: Dict[str, float] = field(default_factory=dict)
 
-    def matched(self, role: str, offset_s: float, identified: bool) -> None:
+    def matched(self, role: str, offset_s: float, identified: bool, before_recording: bool = False) -> None:
         self.inputs += 1
         self.identified += identified
+        self.before_recording += before_recording and not identified
         self.worst_offset_s[role] = max(self.worst_offset_s.get(role, 0.0), offset_s)
 
     def describe(self) -> str:
         offsets = ", ".join(f"{role} {offset_s * 1000:.1f}" for role, offset_s in sorted(self.worst_offset_s.items()))
         return (f"{self.ticks} traced ticks; {self.inputs} inputs matched to recorded messages "
-                f"({self.identified} by header stamp or checksum), {self.unmatched} not found; "
+                f"({self.identified} by header stamp or checksum, {self.before_recording} that arrived before "
+                f"the recording began by the nearest), {self.unmatched} not found; "
                 f"largest arrival offsets (ms): {offsets or '-'}")
 
 
@@ -62,16 +69,18 @@ def traced_ticks(bag, converter, report: Optional[MatchReport] = None, *, camera
     windows: Dict[str, Deque[Tuple[float, object, Optional[int]]]] = {role: deque() for role in converter.roles.values()}
     pending: Deque[Tuple[float, object]] = deque()  # (time, a traced tick or a camera message), in time order
     cache: Dict[str, Tuple[float, object]] = {}
+    first_s: Dict[str, float] = {}  # role -> the first recorded message's time
     topics = list(converter.roles) + [TICKS_TOPIC]
     for topic, msg, stamp in bag.read_messages(topics=topics):
         t_s = stamp.to_sec()
         while pending and pending[0][0] + LOOKAHEAD_S <= t_s:
-            yield _resolved(pending.popleft()[1], windows, converter, cache, report)
+            yield _resolved(pending.popleft()[1], windows, converter, cache, report, first_s)
         if topic == TICKS_TOPIC:
             tick = trace_from_msg(msg)
             pending.append((tick.now_s, tick))
             continue
         role = converter.roles[topic]
+        first_s.setdefault(role, t_s)
         window = windows[role]
         window.append((t_s, msg, None if hasattr(msg, "header") else message_checksum(msg)))
         while window and window[0][0] < t_s - WINDOW_S:
@@ -79,10 +88,10 @@ def traced_ticks(bag, converter, report: Optional[MatchReport] = None, *, camera
         if camera_frames and role == "Camera":
             pending.append((t_s, (role, t_s, msg)))
     while pending:
-        yield _resolved(pending.popleft()[1], windows, converter, cache, report)
+        yield _resolved(pending.popleft()[1], windows, converter, cache, report, first_s)
 
 
-def _resolved(tick, windows, converter, cache, report: MatchReport):
+def _resolved(tick, windows, converter, cache, report: MatchReport, first_s: Dict[str, float]):
     if not isinstance(tick, TracedTick):  # a camera message for the video
         role, t_s, msg = tick
         return Arrival(t_s, role, converter.value_at(role, msg, t_s))
@@ -98,7 +107,9 @@ def _resolved(tick, windows, converter, cache, report: MatchReport):
             continue
         (recorded_s, msg, _), identified = _match(window, arrived_s, tick.header_stamps_s.get(role),
                                                   tick.checksums.get(role))
-        report.matched(role, abs(recorded_s - arrived_s), identified)
+        # The node may hold a message it received before the recorder had subscribed.
+        early = arrived_s < first_s.get(role, math.inf) + EARLY_MARGIN_S
+        report.matched(role, abs(recorded_s - arrived_s), identified, early)
         values[role] = converter.value_at(role, msg, arrived_s)
         cache[role] = (arrived_s, values[role])
     return tick, values
