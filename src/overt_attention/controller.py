@@ -22,7 +22,7 @@ from .motion import GazeMotionPlanner, MotionConfig, MotionView, motion_config_f
 from .motion_metrics import ShiftRecorder
 from .pose_history import PoseHistory
 from .safety import SafetyEnvelope
-from .types import BaseRotation, Decision, ModeName, ModeStatus, Percepts
+from .types import Decision, ModeName, ModeStatus, Percepts
 
 LOGGER = logging.getLogger(__name__)
 
@@ -55,8 +55,8 @@ class AttentionController:
     """Owns the active mode and the gaze motion layer; turns percepts into safe decisions, tick by tick.
 
     Modes say where to look (``Decision.gaze``); the one :class:`~overt_attention.motion.GazeMotionPlanner`
-    here turns that into a smooth head trajectory and, beyond the realignment threshold, a base
-    turn with the head counter-rotating. The returned decision carries what the shell sends:
+    here turns that into a smooth head trajectory and, beyond the realignment threshold or for a
+    scheduled request that asks for one (seeking), a base turn with the head counter-rotating. The returned decision carries what the shell sends:
     ``head`` (the trajectory), ``base`` (the base command of this tick) and ``cancel_head``.
     """
 
@@ -154,11 +154,10 @@ class AttentionController:
         if percepts.pose is not None:
             self.context.history.add_pose(percepts.pose)
         switched = False
-        left_moving: Optional[BaseRotation] = None
         if self._pending is not None:
             request, self._pending = self._pending, None
             if request.mode is not self._active.name:
-                left_moving = self._active.exit(now_s)  # a stop when the old mode drove the base itself
+                self._active.exit(now_s)
             self.planner.cancel(now_s, keep_cooldown=False)  # pre-empt: the head holds, a base turn stops
             if self._verbose:
                 self._log_shift(self._shifts.finish(interrupted=True))
@@ -167,8 +166,6 @@ class AttentionController:
             self._active.enter(now_s, request)
             switched = True
         decision = self._active.step(percepts, now_s)
-        if left_moving is not None and decision.base is None:
-            decision = replace(decision, base=left_moving)
         decision = self._move(decision, now_s, cancel_head=switched)
         decision = self._make_safe(decision)
         self._status = decision.status
@@ -178,24 +175,23 @@ class AttentionController:
 
     def _move(self, decision: Decision, now_s: float, *, cancel_head: bool) -> Decision:
         """Turn the mode's gaze request into this tick's head trajectory and base command."""
-        head = decision.head
-        base = decision.base
+        if decision.head is not None or decision.base is not None:
+            LOGGER.error("the %s mode set a raw head or base command; only the motion layer does", self._active.name.value)
+        head = None
         reason = decision.reason
-        if base is not None:
-            if self.planner.release_base(now_s):
-                cancel_head = True
-        if decision.cancel_head and head is None and decision.gaze is None:
+        request = decision.gaze
+        if decision.cancel_head and request is None:
             self.planner.cancel(now_s)  # the mode pre-empts the running goal itself
-        if head is not None:
-            self.planner.release_head(now_s)
-            if self._verbose:
-                self._log_shift(self._shifts.finish(interrupted=True))
-        elif decision.gaze is not None:
-            request = decision.gaze
-            head = self.planner.retarget(
-                request.pose, now_s, allow_base=request.allow_base, duration_s=request.duration_s,
-                dead_zone_deg=self._active.gaze_dead_zone_deg,
-            )
+        elif request is not None:
+            if request.stop_base:
+                self.planner.stop_base(now_s)
+            if request.scheduled:
+                head = self.planner.schedule(request, now_s)
+            else:
+                head = self.planner.retarget(
+                    request.pose, now_s, allow_base=request.allow_base, duration_s=request.duration_s,
+                    dead_zone_deg=self._active.gaze_dead_zone_deg,
+                )
             if head is not None:
                 motion = self.planner.last_reason
                 reason = f"{reason}; {motion}" if reason else motion
@@ -203,8 +199,7 @@ class AttentionController:
                     final = head.final
                     self._log_shift(self._shifts.start(now_s, final.pitch_rad, final.yaw_rad,
                                                        head.start_s + head.duration_s))
-        if base is None:
-            base = self.planner.base_command(now_s)
+        base = self.planner.base_command(now_s)
         return replace(decision, head=head, base=base, cancel_head=cancel_head and head is None or decision.cancel_head,
                        reason=reason)
 

@@ -218,21 +218,32 @@ class GazeRequest:
     ``allow_base``: the motion layer may turn the base when the yaw is beyond the realignment
     threshold (the head counter-rotating so the gaze stays on the target). ``duration_s``
     overrides the amplitude law for this shift (e.g. a slow, calm centring).
+
+    A *scheduled* request (``scheduled=True``, seeking's sweep) is executed as given: no dead
+    zone, no oscillation guard, no realignment of the motion layer's own. Its ``pose`` is relative
+    to the base once the running (or requested) base turn has ended. ``base_turn_rad`` starts a
+    base turn by that angle now; ``stop_base`` sends one stop to the base first (any request); ``stabilise`` lets the head counter-rotate during a turn so the
+    gaze arrives before the turn ends (if the head stays in its range), else the head moves with
+    the base. When the gaze arrives is reported back through ``MotionView.arrival_s``.
     """
 
     pose: HeadPose
     allow_base: bool = True
     duration_s: Optional[float] = None
+    scheduled: bool = False
+    base_turn_rad: Optional[float] = None
+    stop_base: bool = False
+    stabilise: bool = True
 
 
 @dataclass(frozen=True)
 class Decision:
     """What the core wants done this tick, and why.
 
-    ``gaze`` is a new gaze target for the motion layer (``None``: keep going where it goes);
-    ``head`` an explicit head goal, for the rare mode that plans its own trajectory;
-    ``cancel_head`` pre-empts the running goal without a new one; ``base`` an explicit base
-    command; ``reason`` a human-readable explanation.
+    A mode fills ``status``, ``gaze`` (a new gaze target for the motion layer; ``None``: keep
+    going where it goes), ``cancel_head`` (stop the running motion without a new one) and
+    ``reason`` (a human-readable explanation). ``head`` (the head goal) and ``base`` (this tick's
+    base command) are filled by the controller's motion layer only; a mode never sets them.
     """
 
     status: ModeStatus

@@ -289,8 +289,8 @@ def test_mode_entry_with_nothing_to_move_cancels_the_running_goal():
     assert abs(decision.head.points[0].yaw_rad - loop.samples[-1][1].yaw_rad) < math.radians(2.0)
 
 
-class ExplicitMode(Mode):
-    """A test-only mode that plans its own head goal once, then a gaze request."""
+class RawCommandMode(Mode):
+    """A test-only mode that tries to send a raw head goal and base command, then a gaze request."""
 
     name = ModeName.SOCIAL
 
@@ -307,18 +307,19 @@ class ExplicitMode(Mode):
         return Decision(ModeStatus.DEFAULT)
 
 
-def test_explicit_head_and_base_pass_through_and_the_planner_resyncs():
-    controller = make(mode_table={**MODE_TABLE, ModeName.SOCIAL: ExplicitMode})
+def test_a_modes_raw_head_and_base_commands_are_not_sent(caplog):
+    controller = make(mode_table={**MODE_TABLE, ModeName.SOCIAL: RawCommandMode})
     loop = Loop(controller, head=HeadPose(-0.2, 0.0))
     loop.tick()
     loop.run(0.6)
     assert controller.set_mode("social").success
     first = loop.tick()
-    assert first.head.final == HeadPose(-0.2, 0.5) and first.base.angle_rad == pytest.approx(0.3)
+    switch_s = loop.decisions[-1][0]
+    assert first.head is None and first.base is None  # only the motion layer moves the robot
+    assert "raw head or base command" in caplog.text
     loop.run(2.0)                                      # 60th mode tick: the gaze request
-    shift = next(d.head for t, d in loop.decisions if t > first.head.start_s and d.head is not None)
-    # the planner starts from the measured joints (0.5 rad), not from its own stale plan
-    assert shift.points[0].yaw_rad == pytest.approx(0.5, abs=1e-3)
+    shift = next(d.head for t, d in loop.decisions if t > switch_s and d.head is not None)
+    assert shift.points[0].yaw_rad == pytest.approx(0.0, abs=1e-3)  # from where the head is
     assert shift.final.yaw_rad == pytest.approx(0.2, abs=1e-9)
 
 

@@ -286,13 +286,18 @@ def test_a_new_mode_pre_empts_a_turn_and_the_base_stops(interface):
     assert not rig.base.is_moving()
 
 
-def test_exit_during_a_turn_returns_a_stop_and_after_it_nothing():
+def test_a_switch_during_a_turn_sends_one_stop_and_after_it_nothing():
     rig = Rig(baseInterface="velocity")
     rig.seek()
     rig.run(6.6)
-    mode = rig.mode
-    assert mode.exit(rig.now_s).stop
-    assert mode.exit(rig.now_s) is None
+    assert rig.controller.planner.base_active(rig.now_s)  # the first turn is under way
+    assert rig.controller.set_mode("disabled").success
+    switch_s = rig.now_s + DT_S
+    rig.run(1.0)
+    after = [d.base for t, d in rig.decisions if t >= switch_s - 1e-9 and d.base is not None]
+    assert after and after[0].stop  # the switch tick stops the base
+    assert all(cmd.stop for cmd in after)  # and no velocity command follows
+    assert not rig.base.is_moving()
 
 
 def test_seeking_again_restarts_from_the_first_yaw():

@@ -1,8 +1,10 @@
 """Seeking's follow after success while the base is still turning: the base turn is taken out once.
 
 The face message was captured during the turn, before the tick that reads it; the person stands
-still in the world. Where the head must end (relative to the base when the turn is over) is
-worked out here from the person's world bearing and the turn's end heading, not from ``targets``.
+still in the world. The turn is the motion layer's (a scheduled request of the search); the
+mode's gaze request goes to the same planner, as the controller sends it. Where the head must end
+(relative to the base when the turn is over) is worked out here from the person's world bearing
+and the turn's end heading, not from ``targets``.
 """
 
 from __future__ import annotations
@@ -17,7 +19,9 @@ from overt_attention.geometry import CAMERAS, CameraModel, wrap_angle_rad
 from overt_attention.modes.base import ModeRequest
 from overt_attention.modes.seeking import SeekingMode, SeekState
 from overt_attention.motion import BaseTurnPlan, motion_config_from
-from overt_attention.types import Face, FaceFrame, JointStateSample, ModeName, Percepts, RobotPose
+from overt_attention.types import (
+    Face, FaceFrame, GazeRequest, HeadPose, JointStateSample, ModeName, Percepts, RobotPose,
+)
 
 FAR_M = 60.0  # far enough that the camera's offset from the head axes changes the yaw by < 0.1 deg
 START_HEADING_RAD = math.radians(10.0)
@@ -26,11 +30,18 @@ LEVEL_PITCH_RAD = 0.0  # the camera axis level: a pixel column's angle is its be
 
 def _setup(turn_deg: float):
     config = load_config(DEFAULT_CONFIG_PATH)
-    context = AttentionController(config).context
+    controller = AttentionController(config)
+    context = controller.context
     mode = SeekingMode(context)
     mode.enter(0.0, ModeRequest(ModeName.SEEKING))
-    turn = BaseTurnPlan.within(0.0, math.radians(turn_deg), context.envelope.base, motion_config_from(config))
-    return config, context, mode, turn
+    planner = controller.planner
+    planner.observe_joints(JointStateSample(0.0, LEVEL_PITCH_RAD, 0.0))
+    planner.schedule(GazeRequest(HeadPose(LEVEL_PITCH_RAD, 0.0), scheduled=True, base_turn_rad=math.radians(turn_deg)),
+                     0.0)
+    turn = planner.base_plan
+    expected = BaseTurnPlan.within(0.0, math.radians(turn_deg), context.envelope.base, motion_config_from(config))
+    assert turn.end_s == pytest.approx(expected.end_s)
+    return config, controller, mode, turn
 
 
 def _heading(turn: BaseTurnPlan, t_s: float) -> float:
@@ -38,7 +49,8 @@ def _heading(turn: BaseTurnPlan, t_s: float) -> float:
 
 
 def _follow_goal_yaw(bearing_deg: float, capture_s: float, now_s: float, turn_deg: float = 60.0) -> float:
-    config, context, mode, turn = _setup(turn_deg)
+    config, controller, mode, turn = _setup(turn_deg)
+    context = controller.context
     assert capture_s < now_s < turn.end_s  # the base is still turning when the message is read
     t = 0.0
     while t <= now_s + 1e-9:  # joints and poses recorded along the turn, as the shell would
@@ -46,7 +58,7 @@ def _follow_goal_yaw(bearing_deg: float, capture_s: float, now_s: float, turn_de
         context.history.add_pose(RobotPose(t, 0.0, 0.0, _heading(turn, t)))
         t = round(t + 0.02, 9)
     # The mode has found the person and the turn of its last sweep is under way.
-    mode._state, mode._found_label, mode._turn = SeekState.FOUND, "v", turn
+    mode._state, mode._found_label = SeekState.FOUND, "v"
     camera = CAMERAS[config.camera]
     model = CameraModel.for_camera(camera, camera.nominal_width_px, camera.nominal_height_px)
     relative = wrap_angle_rad(math.radians(bearing_deg) - _heading(turn, capture_s))  # head yaw 0 at capture
@@ -55,8 +67,12 @@ def _follow_goal_yaw(bearing_deg: float, capture_s: float, now_s: float, turn_de
     percepts = Percepts(joints=JointStateSample(now_s, LEVEL_PITCH_RAD, 0.0),
                         pose=RobotPose(now_s, 0.0, 0.0, _heading(turn, now_s)), faces=frame)
     decision = mode.step(percepts, now_s)
-    assert decision.head is not None, decision.reason
-    return decision.head.final.yaw_rad, turn
+    assert decision.gaze is not None and not decision.gaze.scheduled, decision.reason
+    head = controller.planner.retarget(decision.gaze.pose, now_s, allow_base=decision.gaze.allow_base,
+                                       dead_zone_deg=mode.gaze_dead_zone_deg)
+    assert head is not None, controller.planner.last_reason
+    assert controller.planner.base_active(now_s)  # the search's turn goes on
+    return head.final.yaw_rad, turn
 
 
 @pytest.mark.parametrize("capture_s, now_s", [(0.8, 1.0), (0.5, 1.2), (1.0, 1.05)])

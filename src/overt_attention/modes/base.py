@@ -23,7 +23,7 @@ from ..geometry import CameraModel, CameraSpec
 from ..motion import MotionView
 from ..pose_history import PoseHistory
 from ..safety import SafetyEnvelope
-from ..types import BaseRotation, Decision, HeadPose, ModeName, ModeStatus, Percepts
+from ..types import Decision, HeadPose, ModeName, ModeStatus, Percepts
 
 #: Where the head rests: centred, slightly up (the original node's home pose).
 CENTRE_POSE = HeadPose(pitch_rad=-0.2, yaw_rad=0.0)
@@ -88,11 +88,10 @@ class Mode(abc.ABC):
     def step(self, percepts: Percepts, now_s: float) -> Decision:
         """Decide what to do this tick; never blocks."""
 
-    def exit(self, now_s: float) -> Optional[BaseRotation]:
+    def exit(self, now_s: float) -> None:
         """Release what the mode holds; the default has nothing to release.
 
-        A mode that drove the base itself (explicit ``Decision.base``) returns the command that
-        leaves nothing moving (a stop); the controller sends it on the switch tick.
+        The motion the mode asked for is the motion layer's: the controller stops it on a switch.
         """
 
     @property

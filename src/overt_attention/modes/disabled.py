@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..types import BaseRotation, Decision, GazeRequest, ModeName, ModeStatus, Percepts
+from ..types import Decision, GazeRequest, ModeName, ModeStatus, Percepts
 from .base import CENTRE_POSE, Mode, ModeRequest
 
 
@@ -30,8 +30,7 @@ class DisabledMode(Mode):
         self._centred = True
         return Decision(
             ModeStatus.IDLE,
-            gaze=GazeRequest(CENTRE_POSE, allow_base=False),
-            base=BaseRotation(stop=True),
+            gaze=GazeRequest(CENTRE_POSE, allow_base=False, stop_base=True),
             reason="disabled: centring the head and stopping the base",
         )
 

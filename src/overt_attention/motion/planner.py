@@ -12,67 +12,17 @@ import numpy as np
 
 from ..geometry import wrap_angle_rad as _wrap
 from ..safety import PEPPER_BASE_LIMITS, PEPPER_HEAD_LIMITS, BaseLimits, HeadLimits
-from ..types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
+from ..types import BaseRotation, GazeRequest, HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
 from .base_turn import BaseTurnPlan
-from .duration import _Motion, clamp_head_states, sample_head_trajectory, shift_duration_s
+from .duration import sample_head_trajectory, shift_duration_s
+from .gaze_plan import GazePlan, plan_scheduled_shift
 from .settings import MotionConfig
-from .trajectory import PITCH, YAW, ArrayLike, MinJerkTrajectory
+from .trajectory import PITCH, YAW, MinJerkTrajectory
 
 LOGGER = logging.getLogger(__name__)
 
 #: How many base-turn start times the planner keeps (for tests and the log; bounded in a long run).
 TURN_STARTS_KEPT = 64
-
-
-class _GazePlan(_Motion):
-    """A gaze quintic in the frame of the base at ``gaze.start_s``, minus the base's turn since then.
-
-    head(t) = gaze(t) − [0, φ(t) − φ(t0)], with φ the planned base heading: the gaze (base heading
-    + head yaw) follows the quintic whatever the base does, and the head ends at the gaze goal
-    minus the rest of the turn.
-    """
-
-    def __init__(self, gaze: MinJerkTrajectory, base: Optional[BaseTurnPlan], limits: HeadLimits):
-        self.gaze = gaze
-        self.base = base
-        self.limits = limits
-        self.start_s = gaze.start_s
-        self._phi0 = base.heading_at(gaze.start_s)[0] if base is not None else 0.0
-        self.end_s = max(gaze.end_s, base.end_s) if base is not None else gaze.end_s
-
-    def at(self, t_s: ArrayLike):
-        t = np.atleast_1d(np.asarray(t_s, dtype=float))
-        q, qd, qdd = (np.array(x) for x in self.gaze.at(t))
-        if self.base is not None:
-            phi, phid, phidd = self.base.heading_at(t)
-            q[:, YAW] -= phi - self._phi0
-            qd[:, YAW] -= phid
-            qdd[:, YAW] -= phidd
-        return q, qd, qdd
-
-    def state(self, t_s: float) -> TrajectoryPoint:
-        q, qd, qdd = clamp_head_states(*self.at(t_s), self.limits)
-        return TrajectoryPoint(0.0, float(q[0, PITCH]), float(q[0, YAW]), float(qd[0, PITCH]), float(qd[0, YAW]),
-                         float(qdd[0, PITCH]), float(qdd[0, YAW]))
-
-    def base_rate(self, t_s: float) -> Tuple[float, float]:
-        """Planned base (rate, acceleration) at ``t_s``."""
-        if self.base is None:
-            return 0.0, 0.0
-        _, rate, acc = self.base.heading_at(t_s)
-        return rate, acc
-
-    def gaze_goal_now(self, t_s: float) -> np.ndarray:
-        """Where the gaze ends, in the frame of the base *at* ``t_s`` ([pitch, yaw])."""
-        goal = np.array(self.gaze.goal, dtype=float)
-        if self.base is not None:
-            goal[YAW] -= self.base.heading_at(t_s)[0] - self._phi0
-        return goal
-
-    def remaining_turn_rad(self, t_s: float) -> float:
-        if self.base is None:
-            return 0.0
-        return self.base.angle_rad - self.base.heading_at(t_s)[0]
 
 
 class GazeMotionPlanner:
@@ -102,7 +52,7 @@ class GazeMotionPlanner:
 
     # -- state ---------------------------------------------------------------------------------
     def _reset(self) -> None:
-        self._plan: Optional[_GazePlan] = None
+        self._plan: Optional[GazePlan] = None
         self._hold: Optional[TrajectoryPoint] = None
         self._measured: Optional[JointStateSample] = None
         self._cancelled_at_s: Optional[float] = None
@@ -111,6 +61,7 @@ class GazeMotionPlanner:
         self._base_plan: Optional[BaseTurnPlan] = None
         self._base_sent = False
         self._base_stop_pending = False
+        self._arrival_s: Optional[float] = None
         self._moves: Deque[Tuple[float, int, int]] = deque(maxlen=64)
         self.turn_starts_s: Deque[float] = deque(maxlen=TURN_STARTS_KEPT)
         """When the latest base turns started (the last ``TURN_STARTS_KEPT``; memory stays bounded)."""
@@ -166,56 +117,37 @@ class GazeMotionPlanner:
         self._hold = TrajectoryPoint(0.0, state.pitch_rad, state.yaw_rad) if state is not None else None
         self._plan = None
         self._cancelled_at_s = float(now_s)
-        if self.base_active(now_s):
-            self._last_turn_end_s = float(now_s)
-            self._base_stop_pending = True
-        elif self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity":
-            self._base_stop_pending = True  # the stream ended but its stop was not sent yet
-        self._base_plan = None
+        self._stop_base(now_s)
         if not keep_cooldown:
             self._last_turn_end_s = -math.inf
         self.last_reason = "cancelled"
 
-    def release_head(self, now_s: float) -> None:
-        """Someone else moves the head now (an explicit head goal): forget the head plan.
+    def resync_head(self, now_s: float) -> None:
+        """The last head goal was not executed (rejected, aborted): plan the next one from the joints.
 
-        The next :meth:`retarget` starts from the measured joint state. A base turn in progress
-        keeps running.
+        A base turn in progress keeps running.
         """
         self._check_time(now_s)
         self._plan = None
         self._hold = None
         self._cancelled_at_s = None
-        self.last_reason = "head released to an explicit goal; planning from the joints"
+        self.last_reason = "head goal not executed; planning from the joints"
 
-    def release_base(self, now_s: float) -> bool:
-        """Someone else commands the base now (an explicit base command): forget the base plan.
+    def base_busy(self, now_s: float) -> bool:
+        """True while a base turn runs or its final stop is still to be sent."""
+        if self._base_stop_pending or self.base_active(now_s):
+            return True
+        return self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity"
 
-        No stop is sent for a planned turn (the explicit command replaces it) and the cooldown
-        counts from now. A head plan counter-rotating against that turn is dropped too (the head
-        holds); returns True then, so the caller pre-empts the running head goal.
-        """
-        self._check_time(now_s)
-        dropped_head = False
-        if self.base_active(now_s):
-            self._last_turn_end_s = float(now_s)
-            if self._plan is not None and self._plan.base is not None:
-                state = self._plan.state(now_s)
-                self._plan = None
-                self._hold = TrajectoryPoint(0.0, state.pitch_rad, state.yaw_rad)
-                self._cancelled_at_s = float(now_s)
-                dropped_head = True
-        self._base_plan = None
-        self._base_sent = False
-        self._base_stop_pending = False
-        return dropped_head
+    @property
+    def arrival_s(self) -> Optional[float]:
+        """When the gaze of the last planned shift reaches its goal (after a turn it waits for)."""
+        return self._arrival_s
 
     def active(self, now_s: float) -> bool:
         """True while something is planned or still to be sent: a head move, a base turn or a stop."""
-        if self._base_stop_pending or self.base_active(now_s):
-            return True
-        if self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity":
-            return True  # the stop at the end of the stream is still to come
+        if self.base_busy(now_s):
+            return True  # a turn, or the stop at the end of its stream, is still to come
         return self._plan is not None and now_s < self._plan.end_s
 
     # -- base ----------------------------------------------------------------------------------
@@ -286,7 +218,8 @@ class GazeMotionPlanner:
             return self._realign(HeadPose(goal.pitch_rad, goal_yaw), start, now_s, cfg)
 
         going = self._plan.gaze_goal_now(now_s) if self._plan is not None else start.position
-        remaining = self._plan.remaining_turn_rad(now_s) if self._plan is not None else 0.0
+        turn = self._running_turn(now_s)
+        remaining = turn.angle_rad - float(turn.heading_at(now_s)[0]) if turn is not None else 0.0
         # The head ends at gaze goal − rest of the turn: clamp that into the envelope.
         head_final = self.head_limits.clamp(HeadPose(goal.pitch_rad, goal_yaw - remaining))
         target = np.array([head_final.pitch_rad, head_final.yaw_rad + remaining])
@@ -319,19 +252,79 @@ class GazeMotionPlanner:
     def _shift(self, start: TrajectoryPoint, target: np.ndarray, now_s: float, cfg: MotionConfig, *,
                damped: bool) -> HeadTrajectory:
         """Plan the gaze from ``start`` to ``target`` (continuing a running base turn) and sample it."""
-        rate, acc = self._plan.base_rate(now_s) if self._plan is not None else (0.0, 0.0)
-        base = self._plan.base if self._plan is not None and self.base_active(now_s) else None
+        base = self._running_turn(now_s)
+        rate, acc = base.heading_at(now_s)[1:] if base is not None else (0.0, 0.0)
         gaze_vel = start.velocity + np.array([0.0, rate])
         gaze_acc = start.acceleration + np.array([0.0, acc])
         duration = shift_duration_s(start.position, target, config=cfg, limits=self.head_limits,
                                     start_vel=gaze_vel, start_acc=gaze_acc)
         gaze = MinJerkTrajectory.plan(start.position, gaze_vel, gaze_acc, target, duration, start_s=now_s)
-        self._plan = _GazePlan(gaze, base, self.head_limits)
+        self._plan = GazePlan(gaze, base, self.head_limits)
+        self._arrival_s = gaze.end_s
         self._cancelled_at_s = None
         self.last_reason = (
             f"shift to ({math.degrees(target[PITCH]):.1f}, {math.degrees(target[YAW]):.1f}) deg in {duration:.2f} s"
             + (" (damped by the oscillation guard)" if damped else "")
         )
+        return sample_head_trajectory(self._plan, start_s=now_s, rate_hz=cfg.sample_rate_hz, limits=self.head_limits)
+
+    def _stop_base(self, now_s: float) -> None:
+        """Stop a base turn in progress (one stop is sent, see :meth:`base_command`) and forget it."""
+        if self.base_active(now_s):
+            self._last_turn_end_s = float(now_s)
+            self._base_stop_pending = True
+        elif self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity":
+            self._base_stop_pending = True  # the stream ended but its stop was not sent yet
+        self._base_plan = None
+
+    def stop_base(self, now_s: float) -> None:
+        """Stop the base now: one stop is sent (see :meth:`base_command`) whatever runs; a turn is forgotten."""
+        self._check_time(now_s)
+        if self.base_active(now_s):
+            self._last_turn_end_s = float(now_s)
+        self._base_plan = None
+        self._base_sent = False
+        self._base_stop_pending = True
+
+    def _running_turn(self, now_s: float) -> Optional[BaseTurnPlan]:
+        return self._base_plan if self.base_active(now_s) else None
+
+    def _start_turn(self, turn: BaseTurnPlan, now_s: float) -> None:
+        self._base_plan = turn
+        self._base_sent = False
+        self._base_stop_pending = False
+        self._last_turn_end_s = turn.end_s
+        self._cancelled_at_s = None
+        self.turn_starts_s.append(float(now_s))
+
+    def schedule(self, request: GazeRequest, now_s: float) -> Optional[HeadTrajectory]:
+        """Execute a scheduled request as given (seeking's sweep): no dead zone, guard or realignment.
+
+        ``request.base_turn_rad`` (clipped to one command's limit) starts a base turn now; the pose
+        is relative to the base once the turn in force has ended. Returns the head goal, or
+        ``None`` when the head's state is unknown; :attr:`arrival_s` says when the gaze arrives.
+        """
+        self._check_time(now_s)
+        cfg = self._request_config(request.duration_s, None)
+        goal = request.pose
+        self._arrival_s = None
+        if not (math.isfinite(goal.pitch_rad) and math.isfinite(goal.yaw_rad)):
+            self.last_reason = f"rejected a non-finite goal {goal}"
+            LOGGER.error(self.last_reason)
+            return None
+        start = self.state_at(now_s)
+        if start is None:
+            self.last_reason = "no joint state yet: the head's position is unknown"
+            return None
+        if request.base_turn_rad is not None:
+            limit = self.base_limits.max_angle_per_command_rad
+            angle = float(np.clip(request.base_turn_rad, -limit, limit))
+            self._start_turn(BaseTurnPlan.within(now_s, angle, self.base_limits, cfg), now_s)
+        self._plan, self._arrival_s = plan_scheduled_shift(
+            start, self.head_limits.clamp(goal), self._running_turn(now_s), now_s,
+            config=cfg, limits=self.head_limits, stabilise=request.stabilise)
+        self.last_reason = (f"scheduled shift to ({math.degrees(goal.pitch_rad):.1f}, {math.degrees(goal.yaw_rad):.1f})"
+                            f" deg, gaze arriving at {self._arrival_s:.2f} s")
         return sample_head_trajectory(self._plan, start_s=now_s, rate_hz=cfg.sample_rate_hz, limits=self.head_limits)
 
     def wants_realignment(self, goal_yaw_rad: float, now_s: float) -> bool:
@@ -357,14 +350,10 @@ class GazeMotionPlanner:
         duration = shift_duration_s(start.position, target, config=cfg, limits=self.head_limits,
                                     start_vel=start.velocity, start_acc=start.acceleration)
         gaze = MinJerkTrajectory.plan(start.position, start.velocity, start.acceleration, target, duration, start_s=now_s)
-        self._plan = _GazePlan(gaze, turn, self.head_limits)
-        self._base_plan = turn
-        self._base_sent = False
-        self._base_stop_pending = False
-        self._last_turn_end_s = turn.end_s
-        self._cancelled_at_s = None
+        self._plan = GazePlan(gaze, turn, self.head_limits)
+        self._arrival_s = gaze.end_s
+        self._start_turn(turn, now_s)
         self._moves.clear()
-        self.turn_starts_s.append(float(now_s))
         self.last_reason = (
             f"realignment: goal yaw {math.degrees(goal.yaw_rad):.1f} deg beyond {cfg.realignment_threshold_deg:g} deg; "
             f"base turns {math.degrees(angle):.1f} deg in {turn.duration_s:.2f} s while the head counter-rotates"
@@ -445,3 +434,15 @@ class MotionView:
     def planned_end_s(self) -> Optional[float]:
         """When the planned head motion ends (``None`` when nothing is planned)."""
         return self._planner.planned_end_s()
+
+    def base_busy(self, now_s: float) -> bool:
+        """True while a base turn runs or its final stop is still to be sent."""
+        return self._planner.base_busy(now_s)
+
+    def arrival_s(self) -> Optional[float]:
+        """When the gaze of the last planned shift reaches its goal (the report back to a mode)."""
+        return self._planner.arrival_s
+
+    def last_turn(self) -> Optional[BaseTurnPlan]:
+        """The base turn in force or last planned (``None`` after a cancel)."""
+        return self._planner.base_plan

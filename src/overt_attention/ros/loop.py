@@ -124,7 +124,7 @@ class ControlLoop:
                 return
             self._last_step_wall = start
             if retry:
-                controller.planner.release_head(now)  # the next gaze is planned from the measured joints
+                controller.planner.resync_head(now)  # the next gaze is planned from the measured joints
             decision = node.supervisor.step(node.inputs.snapshot(), now)
             waiting = controller.active_mode.waiting_for
             mode = controller.mode.value
