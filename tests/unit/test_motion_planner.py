@@ -319,3 +319,19 @@ def test_no_turn_below_the_threshold_or_when_disabled():
     disabled.retarget(HeadPose(-0.2, 100 * DEG), 0.0)
     assert disabled.base_plan is None
     assert disabled.state_at(5.0).yaw_rad == pytest.approx(100 * DEG)
+
+
+def test_the_base_state_runs_planned_sent_stop_owed_idle():
+    from overt_attention.motion import BaseState
+
+    planner = GazeMotionPlanner(MotionConfig(base_interface="velocity"))
+    planner.observe_joints(JointStateSample(0.0, -0.2, 0.0))
+    assert planner.base_state is BaseState.IDLE
+    planner.retarget(HeadPose(-0.2, 100 * DEG), 0.0)  # beyond the threshold: a turn
+    assert planner.base_state is BaseState.PLANNED
+    assert planner.base_command(0.0).angular_vel_rad_s is not None
+    assert planner.base_state is BaseState.SENT
+    planner.cancel(0.5)
+    assert planner.base_state is BaseState.STOP_OWED
+    assert planner.base_command(0.52).stop
+    assert planner.base_state is BaseState.IDLE and planner.base_command(0.54) is None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 import logging
 import math
 from collections import deque
@@ -20,6 +21,20 @@ from .settings import MotionConfig
 from .trajectory import PITCH, YAW, MinJerkTrajectory
 
 LOGGER = logging.getLogger(__name__)
+
+class BaseState(enum.Enum):
+    """What the planner owes the base (the value is the name used in logs)."""
+
+    IDLE = "idle"
+    """Nothing to send (a finished turn may still be remembered as :attr:`GazeMotionPlanner.base_plan`)."""
+    PLANNED = "planned"
+    """A turn is planned; its first command is not sent yet."""
+    SENT = "sent"
+    """The turn's commands are going out (``moveto``: the displacement was sent; ``velocity``: the
+    stream runs, and one stop is owed when it ends)."""
+    STOP_OWED = "stop_owed"
+    """One stop is to be sent (a cancel, a stop request, or a stream cut short)."""
+
 
 #: How many base-turn start times the planner keeps (for tests and the log; bounded in a long run).
 TURN_STARTS_KEPT = 64
@@ -59,8 +74,7 @@ class GazeMotionPlanner:
         self._last_now_s: Optional[float] = None
         self._last_turn_end_s = -math.inf
         self._base_plan: Optional[BaseTurnPlan] = None
-        self._base_sent = False
-        self._base_stop_pending = False
+        self._base_state = BaseState.IDLE
         self._arrival_s: Optional[float] = None
         self._moves: Deque[Tuple[float, int, int]] = deque(maxlen=64)
         self.turn_starts_s: Deque[float] = deque(maxlen=TURN_STARTS_KEPT)
@@ -81,6 +95,11 @@ class GazeMotionPlanner:
         if self._measured is not None and sample.stamp_s < self._measured.stamp_s - 1e-9:
             LOGGER.warning("joint state time went backwards (%.3f s -> %.3f s)", self._measured.stamp_s, sample.stamp_s)
         self._measured = sample
+
+    @property
+    def base_state(self) -> BaseState:
+        """What the planner owes the base now."""
+        return self._base_state
 
     @property
     def base_plan(self) -> Optional[BaseTurnPlan]:
@@ -135,9 +154,11 @@ class GazeMotionPlanner:
 
     def base_busy(self, now_s: float) -> bool:
         """True while a base turn runs or its final stop is still to be sent."""
-        if self._base_stop_pending or self.base_active(now_s):
-            return True
-        return self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity"
+        return self._base_state is BaseState.STOP_OWED or self.base_active(now_s) or self._stream_owes_stop()
+
+    def _stream_owes_stop(self) -> bool:
+        """A velocity stream was sent: its stop is owed even after the planned end."""
+        return self._base_state is BaseState.SENT and self.config.base_interface == "velocity"
 
     @property
     def arrival_s(self) -> Optional[float]:
@@ -157,22 +178,22 @@ class GazeMotionPlanner:
         ``moveto``: the displacement once, when a turn starts. ``velocity``: the planned rate every
         tick during the turn, then one stop. After :meth:`cancel` during a turn: one stop.
         """
-        if self._base_stop_pending:
-            self._base_stop_pending = False
+        if self._base_state is BaseState.STOP_OWED:
+            self._base_state = BaseState.IDLE
             return BaseRotation(stop=True)
         plan = self._base_plan
         if plan is None or now_s < plan.start_s:
             return None
         if self.config.base_interface == "moveto":
-            if self._base_sent:
+            if self._base_state is not BaseState.PLANNED:
                 return None
-            self._base_sent = True
+            self._base_state = BaseState.SENT
             return plan.displacement_command()
         if now_s < plan.end_s:
-            self._base_sent = True
+            self._base_state = BaseState.SENT
             return plan.velocity_command(now_s, lookahead_s=self.config.base_command_lookahead_s)
-        if self._base_sent:
-            self._base_sent = False
+        if self._base_state is BaseState.SENT:
+            self._base_state = BaseState.IDLE
             self._base_plan = None
             return BaseRotation(stop=True)
         return None
@@ -272,9 +293,11 @@ class GazeMotionPlanner:
         """Stop a base turn in progress (one stop is sent, see :meth:`base_command`) and forget it."""
         if self.base_active(now_s):
             self._last_turn_end_s = float(now_s)
-            self._base_stop_pending = True
-        elif self._base_plan is not None and self._base_sent and self.config.base_interface == "velocity":
-            self._base_stop_pending = True  # the stream ended but its stop was not sent yet
+            self._base_state = BaseState.STOP_OWED
+        elif self._stream_owes_stop():
+            self._base_state = BaseState.STOP_OWED  # the stream ended but its stop was not sent yet
+        elif self._base_state is not BaseState.STOP_OWED:
+            self._base_state = BaseState.IDLE
         self._base_plan = None
 
     def stop_base(self, now_s: float) -> None:
@@ -283,16 +306,14 @@ class GazeMotionPlanner:
         if self.base_active(now_s):
             self._last_turn_end_s = float(now_s)
         self._base_plan = None
-        self._base_sent = False
-        self._base_stop_pending = True
+        self._base_state = BaseState.STOP_OWED
 
     def _running_turn(self, now_s: float) -> Optional[BaseTurnPlan]:
         return self._base_plan if self.base_active(now_s) else None
 
     def _start_turn(self, turn: BaseTurnPlan, now_s: float) -> None:
         self._base_plan = turn
-        self._base_sent = False
-        self._base_stop_pending = False
+        self._base_state = BaseState.PLANNED
         self._last_turn_end_s = turn.end_s
         self._cancelled_at_s = None
         self.turn_starts_s.append(float(now_s))
