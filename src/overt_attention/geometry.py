@@ -186,21 +186,33 @@ def camera_pose_in_base(pose: HeadPose, spec: CameraSpec) -> Tuple[np.ndarray, n
     return position, rotation
 
 
-def ray_in_camera(dyaw_rad: float, dpitch_rad: float) -> np.ndarray:
-    """Unit direction (x forward, y left, z up) of the ray at angles (dyaw, dpitch) from the axis."""
-    return np.array(
-        [
-            math.cos(dpitch_rad) * math.cos(dyaw_rad),
-            math.cos(dpitch_rad) * math.sin(dyaw_rad),
-            -math.sin(dpitch_rad),
-        ]
-    )
+def direction_from_angles(yaw_rad: float, pitch_rad: float) -> np.ndarray:
+    """Unit vector (x forward, y left, z up) at ``yaw_rad`` (left positive) and ``pitch_rad`` (down positive).
+
+    The one angle -> vector conversion: a ray at (dyaw, dpitch) from a camera's axis, a direction
+    in the world, a head pose's axis. Inverse: :func:`angles_from_direction`.
+    """
+    cp = math.cos(pitch_rad)
+    return np.array([cp * math.cos(yaw_rad), cp * math.sin(yaw_rad), -math.sin(pitch_rad)])
+
+
+def angles_from_direction(direction: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """(yaw_rad, pitch_rad) of direction vectors (last axis x, y, z; any length); inverse of :func:`direction_from_angles`.
+
+    For one vector the two are floats; for an array of shape (..., 3), arrays of shape (...).
+    """
+    d = np.asarray(direction, dtype=float)
+    yaw = np.arctan2(d[..., 1], d[..., 0])
+    pitch = np.arctan2(-d[..., 2], np.hypot(d[..., 0], d[..., 1]))
+    if d.ndim == 1:
+        return float(yaw), float(pitch)
+    return yaw, pitch
 
 
 def direction_to_head_angles(direction_base: np.ndarray) -> HeadPose:
     """Head angles that point the camera axis along ``direction_base`` (a far target)."""
-    dx, dy, dz = (float(v) for v in direction_base)
-    return HeadPose(pitch_rad=math.atan2(-dz, math.hypot(dx, dy)), yaw_rad=math.atan2(dy, dx))
+    yaw, pitch = angles_from_direction(direction_base)
+    return HeadPose(pitch_rad=pitch, yaw_rad=yaw)
 
 
 def point_to_head_angles(point_base_m: np.ndarray, spec: CameraSpec) -> HeadPose:

@@ -26,7 +26,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .geometry import CameraModel, head_rotation
+from .geometry import CameraModel, direction_from_angles, head_rotation
 from .types import HeadPose
 
 LOGGER = logging.getLogger(__name__)
@@ -89,18 +89,6 @@ class MemoryConfig:
     def total_fall(self) -> float:
         """Salience lost over the whole habituation period."""
         return self.habituation_rate * self.habituation_frames
-
-
-def direction_from_angles(yaw_rad: float, pitch_rad: float) -> np.ndarray:
-    """Unit vector (x, y, z) of a direction at ``yaw_rad`` (left positive) and ``pitch_rad`` (down positive)."""
-    cp = math.cos(pitch_rad)
-    return np.array([cp * math.cos(yaw_rad), cp * math.sin(yaw_rad), -math.sin(pitch_rad)])
-
-
-def angles_from_direction(direction: np.ndarray) -> Tuple[float, float]:
-    """(yaw_rad, pitch_rad) of a direction vector; inverse of :func:`direction_from_angles`."""
-    x, y, z = (float(v) for v in direction)
-    return math.atan2(y, x), math.atan2(-z, math.hypot(x, y))
 
 
 def map_pixel_centres_px(model: CameraModel, map_shape: Tuple[int, int]) -> Tuple[np.ndarray, np.ndarray]:

@@ -18,9 +18,9 @@ from typing import Optional
 from .geometry import (
     CameraModel,
     camera_pose_in_base,
+    direction_from_angles,
     direction_to_head_angles,
     point_to_head_angles,
-    ray_in_camera,
     wrap_angle_rad,
 )
 from .modes.base import ModeContext
@@ -28,7 +28,11 @@ from .types import Face, HeadPose, Percepts
 
 #: Typical width of a human face (the box a face detector draws), for depth from box size.
 FACE_WIDTH_M = 0.16
-#: Depth assumed for a far target when nothing better is known.
+#: Depth assumed for a face (or a far target) when neither a measured depth nor a box size is known,
+#: in every mode. 3 m, not 2 m: beyond the default engagementRadius (2 m), so a face of unknown
+#: depth is never taken for a visitor at conversational distance (the original counted it as
+#: within 2 m, defect D31), and at 3 m the camera's offset from the head axes moves the aim by
+#: under a degree, so the far-target assumption is safe for aiming too.
 FAR_TARGET_DEPTH_M = 3.0
 #: Longest extrapolation of the base heading past the latest pose (a pose stream that stops is
 #: not a turn that goes on).
@@ -171,11 +175,11 @@ def pixel_target(
     model = model or image_camera_model(context, percepts)
     dyaw, dpitch = model.pixel_to_angles(x_px, y_px)
     position, rotation = camera_pose_in_base(head, context.camera)
-    ray_base = rotation @ ray_in_camera(dyaw, dpitch)
+    ray_base = rotation @ direction_from_angles(dyaw, dpitch)
     if depth_m is None:
         pose = _now_relative(direction_to_head_angles(ray_base), stamp_s, context, percepts, now_s)
         return VisualTarget(_apply_offsets(pose, context), FAR_TARGET_DEPTH_M, True)
-    forward = float(ray_in_camera(dyaw, dpitch)[0])
+    forward = float(direction_from_angles(dyaw, dpitch)[0])
     point = position + ray_base * (depth_m / max(forward, 1e-6))
     try:
         pose = point_to_head_angles(point, context.camera)

@@ -8,12 +8,10 @@ import numpy as np
 import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.geometry import CameraModel
+from overt_attention.geometry import CameraModel, angles_from_direction, direction_from_angles
 from overt_attention.memory import (
     AttentionMemory,
     MemoryConfig,
-    angles_from_direction,
-    direction_from_angles,
     map_pixel_centres_px,
     map_rays_camera,
     map_rays_world,

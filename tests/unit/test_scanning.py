@@ -16,7 +16,8 @@ import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
-from overt_attention.memory import direction_from_angles, map_rays_camera, map_rays_world
+from overt_attention.geometry import direction_from_angles
+from overt_attention.memory import map_rays_camera, map_rays_world
 from overt_attention.modes.registry import MODE_TABLE
 from overt_attention.modes.scanning import ScanConfig, ScanningMode
 from overt_attention.sim.plants import HeadPlant

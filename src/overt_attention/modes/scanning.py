@@ -25,16 +25,15 @@ from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import CameraModel, head_rotation, wrap_angle_rad
+from ..geometry import CameraModel, angles_from_direction, direction_from_angles, head_rotation, wrap_angle_rad
 from ..memory import (
     AttentionMemory,
     MemoryConfig,
-    angles_from_direction,
     base_to_world_rotation,
     map_rays_camera,
 )
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
-from ..targets import FACE_WIDTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
+from ..targets import FACE_WIDTH_M, FAR_TARGET_DEPTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
 from .base import Mode, ModeRequest
 
@@ -51,8 +50,6 @@ STILL_TOLERANCE_RAD = math.radians(0.2)
 STILL_JOINT_SPEED_RAD_S = 0.05
 #: A face message stamped this little before an image still describes it (the same capture).
 FACE_STAMP_TOLERANCE_S = 0.01
-#: Distance assumed for a face with neither depth nor box size (only its box size depends on it).
-UNKNOWN_FACE_DEPTH_M = 2.0
 
 
 @dataclass(frozen=True)
@@ -361,8 +358,8 @@ class ScanningMode(Mode):
     def _reachable(self, rays_base: np.ndarray) -> np.ndarray:
         """Map pixels whose far-target head pose (offsets applied) lies in the scan range."""
         config = self.context.config
-        yaw = np.arctan2(rays_base[..., 1], rays_base[..., 0]) - math.radians(config.x_offset_to_head_yaw_deg)
-        pitch = np.arctan2(-rays_base[..., 2], np.hypot(rays_base[..., 0], rays_base[..., 1]))
+        yaw, pitch = angles_from_direction(rays_base)
+        yaw = yaw - math.radians(config.x_offset_to_head_yaw_deg)
         pitch = pitch - math.radians(config.y_offset_to_head_pitch_deg)
         (y0, y1), (p0, p1) = self.settings.yaw_range_rad, self.settings.pitch_range_rad
         return (yaw >= y0) & (yaw <= y1) & (pitch >= p0) & (pitch <= p1)
@@ -382,15 +379,14 @@ class ScanningMode(Mode):
         boxes = []
         for face in frame.faces:
             dyaw, dpitch = model.pixel_to_angles(face.x_px, face.y_px)
-            cp = math.cos(dpitch)
-            world = to_world @ np.array([cp * math.cos(dyaw), cp * math.sin(dyaw), -math.sin(dpitch)])
+            world = to_world @ direction_from_angles(dyaw, dpitch)
             ray = to_camera_now @ world
             if ray[0] <= 1e-6:
                 continue  # behind the camera now
-            x_px, y_px = model.angles_to_pixel(math.atan2(ray[1], ray[0]), math.atan2(-ray[2], math.hypot(ray[0], ray[1])))
+            x_px, y_px = model.angles_to_pixel(*angles_from_direction(ray))
             width_px, height_px = face.width_px, face.height_px
-            if width_px <= 0.0:
-                depth = face.depth_m if face.depth_m > 0.0 else UNKNOWN_FACE_DEPTH_M
+            if width_px <= 0.0:  # neither size: the box of a face at the depth every mode assumes
+                depth = face.depth_m if face.depth_m > 0.0 else FAR_TARGET_DEPTH_M
                 width_px = model.fx_px * FACE_WIDTH_M / depth
             if height_px <= 0.0:
                 height_px = width_px
