@@ -21,7 +21,8 @@ from overt_attention.ros import conversions as conv
 from overt_attention.ros.conversions import InvalidMessage
 from overt_attention.ros.messages import face_detection_msg_file
 from overt_attention.types import (
-    BaseRotation, CameraFrame, HeadTrajectory, JointStateSample, ModeName, ModeStatus, RobotPose, TrajectoryPoint,
+    BaseRotation, CameraFrame, HeadTrajectory, JointStateSample, ModeName, ModeStatus, RobotPose, SoundDirection,
+    TrajectoryPoint,
 )
 
 NAN, INF = math.nan, math.inf
@@ -205,3 +206,13 @@ def test_base_to_twist_and_back(command, z):
     assert conv.twist_to_base(twist, interface=interface) == command
     assert conv.twist_to_base(Twist(), interface="moveto") == BaseRotation(stop=True)
 
+
+
+def test_sound_sign_must_be_one_or_minus_one():
+    direction = SoundDirection(2.0, math.radians(30.0))
+    assert conv.sound_to_msg(direction, sign=1).data == pytest.approx(30.0)
+    assert conv.sound_to_msg(direction, sign=-1).data == pytest.approx(-30.0)
+    with pytest.raises(ValueError, match="sign"):
+        conv.sound_to_msg(direction, sign=0)
+    with pytest.raises(ValueError, match="sign"):
+        conv.sound_from_msg(Float32(10.0), 1.0, sign=2)

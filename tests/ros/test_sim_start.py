@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from overt_attention.sim.perception import sound_to_wire_deg
+from overt_attention.ros import conversions as conv
 from overt_attention.sim.world import SimWorld
 
 from conftest import Process, TopicWatcher, overt_attention, wait_until
@@ -83,7 +83,7 @@ def test_the_scenario_starts_when_subscribed_and_the_first_messages_arrive(ros_c
         first_faces = faces.since(0.0)[0]
         assert [c.x for c in first_faces.centroids] == pytest.approx([f.x_px for f in expected_faces.faces], abs=1e-3)
         first_voice_deg = sound.since(0.0)[0].data
-        assert first_voice_deg == pytest.approx(sound_to_wire_deg(expected_sound, 1), abs=1e-3)
+        assert first_voice_deg == pytest.approx(conv.sound_to_msg(expected_sound, sign=1).data, abs=1e-3)
     finally:
         for watcher in [clock] + watchers:
             watcher.close()

@@ -8,8 +8,7 @@ import pytest
 from overt_attention.geometry import CameraModel
 from overt_attention.sim.people import FACE_FORWARD_M, PersonState
 from overt_attention.sim.perception import (
-    CameraPose, FaceDetectorStandIn, SoundLocaliserStandIn, head_azimuth_rad, sound_from_wire_deg,
-    sound_to_wire_deg, view_faces,
+    CameraPose, FaceDetectorStandIn, SoundLocaliserStandIn, head_azimuth_rad, view_faces,
 )
 from overt_attention.sim.scenario import parse_scenario
 from overt_attention.sim.world import SimWorld
@@ -137,14 +136,6 @@ def test_sound_sign_left_is_positive_and_wire_sign_is_configurable():
     behind_left = position + np.array([-1.0, 1.0, 0.0])  # 135°: heard mirrored at 45°
     assert head_azimuth_rad(behind_left, position, rotation, front_back_ambiguity=True) == pytest.approx(math.radians(45.0))
     assert head_azimuth_rad(behind_left, position, rotation, front_back_ambiguity=False) == pytest.approx(math.radians(135.0))
-    direction = SoundDirection(2.0, math.radians(30.0))
-    assert sound_to_wire_deg(direction, 1) == pytest.approx(30.0)
-    assert sound_to_wire_deg(direction, -1) == pytest.approx(-30.0)
-    for sign in (1, -1):
-        back = sound_from_wire_deg(sound_to_wire_deg(direction, sign), sign, 2.0)
-        assert back.azimuth_rad == pytest.approx(direction.azimuth_rad)
-    with pytest.raises(ValueError, match="sound_sign"):
-        sound_to_wire_deg(direction, 0)
 
 
 def test_sound_rate_and_direction_in_the_world():

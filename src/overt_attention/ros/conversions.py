@@ -147,6 +147,7 @@ def sound_from_msg(msg: Float32, stamp_s: float, *, sign: float = -1.0) -> Sound
     sound node's GCC-PHAT convention, the default). The sound node reports ±90°: a non-finite
     value or one beyond ±90° is invalid (the original accepted ±inf).
     """
+    _check_sound_sign(sign)
     degrees = float(msg.data)
     if not math.isfinite(degrees):
         raise InvalidMessage(f"sound direction {degrees} is not finite")
@@ -156,7 +157,14 @@ def sound_from_msg(msg: Float32, stamp_s: float, *, sign: float = -1.0) -> Sound
 
 
 def sound_to_msg(direction: SoundDirection, *, sign: float = -1.0) -> Float32:
+    """The wire value (degrees, ``sign`` as in :func:`sound_from_msg`) of a sound direction; its inverse."""
+    _check_sound_sign(sign)
     return Float32(math.degrees(direction.azimuth_rad) * sign)
+
+
+def _check_sound_sign(sign: float) -> None:
+    if sign not in (1, -1):
+        raise ValueError(f"`sign` must be 1 or -1; got {sign!r}")
 
 
 def pose_from_msg(msg: Pose2D, stamp_s: float) -> RobotPose:

@@ -37,6 +37,7 @@ from .inputs import MAX_INPUT_AGE_S, InputStore
 from .logging_bridge import route_core_logging
 from .loop import ControlLoop, Reporter, SupervisedThread
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
+from .publishing import publish_unless_shutting_down
 
 NODE_NAME = "overtAttention"
 SERVICE_NAME = "/overtAttention/set_mode"
@@ -178,10 +179,7 @@ class OvertAttentionNode:
             self.base_moving_since_wall = None
         elif self.base_moving_since_wall is None:
             self.base_moving_since_wall = now
-        try:
-            self._wheels.publish(conv.base_to_twist(command))
-        except rospy.ROSException:
-            pass  # shutting down
+        publish_unless_shutting_down(self._wheels, conv.base_to_twist(command))
 
     def stop_base(self) -> None:
         self.publish_base(BaseRotation(stop=True))
@@ -206,16 +204,10 @@ class OvertAttentionNode:
             if not force and current == self._last_published:
                 return
             self._last_published = current
-            try:
-                self._status.publish(conv.status_to_msg(*current))
-            except rospy.ROSException:
-                pass
+            publish_unless_shutting_down(self._status, conv.status_to_msg(*current))
 
     def publish_diagnostics(self, entries) -> None:
-        try:
-            self._diagnostics.publish(diagnostics_msg(entries, rospy.Time.now()))
-        except rospy.ROSException:
-            pass
+        publish_unless_shutting_down(self._diagnostics, diagnostics_msg(entries, rospy.Time.now()))
 
     # -- shutdown --------------------------------------------------------------------------------
     def shutdown(self) -> None:

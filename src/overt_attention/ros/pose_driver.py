@@ -49,6 +49,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         parser.error("give the initial pose as three numbers: X Y THETA (metres, metres, degrees)")
     from geometry_msgs.msg import Pose2D
 
+    from .publishing import publish_unless_shutting_down
     from . import messages  # noqa: F401  (puts the generated nav_msgs on the path outside catkin)
     from nav_msgs.msg import Odometry
 
@@ -75,10 +76,7 @@ def run(argv: Optional[List[str]] = None) -> int:
         if state["start"] is None:
             state["start"] = now
         x, y, theta = compose_from_start(initial, state["start"], now)
-        try:
-            publisher.publish(Pose2D(x, y, math.degrees(theta) % 360.0))
-        except rospy.ROSException:
-            pass  # shutting down
+        publish_unless_shutting_down(publisher, Pose2D(x, y, math.degrees(theta) % 360.0))
 
     rospy.Subscriber(odometry_topic, Odometry, on_odometry, queue_size=10)
     rospy.loginfo("%s: pose from %s and the initial pose (%.3f m, %.3f m, %.1f deg)", rospy.get_name(),

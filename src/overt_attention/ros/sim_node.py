@@ -40,7 +40,6 @@ from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32, String
 
 from ..config import Config, ConfigError, load_config
-from ..sim.perception import sound_to_wire_deg
 from ..sim.world import GroundTruth, SimWorld
 from ..types import BaseRotation, HeadTrajectory, JointStateSample
 from . import conversions as conv
@@ -277,7 +276,7 @@ class SimNode:
             self._faces_pub.publish(conv.faces_to_msg(face_frame))
             self.published["faces"] += 1
         for sound in sounds:
-            self._sound_pub.publish(Float32(sound_to_wire_deg(sound, self.sound_sign)))
+            self._sound_pub.publish(conv.sound_to_msg(sound, sign=self.sound_sign))
             self.published["sound"] += 1
 
     def _publish_truth(self, truth: GroundTruth) -> None:

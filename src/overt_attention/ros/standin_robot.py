@@ -29,6 +29,7 @@ from ..sim.plants import BasePlant, HeadPlant
 from ..types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample, RobotPose
 from . import conversions as conv
 from .messages import FollowJointTrajectoryAction, FollowJointTrajectoryFeedback, FollowJointTrajectoryResult
+from .publishing import publish_unless_shutting_down
 
 NODE_NAME = "standinRobot"
 JOINT_STATE_RATE_HZ = 50.0
@@ -195,20 +196,14 @@ class StandinRobot:
             return
         with self._lock:
             sample = self.head.step(rospy.get_time())
-        try:
-            self._joint_pub.publish(conv.joint_state_to_msg(sample))
-        except rospy.ROSException:
-            pass
+        publish_unless_shutting_down(self._joint_pub, conv.joint_state_to_msg(sample))
 
     def _publish_pose(self, _event) -> None:
         if rospy.is_shutdown():
             return
         with self._lock:
             pose = self.base.step(rospy.get_time())
-        try:
-            self._pose_pub.publish(conv.pose_to_msg(pose))
-        except rospy.ROSException:
-            pass
+        publish_unless_shutting_down(self._pose_pub, conv.pose_to_msg(pose))
 
 
 def run(config: Config, argv: Optional[List[str]] = None) -> int:

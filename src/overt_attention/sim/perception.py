@@ -5,8 +5,8 @@ Both produce the core's types (:class:`~overt_attention.types.FaceFrame`,
 (``interfaces.md``): face centroids in pixels of the camera image, depth in metres along the
 optical axis (0.0 when unknown), box size in pixels, stable labels, mutual gaze; sound azimuth
 relative to the head, one value per ~0.34 s of speech, never beyond ±67°. The wire carries the
-sound azimuth in degrees with a configurable sign; :func:`sound_to_wire_deg` and
-:func:`sound_from_wire_deg` are that conversion, for the ROS node.
+sound azimuth in degrees with a configurable sign; that conversion is the ROS shell's
+(``ros.conversions.sound_to_msg`` / ``sound_from_msg``).
 
 Nothing here touches pybullet: occlusion is asked of an injected ray caster, randomness comes from
 an injected ``np.random.Generator``, time is an argument.
@@ -253,24 +253,6 @@ class SoundLocaliserStandIn:
         if abs(azimuth) > s.limit_rad:
             return None
         return SoundDirection(stamp_s=stamp_s, azimuth_rad=azimuth)
-
-
-def sound_to_wire_deg(direction: SoundDirection, sound_sign: int) -> float:
-    """The ``/soundDetection/direction`` value (degrees) for ``direction``; inverse: :func:`sound_from_wire_deg`.
-
-    ``sound_sign`` +1 means a positive wire value is to the robot's left (the core's convention),
-    -1 that it is to the right (what the upstream sound node's code suggests).
-    """
-    if sound_sign not in (1, -1):
-        raise ValueError(f"`sound_sign` must be 1 or -1; got {sound_sign!r}")
-    return sound_sign * math.degrees(direction.azimuth_rad)
-
-
-def sound_from_wire_deg(value_deg: float, sound_sign: int, stamp_s: float) -> SoundDirection:
-    """The core's :class:`SoundDirection` for a wire value in degrees; inverse of :func:`sound_to_wire_deg`."""
-    if sound_sign not in (1, -1):
-        raise ValueError(f"`sound_sign` must be 1 or -1; got {sound_sign!r}")
-    return SoundDirection(stamp_s=stamp_s, azimuth_rad=math.radians(sound_sign * float(value_deg)))
 
 
 # ------------------------------------------------------------------------------------------------

@@ -180,7 +180,7 @@ class SoundSettings:
     the head with Gaussian noise ``noise_rad``; values beyond ``limit_rad`` are not published.
     ``front_back_ambiguity``: a two-microphone pair cannot tell front from back, so a source at
     azimuth a is heard at asin(sin a) (135° is heard at 45°). ``sign`` is the wire convention
-    (+1: positive degrees = left) used by :func:`overt_attention.sim.perception.sound_to_wire_deg`.
+    (+1: positive degrees = left) used by :func:`overt_attention.ros.conversions.sound_to_msg`.
     """
 
     sign: int
