@@ -103,6 +103,8 @@ class Config:
     base_interface: str
     status_rate_hz: float
     control_rate_hz: float
+    face_image_size: Optional[Tuple[int, int]]
+    """The face detector's image size (width, height) in pixels; None: the camera images' size."""
     topics_path: Path
     topics: Topics
     values: Mapping[str, object] = dataclass_field(default_factory=dict, repr=False)
@@ -119,7 +121,8 @@ class Config:
         """Lines for the start-up log: every key and its value."""
         lines = [f"configuration file: {self.path}"]
         for spec in KEYS:
-            lines.append(f"  {spec.key:22s} {self.values[spec.key]}")
+            value = self.values[spec.key]
+            lines.append(f"  {spec.key:22s} {'camera' if value is None else value}")
         lines.append(f"  topics file            {self.topics_path}")
         for field in fields(Topics):
             lines.append(f"    {field.name:20s} {getattr(self.topics, field.name)}")

@@ -64,11 +64,10 @@ def image_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
 
 def face_camera_model(context: ModeContext, percepts: Percepts) -> CameraModel:
     """The camera model of the face detector's images: ``faceImageSize``, or the camera images' size."""
-    size = context.config.value("faceImageSize")
-    if size == "camera":
+    size = context.config.face_image_size
+    if size is None:
         return image_camera_model(context, percepts)
-    width, height = (int(v) for v in str(size).split("x"))
-    return context.camera_model(width, height)
+    return context.camera_model(*size)
 
 
 def heading_now_rad(context: ModeContext, percepts: Percepts, now_s: Optional[float] = None) -> Optional[float]:

@@ -2,19 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Tuple
+from typing import Optional, Tuple
 
 from ..geometry import CAMERAS, PROJECTIONS
 from .spec import KeySpec, boolean, choice, file_name, number
 
 
-def image_size(value: str) -> str:
-    """``camera`` or a size ``WxH`` in pixels (e.g. ``640x480``)."""
+def image_size(value: str) -> Optional[Tuple[int, int]]:
+    """``camera`` (None: the camera images' size) or a size ``WxH`` in pixels (e.g. ``640x480``), parsed once."""
     if value == "camera":
-        return value
+        return None
     parts = value.lower().split("x")
     if len(parts) == 2 and all(p.isdigit() and 0 < int(p) <= 8192 for p in parts):
-        return f"{int(parts[0])}x{int(parts[1])}"
+        return int(parts[0]), int(parts[1])
     raise ValueError(f"'{value}' is neither 'camera' nor a size WxH in pixels (e.g. 640x480)")
 
 KEYS: Tuple[KeySpec, ...] = (
@@ -38,7 +38,7 @@ KEYS: Tuple[KeySpec, ...] = (
             "log every decision and the per-shift motion metrics"),
     KeySpec("cameraProjection", "camera_projection", choice(PROJECTIONS), "pinhole",
             ", ".join(PROJECTIONS), "pixel-to-angle model: pinhole (exact) or linear (the design's equations 1, 2)"),
-    KeySpec("faceImageSize", None, image_size, "camera", "camera, or WxH in pixels",
+    KeySpec("faceImageSize", "face_image_size", image_size, "camera", "camera, or WxH in pixels",
             "size of the images the face detector's centroids refer to: the received camera images, "
             "or a fixed size when the face node uses another resolution"),
     KeySpec("faceDetectionLatency", None, number(0.0, 2.0, unit="s"), "0.1", "[0, 2] s",

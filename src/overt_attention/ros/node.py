@@ -51,11 +51,6 @@ MASTER_CHECK_PERIOD_S = 1.0
 INPUT_ROLES = ("JointStates", "FaceDetection", "SoundLocalization", "RobotPose", "Camera")
 
 
-def _face_image_size(config: Config):
-    size = str(config.value("faceImageSize"))
-    return None if size == "camera" else tuple(int(v) for v in size.split("x"))
-
-
 class OvertAttentionNode:
     """Wires topics, the action client, the service and the threads to the supervised controller."""
 
@@ -79,7 +74,7 @@ class OvertAttentionNode:
         }
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (self.topic_of_role[role], MAX_INPUT_AGE_S[role]) for role in INPUT_ROLES})
-        validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
+        validator = InputValidator(self.controller.envelope.head, face_image_size=config.face_image_size)
         self.inputs = InputStore(self.topic_of_role, self.health, validator, self.lock)
         self._face_latency_s = float(config.value("faceDetectionLatency"))
         self._sound_latency_s = float(config.value("soundDetectionLatency"))
