@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import Dict, Optional
+
+from ..config_keys import ALL_KEYS
+from ..config_keys.motion import MOTION_FIELDS
 
 #: The base interfaces: ``moveto`` sends one displacement (ALMotion.moveTo), ``velocity`` streams
 #: angular velocities and then a stop (``/cmd_vel``). Same names as the ``baseInterface`` key.
@@ -17,9 +20,18 @@ BASE_INTERFACES = ("moveto", "velocity")
 BASE_PROFILES = ("trapezoid", "smooth")
 
 
+def _key_defaults() -> Dict[str, object]:
+    """Each field's default is its key's default, parsed: the key table is the one definition."""
+    specs = {spec.key: spec for spec in ALL_KEYS}
+    return {field: specs[key].parse(specs[key].default) for key, field in MOTION_FIELDS.items()}
+
+
+_DEFAULTS = _key_defaults()
+
+
 @dataclass(frozen=True)
 class MotionConfig:
-    """Every constant of the motion layer, with its default and why.
+    """Every constant of the motion layer, with why; the defaults are the keys' (``config_keys``).
 
     Attributes:
         base_duration_s: duration of a vanishing shift (amplitude law T = base + per_deg · Δ°);
@@ -60,24 +72,24 @@ class MotionConfig:
             its goal by more than this, the next move starts from the measurement.
     """
 
-    base_duration_s: float = 0.35
-    duration_per_deg_s: float = 0.005
-    speed_fraction: float = 0.5
-    sample_rate_hz: float = 50.0
-    dead_zone_deg: float = 2.0
-    oscillation_window_s: float = 2.0
-    oscillation_max_reversals: int = 2
-    oscillation_step_gain: float = 0.5
-    oscillation_min_step_deg: float = 5.0
-    realignment_enabled: bool = True
-    realignment_threshold_deg: float = 50.0
-    realignment_cooldown_s: float = 3.0
-    base_vel_fraction: float = 1.0
-    base_acc_fraction: float = 1.0
-    base_interface: str = "moveto"
-    base_velocity_profile: str = "smooth"
+    base_duration_s: float = float(_DEFAULTS["base_duration_s"])
+    duration_per_deg_s: float = float(_DEFAULTS["duration_per_deg_s"])
+    speed_fraction: float = float(_DEFAULTS["speed_fraction"])
+    sample_rate_hz: float = float(_DEFAULTS["sample_rate_hz"])
+    dead_zone_deg: float = float(_DEFAULTS["dead_zone_deg"])
+    oscillation_window_s: float = float(_DEFAULTS["oscillation_window_s"])
+    oscillation_max_reversals: int = int(_DEFAULTS["oscillation_max_reversals"])
+    oscillation_step_gain: float = float(_DEFAULTS["oscillation_step_gain"])
+    oscillation_min_step_deg: float = float(_DEFAULTS["oscillation_min_step_deg"])
+    realignment_enabled: bool = bool(_DEFAULTS["realignment_enabled"])
+    realignment_threshold_deg: float = float(_DEFAULTS["realignment_threshold_deg"])
+    realignment_cooldown_s: float = float(_DEFAULTS["realignment_cooldown_s"])
+    base_vel_fraction: float = float(_DEFAULTS["base_vel_fraction"])
+    base_acc_fraction: float = float(_DEFAULTS["base_acc_fraction"])
+    base_interface: str = str(_DEFAULTS["base_interface"])
+    base_velocity_profile: str = str(_DEFAULTS["base_velocity_profile"])
     base_command_lookahead_s: float = 0.1
-    resync_tolerance_deg: float = 3.0
+    resync_tolerance_deg: float = float(_DEFAULTS["resync_tolerance_deg"])
 
     def __post_init__(self) -> None:
         problems = []
@@ -135,8 +147,6 @@ def motion_config_from(config, *, command_period_s: Optional[float] = None) -> M
     ``command_period_s`` (default: one control tick, ``1 / controlRate``) is how far ahead a
     velocity command asks for the planned rate.
     """
-    from ..config_keys.motion import MOTION_FIELDS
-
     values = {fieldname: config.value(key) for key, fieldname in MOTION_FIELDS.items()}
     values["oscillation_max_reversals"] = int(values["oscillation_max_reversals"])
     period = 1.0 / float(config.control_rate_hz) if command_period_s is None else float(command_period_s)
