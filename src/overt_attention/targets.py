@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import Optional, Tuple
 
 from .geometry import (
     CameraModel,
@@ -149,12 +149,17 @@ def is_engaged_visitor(face: Face, model: CameraModel, radius_m: float) -> bool:
     return face.mutual_gaze and face_distance_m(face, model) <= radius_m
 
 
+def calibration_offsets_rad(config) -> Tuple[float, float]:
+    """(pitch, yaw) to subtract from the head pose aimed at a target: the calibration offsets, in radians.
+
+    The one reading of ``yOffsetToHeadPitch`` / ``xOffsetToHeadYaw`` for every mode.
+    """
+    return math.radians(config.y_offset_to_head_pitch_deg), math.radians(config.x_offset_to_head_yaw_deg)
+
+
 def _apply_offsets(pose: HeadPose, context: ModeContext) -> HeadPose:
-    config = context.config
-    return HeadPose(
-        pitch_rad=pose.pitch_rad - math.radians(config.y_offset_to_head_pitch_deg),
-        yaw_rad=pose.yaw_rad - math.radians(config.x_offset_to_head_yaw_deg),
-    )
+    pitch_offset, yaw_offset = calibration_offsets_rad(context.config)
+    return HeadPose(pitch_rad=pose.pitch_rad - pitch_offset, yaw_rad=pose.yaw_rad - yaw_offset)
 
 
 def pixel_target(

@@ -33,7 +33,10 @@ from ..memory import (
     map_rays_camera,
 )
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
-from ..targets import FACE_WIDTH_M, FAR_TARGET_DEPTH_M, face_camera_model, face_distance_m, face_target, is_engaged_visitor, pixel_target
+from ..targets import (
+    FACE_WIDTH_M, FAR_TARGET_DEPTH_M, calibration_offsets_rad, face_camera_model, face_distance_m, face_target,
+    is_engaged_visitor, pixel_target,
+)
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
 from .base import Mode, ModeRequest
 
@@ -357,10 +360,9 @@ class ScanningMode(Mode):
 
     def _reachable(self, rays_base: np.ndarray) -> np.ndarray:
         """Map pixels whose far-target head pose (offsets applied) lies in the scan range."""
-        config = self.context.config
         yaw, pitch = angles_from_direction(rays_base)
-        yaw = yaw - math.radians(config.x_offset_to_head_yaw_deg)
-        pitch = pitch - math.radians(config.y_offset_to_head_pitch_deg)
+        pitch_offset, yaw_offset = calibration_offsets_rad(self.context.config)
+        yaw, pitch = yaw - yaw_offset, pitch - pitch_offset
         (y0, y1), (p0, p1) = self.settings.yaw_range_rad, self.settings.pitch_range_rad
         return (yaw >= y0) & (yaw <= y1) & (pitch >= p0) & (pitch <= p1)
 
