@@ -335,3 +335,19 @@ def test_the_base_state_runs_planned_sent_stop_owed_idle():
     assert planner.base_state is BaseState.STOP_OWED
     assert planner.base_command(0.52).stop
     assert planner.base_state is BaseState.IDLE and planner.base_command(0.54) is None
+
+
+def test_the_head_source_runs_measured_planned_held_and_back():
+    from overt_attention.motion import HeadSource
+
+    planner = GazeMotionPlanner(MotionConfig())
+    planner.observe_joints(JointStateSample(0.0, -0.2, 0.0, 0.0, 0.3))
+    assert planner.head_source is HeadSource.MEASURED
+    assert planner.state_at(0.0).yaw_vel_rad_s == pytest.approx(0.3)  # the measured velocity counts
+    assert planner.retarget(HeadPose(-0.2, 30 * DEG), 0.0) is not None
+    assert planner.head_source is HeadSource.PLANNED
+    planner.cancel(0.1)
+    assert planner.head_source is HeadSource.HELD
+    assert planner.state_at(0.1).yaw_vel_rad_s == 0.0  # a measurement from before the cancel: at rest
+    planner.resync_head(0.2)
+    assert planner.head_source is HeadSource.MEASURED

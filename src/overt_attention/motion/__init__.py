@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from .base_turn import BaseTurnPlan
 from .duration import clamp_head_states, plan_head_move, sample_head_trajectory, shift_duration_s, speed_caps_rad_s
-from .planner import TURN_STARTS_KEPT, BaseState, GazeMotionPlanner, MotionView
+from .planner import TURN_STARTS_KEPT, BaseState, GazeMotionPlanner, HeadSource, MotionView
 from .settings import BASE_INTERFACES, BASE_PROFILES, MotionConfig, motion_config_from
 from .trajectory import (
     MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, MinJerkTrajectory, evaluate_quintic, quintic_coefficients,
@@ -37,7 +37,7 @@ from .trajectory import (
 
 __all__ = [
     "BASE_INTERFACES", "BASE_PROFILES", "MIN_JERK_PEAK_SPEED_FACTOR", "PITCH", "TURN_STARTS_KEPT", "YAW",
-    "BaseState", "BaseTurnPlan", "GazeMotionPlanner", "MinJerkTrajectory", "MotionConfig", "MotionView",
+    "BaseState", "BaseTurnPlan", "GazeMotionPlanner", "HeadSource", "MinJerkTrajectory", "MotionConfig", "MotionView",
     "clamp_head_states", "evaluate_quintic", "motion_config_from", "plan_head_move", "quintic_coefficients",
     "sample_head_trajectory", "shift_duration_s", "speed_caps_rad_s",
 ]

@@ -22,6 +22,17 @@ from .trajectory import PITCH, YAW, MinJerkTrajectory
 
 LOGGER = logging.getLogger(__name__)
 
+class HeadSource(enum.Enum):
+    """Where the planner takes the head's state from to plan the next shift."""
+
+    MEASURED = "measured"
+    """Nothing planned: the latest measured joint state, with its velocity."""
+    PLANNED = "planned"
+    """The planner's own plan, sampled at the tick's time (C² continuity)."""
+    HELD = "held"
+    """Cancelled: the head holds; a measurement from before the cancel counts as at rest."""
+
+
 class BaseState(enum.Enum):
     """What the planner owes the base (the value is the name used in logs)."""
 
@@ -67,6 +78,7 @@ class GazeMotionPlanner:
 
     # -- state ---------------------------------------------------------------------------------
     def _reset(self) -> None:
+        self._head = HeadSource.MEASURED
         self._plan: Optional[GazePlan] = None
         self._hold: Optional[TrajectoryPoint] = None
         self._measured: Optional[JointStateSample] = None
@@ -114,16 +126,33 @@ class GazeMotionPlanner:
 
     def state_at(self, now_s: float) -> Optional[TrajectoryPoint]:
         """Commanded head state at ``now_s``: from the plan, else the hold or the measurement."""
-        if self._plan is not None:
+        if self._head is HeadSource.PLANNED:
             return self._plan.state(now_s)
         if self._measured is not None:
             m = self._measured
-            moving = self._cancelled_at_s is None or m.stamp_s >= self._cancelled_at_s
+            moving = self._head is HeadSource.MEASURED or m.stamp_s >= self._cancelled_at_s
             vel = (m.pitch_vel_rad_s, m.yaw_vel_rad_s) if moving else (0.0, 0.0)
             return TrajectoryPoint(0.0, m.pitch_rad, m.yaw_rad, vel[0], vel[1])
-        if self._hold is not None:
+        if self._head is HeadSource.HELD and self._hold is not None:
             return TrajectoryPoint(0.0, self._hold.pitch_rad, self._hold.yaw_rad)
         return None
+
+    @property
+    def head_source(self) -> HeadSource:
+        """Where the next shift starts from."""
+        return self._head
+
+    def _adopt(self, plan: GazePlan, arrival_s: float) -> None:
+        self._head = HeadSource.PLANNED
+        self._plan = plan
+        self._arrival_s = arrival_s
+        self._cancelled_at_s = None
+
+    def _follow_joints(self) -> None:
+        self._head = HeadSource.MEASURED
+        self._plan = None
+        self._hold = None
+        self._cancelled_at_s = None
 
     def cancel(self, now_s: float, *, keep_cooldown: bool = True) -> None:
         """Stop: the head holds where it is, a base turn in progress is stopped (see :meth:`base_command`).
@@ -134,6 +163,7 @@ class GazeMotionPlanner:
         self._check_time(now_s)
         state = self.state_at(now_s)
         self._hold = TrajectoryPoint(0.0, state.pitch_rad, state.yaw_rad) if state is not None else None
+        self._head = HeadSource.HELD
         self._plan = None
         self._cancelled_at_s = float(now_s)
         self._stop_base(now_s)
@@ -147,9 +177,7 @@ class GazeMotionPlanner:
         A base turn in progress keeps running.
         """
         self._check_time(now_s)
-        self._plan = None
-        self._hold = None
-        self._cancelled_at_s = None
+        self._follow_joints()
         self.last_reason = "head goal not executed; planning from the joints"
 
     def base_busy(self, now_s: float) -> bool:
@@ -280,9 +308,7 @@ class GazeMotionPlanner:
         duration = shift_duration_s(start.position, target, config=cfg, limits=self.head_limits,
                                     start_vel=gaze_vel, start_acc=gaze_acc)
         gaze = MinJerkTrajectory.plan(start.position, gaze_vel, gaze_acc, target, duration, start_s=now_s)
-        self._plan = GazePlan(gaze, base, self.head_limits)
-        self._arrival_s = gaze.end_s
-        self._cancelled_at_s = None
+        self._adopt(GazePlan(gaze, base, self.head_limits), gaze.end_s)
         self.last_reason = (
             f"shift to ({math.degrees(target[PITCH]):.1f}, {math.degrees(target[YAW]):.1f}) deg in {duration:.2f} s"
             + (" (damped by the oscillation guard)" if damped else "")
@@ -315,7 +341,6 @@ class GazeMotionPlanner:
         self._base_plan = turn
         self._base_state = BaseState.PLANNED
         self._last_turn_end_s = turn.end_s
-        self._cancelled_at_s = None
         self.turn_starts_s.append(float(now_s))
 
     def schedule(self, request: GazeRequest, now_s: float) -> Optional[HeadTrajectory]:
@@ -341,9 +366,9 @@ class GazeMotionPlanner:
             limit = self.base_limits.max_angle_per_command_rad
             angle = float(np.clip(request.base_turn_rad, -limit, limit))
             self._start_turn(BaseTurnPlan.within(now_s, angle, self.base_limits, cfg), now_s)
-        self._plan, self._arrival_s = plan_scheduled_shift(
+        self._adopt(*plan_scheduled_shift(
             start, self.head_limits.clamp(goal), self._running_turn(now_s), now_s,
-            config=cfg, limits=self.head_limits, stabilise=request.stabilise)
+            config=cfg, limits=self.head_limits, stabilise=request.stabilise))
         self.last_reason = (f"scheduled shift to ({math.degrees(goal.pitch_rad):.1f}, {math.degrees(goal.yaw_rad):.1f})"
                             f" deg, gaze arriving at {self._arrival_s:.2f} s")
         return sample_head_trajectory(self._plan, start_s=now_s, rate_hz=cfg.sample_rate_hz, limits=self.head_limits)
@@ -371,8 +396,7 @@ class GazeMotionPlanner:
         duration = shift_duration_s(start.position, target, config=cfg, limits=self.head_limits,
                                     start_vel=start.velocity, start_acc=start.acceleration)
         gaze = MinJerkTrajectory.plan(start.position, start.velocity, start.acceleration, target, duration, start_s=now_s)
-        self._plan = GazePlan(gaze, turn, self.head_limits)
-        self._arrival_s = gaze.end_s
+        self._adopt(GazePlan(gaze, turn, self.head_limits), gaze.end_s)
         self._start_turn(turn, now_s)
         self._moves.clear()
         self.last_reason = (
@@ -391,8 +415,7 @@ class GazeMotionPlanner:
         error = max(abs(measured.pitch_rad - final.pitch_rad), abs(measured.yaw_rad - final.yaw_rad))
         if error > math.radians(self.config.resync_tolerance_deg):
             LOGGER.info("the head is %.1f deg from the planned goal; planning from the measurement", math.degrees(error))
-            self._plan = None
-            self._cancelled_at_s = None
+            self._follow_joints()
 
     # -- oscillation guard ---------------------------------------------------------------------
     def _reversals(self, joint: int, now_s: float) -> Tuple[int, int]:
