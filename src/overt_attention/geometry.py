@@ -202,11 +202,10 @@ def angles_from_direction(direction: np.ndarray) -> Tuple[np.ndarray, np.ndarray
     For one vector the two are floats; for an array of shape (..., 3), arrays of shape (...).
     """
     d = np.asarray(direction, dtype=float)
-    yaw = np.arctan2(d[..., 1], d[..., 0])
-    pitch = np.arctan2(-d[..., 2], np.hypot(d[..., 0], d[..., 1]))
-    if d.ndim == 1:
-        return float(yaw), float(pitch)
-    return yaw, pitch
+    if d.ndim == 1:  # one vector: plain floats (the per-face path)
+        x, y, z = (float(v) for v in d)
+        return math.atan2(y, x), math.atan2(-z, math.hypot(x, y))
+    return np.arctan2(d[..., 1], d[..., 0]), np.arctan2(-d[..., 2], np.hypot(d[..., 0], d[..., 1]))
 
 
 def direction_to_head_angles(direction_base: np.ndarray) -> HeadPose:
