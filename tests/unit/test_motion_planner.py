@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from overt_attention.geometry import wrap_angle_rad
 from overt_attention.motion import GazeMotionPlanner, MotionConfig
-from overt_attention.safety import SafetyEnvelope
+from overt_attention.safety import PEPPER_HEAD_LIMITS, SafetyEnvelope
 from overt_attention.sim.plants import BasePlant, HeadPlant
 from overt_attention.types import BaseRotation, HeadPose, JointStateSample
 
@@ -351,3 +351,51 @@ def test_the_head_source_runs_measured_planned_held_and_back():
     assert planner.state_at(0.1).yaw_vel_rad_s == 0.0  # a measurement from before the cancel: at rest
     planner.resync_head(0.2)
     assert planner.head_source is HeadSource.MEASURED
+
+
+def _scheduled(yaw_deg: float, *, turn_deg: float = 90.0, stabilise: bool = True):
+    from overt_attention.types import GazeRequest
+
+    planner = GazeMotionPlanner(MotionConfig())
+    planner.observe_joints(JointStateSample(0.0, -0.2, 0.0))
+    request = GazeRequest(HeadPose(-0.2, yaw_deg * DEG), scheduled=True, base_turn_rad=turn_deg * DEG,
+                          stabilise=stabilise)
+    return planner, planner.schedule(request, 0.0)
+
+
+def test_a_scheduled_shift_during_a_turn_arrives_early_when_the_head_can_counter_rotate():
+    planner, head = _scheduled(-40.0)
+    turn = planner.base_plan
+    assert turn is not None and turn.angle_rad == pytest.approx(90 * DEG)
+    assert planner.arrival_s < turn.end_s - 0.5  # the gaze rests in the world before the turn ends
+    assert head.final.yaw_rad == pytest.approx(-40 * DEG, abs=1e-6)  # relative to the base after the turn
+    # While the base turns the gaze (heading + head yaw) stays at the goal's world direction.
+    for point in head.points:
+        t = head.start_s + point.time_from_start_s
+        if planner.arrival_s + 0.02 < t < turn.end_s:
+            heading = float(turn.heading_at(t)[0])
+            assert math.degrees(heading + point.yaw_rad) == pytest.approx(50.0, abs=0.5)
+
+
+@pytest.mark.parametrize("yaw_deg, stabilise", [(-40.0, False), (90.0, True)])
+def test_a_scheduled_shift_moves_with_the_base_when_told_or_when_it_would_leave_the_range(yaw_deg, stabilise):
+    # +90 deg after a +90 deg turn: counter-rotating, the gaze would reach 180 deg long before the base
+    # has turned 60 deg, which needs a head yaw beyond its range.
+    planner, head = _scheduled(yaw_deg, stabilise=stabilise)
+    turn = planner.base_plan
+    assert planner.arrival_s == pytest.approx(turn.end_s)
+    assert all(abs(p.yaw_rad) <= PEPPER_HEAD_LIMITS.yaw_max_rad + 1e-9 for p in head.points)
+    assert head.final.yaw_rad == pytest.approx(yaw_deg * DEG, abs=1e-6)
+
+
+def test_a_scheduled_shift_has_no_dead_zone_and_no_oscillation_guard():
+    from overt_attention.types import GazeRequest
+
+    planner = GazeMotionPlanner(MotionConfig())
+    planner.observe_joints(JointStateSample(0.0, -0.2, 0.0))
+    finals = []
+    for k, yaw in enumerate((-40, 0, 40, 0, -40, 0, 40, 0, 0.5)):  # reversals, then a 0.5 deg step
+        head = planner.schedule(GazeRequest(HeadPose(-0.2, yaw * DEG), scheduled=True), k * 0.8)
+        finals.append(round(math.degrees(head.final.yaw_rad), 6))
+    assert finals == [-40, 0, 40, 0, -40, 0, 40, 0, 0.5]
+    assert planner.base_plan is None  # no turn was asked for, none is made
