@@ -9,18 +9,16 @@ hour (``time.process_time``: other work on a shared machine does not count). Tar
 holds at most 1.2x the first hour's objects plus 50, and its mean tick takes at most 1.5x the first
 hour's.
 
-Run: ``.venv/bin/python bench/bench_soak.py [--tick-s 2] [--hours 8] [--modes social,scanning]``
+Run: ``.venv/bin/python bench/bench_soak.py [--quick]``: 8 hours at a 4 s tick (2 minutes on two
+shared cores; the quick run: 2 hours at a 20 s tick).
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
-from pathlib import Path
+from typing import List
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-
+from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
 from overt_attention.controller import AttentionController  # noqa: E402
 from overt_attention.sim.soak import SOAK_MODES, SoakRun, retained_size  # noqa: E402
@@ -40,30 +38,22 @@ def soak(mode: str, *, hours: int, tick_s: float, seed: int):
     return rows, run
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tick-s", type=float, default=2.0, help="simulated time per control tick (s)")
-    parser.add_argument("--hours", type=int, default=8)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--modes", default=",".join(SOAK_MODES))
-    args = parser.parse_args(argv)
-    all_met = True
-    for mode in args.modes.split(","):
-        rows, run = soak(mode, hours=args.hours, tick_s=args.tick_s, seed=args.seed)
-        print(f"== {mode}: {args.hours} h at a {args.tick_s:g} s tick, {run.ticks} ticks, {run.room.arrivals} people")
+def run(quick: bool) -> List[Row]:
+    hours, tick_s = (2, 20.0) if quick else (8, 4.0)
+    out = []
+    for mode in SOAK_MODES:
+        rows, run = soak(mode, hours=hours, tick_s=tick_s, seed=0)
+        print(f"== {mode}: {hours} h at a {tick_s:g} s tick, {run.ticks} ticks, {run.room.arrivals} people")
         print(f"{'hour':>5}{'objects':>10}{'kB':>10}{'cpu ms/tick':>13}")
         for hour, objects, size, ms in rows:
             print(f"{hour:5d}{objects:10d}{size / 1000.0:10.1f}{ms:13.3f}")
         first, last = rows[0], rows[-1]
-        memory_ok = last[1] <= 1.2 * first[1] + 50
-        time_ratio = last[3] / first[3] if first[3] > 0 else float("inf")
-        met = memory_ok and time_ratio <= 1.5
-        all_met &= met
-        print(f"last/first hour: objects {last[1] / first[1]:.2f}, time per tick {time_ratio:.2f} -> "
-              f"{'met' if met else 'NOT met'}")
-    print(f"target (memory and time per tick flat in every mode) -> {'met' if all_met else 'NOT met'}")
-    return 0
+        out.append(Row("soak", f"{mode}: objects held, hour {hours}", last[1], "objects", first[1], "hour 1",
+                       target_max=1.2 * first[1] + 50))
+        out.append(Row("soak", f"{mode}: CPU per tick, hour {hours}", last[3], "ms", first[3], "hour 1",
+                       target_max=1.5, target_on="ratio"))
+    return out
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    cli(run, __doc__)
