@@ -15,8 +15,7 @@ every face message; another face may win only after ``minFixationTime`` (a voice
 wait: people turn to whoever starts to speak); a person who disappears is held for
 ``lostTargetTimeout``. Optional gaze aversion looks briefly away after long mutual gaze.
 
-States: ``idle`` (no target; neutral pose after the timeout) → ``engaged`` (a face or a voice
-direction, with ``fixation_until_s``; a lost face keeps its state until the grace period ends).
+States: ``idle`` (no target; neutral pose after the timeout) → ``engaged`` (a face or a voice).
 Status is ``SUCCESS`` while the engaged person has mutual gaze within ``engagementRadius``.
 """
 
