@@ -1,4 +1,5 @@
-"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``sim``, ``demo``."""
+"""The ``overt-attention`` command: ``node``, ``check-config``, ``standin-robot``, ``sim``, ``demo``,
+``view``, ``record``, ``replay``."""
 
 from __future__ import annotations
 
@@ -47,13 +48,10 @@ def _node(args: argparse.Namespace, ros_args: List[str]) -> int:
 
 
 def _standin_robot(args: argparse.Namespace, rest: List[str]) -> int:
-    from .config import ConfigError, load_config
+    from .config import load_config_for_command
 
-    try:
-        config = load_config(args.config) if args.config else load_config()
-    except ConfigError as error:
-        for problem in error.problems:
-            print(f"error: {problem}", file=sys.stderr)
+    config = load_config_for_command(args.config)
+    if config is None:
         return 1
     ros_args = [a for a in rest if ":=" in a]
     sys.argv = [sys.argv[0]] + ros_args
@@ -66,6 +64,24 @@ def _sim(rest: List[str]) -> int:
     from .ros import sim_node
 
     return sim_node.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
+def _view(rest: List[str]) -> int:
+    from .ros import live_view
+
+    return live_view.run([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
+def _record(rest: List[str]) -> int:
+    from .ros import recording
+
+    return recording.record_main([a for a in rest if ":=" not in a], [a for a in rest if ":=" in a])
+
+
+def _replay(rest: List[str]) -> int:
+    from .ros import replay
+
+    return replay.main(rest)
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -90,6 +106,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     sub.add_parser("sim", help="run the simulated Pepper in a scenario (see `overt-attention sim -h`)",
                    add_help=False)
 
+    sub.add_parser("view", help="serve a live view of the node's attention in the browser (needs rerun-sdk)",
+                   add_help=False)
+    sub.add_parser("record", help="record the node's inputs to a rosbag", add_help=False)
+    sub.add_parser("replay", help="feed a recording through the core offline and print the decisions",
+                   add_help=False)
+
     p_demo = sub.add_parser("demo", help="start a master, the robot and the node, and drive the modes")
     p_demo.add_argument("--output", default="output", help="folder for the demo's outputs")
 
@@ -103,6 +125,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _standin_robot(args, rest)
     if args.command == "sim":
         return _sim(rest)
+    if args.command == "view":
+        return _view(rest)
+    if args.command == "record":
+        return _record(rest)
+    if args.command == "replay":
+        return _replay(rest)
     if rest:
         parser.error(f"unrecognised arguments: {' '.join(rest)}")
     if args.command == "check-config":

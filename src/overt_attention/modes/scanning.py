@@ -49,7 +49,10 @@ from ..targets import (
     is_engaged_visitor, pixel_target,
 )
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
+from ..events import TargetChoice
+from ..explain import DebugMaps
 from .base import Mode, ModeRequest
+from .scanning_choice import scan_choice
 
 LOGGER = logging.getLogger(__name__)
 
@@ -220,6 +223,8 @@ class ScanningMode(Mode):
         self._faces_wait_since_s: Optional[float] = None
         self._next_shift_s = -math.inf
         self._last_now_s: Optional[float] = None
+        self.target_choice: Optional[TargetChoice] = None
+        """The last shift's winner and runner-up with their salience, for the events."""
         self._to_measure: Optional[Tuple[int, np.ndarray, float]] = None  # (entry id, aim, decided at)
         self._faces_seen_s: dict = {}  # face label -> when it was last in a face message
 
@@ -399,8 +404,22 @@ class ScanningMode(Mode):
             return Decision(status, reason="scanning: the head pose at the image's capture time is unknown")
         goal = self.settings.clamp(target.pose)
         yaw_world, pitch = angles_from_direction(direction)
+        self.target_choice = scan_choice(self.last_map, self.memory.config.patch_radius_deg, label, salience,
+                                         direction, boxes, frame.rays_world)
         return self._record_shift(ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner),
                                   now_s, status)
+
+    @property
+    def debug_maps(self) -> Optional[DebugMaps]:
+        """The latest image's saliency, the map the winner is taken from, habituation and inhibition."""
+        frame = self._frame
+        if frame is None or self.last_map is None:
+            return None
+        penalty, blocked = self.memory.render(frame.rays_world)
+        shift = self.shifts[-1] if self.shifts else None
+        winner = (shift.map_px[1] + 0.5, shift.map_px[0] + 0.5) if shift is not None else None
+        return DebugMaps(saliency=frame.saliency, attention=self.last_map, habituation=penalty, inhibited=blocked,
+                         winner_px=winner)
 
     # -- helpers -------------------------------------------------------------------------------
     def _rays_camera(self, model: CameraModel, map_shape: Tuple[int, int]) -> np.ndarray:

@@ -36,7 +36,8 @@ from ..targets import base_turn_since, face_camera_model, face_target, heading_n
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 from .social_aversion import AversionAction, AversionSettings, GazeAversion
-from .social_people import Candidate, Hypothesis, Target, TargetKind, Voice, Win, mirror_yaw
+from .social_choice import SocialExplanation
+from .social_people import Candidate, Hypothesis, Target, TargetKind, Voice, Win, describe, mirror_yaw
 from .social_voice import VoiceOnsets, back_search_request, face_toward
 
 LOGGER = logging.getLogger(__name__)
@@ -63,7 +64,7 @@ NEUTRAL_MOVE_S = 1.5
 STRATEGIES = ("saliency", "random")
 
 
-class SocialMode(Mode):
+class SocialMode(SocialExplanation, Mode):
     """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
     reads_faces = True
 
@@ -262,7 +263,7 @@ class SocialMode(Mode):
                         target.last_mutual_s = now_s
                     target.last_seen_s = now_s
                     target.seen_fresh = True
-                    return self._gaze(target.pose), f"following face {target.label or '?'} ({self._describe(found)})"
+                    return self._gaze(target.pose), f"following face {target.label or '?'} ({describe(found)})"
                 target.seen_fresh = False
             elif not self._view:
                 target.seen_fresh = False
@@ -388,6 +389,7 @@ class SocialMode(Mode):
         salience, owner, band = social_saliency_map((model.height_px, model.width_px), map_faces,
                                                     voice_columns_px=columns, voice_salience=VOICE_WEIGHT * voice_factor)
         win = winner_take_all(salience, owner, band)
+        self.choice.scored([c.label for c in self._view], salience, owner, columns is not None, win)
         if win is None:  # cannot happen with faces in view; keep the engagement
             return self._engage_face(self._view[0], now_s, why="saliency: empty map")
         outside = "" if voice is None or columns is not None else ", voice outside the view ignored"
@@ -431,7 +433,7 @@ class SocialMode(Mode):
             self.target.last_mutual_s = now_s
         self.target.seen_fresh = True
         self.fixation_until_s = now_s + self.min_fixation_s
-        return self._gaze(self.target.pose), f"{why} ({self._describe(chosen)}){'; stays' if same else ''}"
+        return self._gaze(self.target.pose), f"{why} ({describe(chosen)}){'; stays' if same else ''}"
 
     def _engage_voice(self, voice: Voice, now_s: float, *, searching: bool, why: str) -> Tuple[GazeRequest, str]:
         pitch = self._comfort_pitch(CENTRE_POSE.pitch_rad)
@@ -492,9 +494,3 @@ class SocialMode(Mode):
 
     def _gaze(self, pose: HeadPose) -> GazeRequest:
         return GazeRequest(HeadPose(self._comfort_pitch(pose.pitch_rad), pose.yaw_rad), allow_base=True)
-
-    @staticmethod
-    def _describe(candidate: Candidate) -> str:
-        depth = f"depth {candidate.depth_m:.2f} m{' (from box size)' if candidate.depth_estimated else ''}"
-        gaze = ", mutual gaze" if candidate.mutual_gaze else ""
-        return f"yaw {math.degrees(candidate.pose.yaw_rad):.1f} deg, {depth}{gaze}"

@@ -100,3 +100,10 @@ def mirror_yaw(voice: Voice) -> float:
     """The same interaural delay from behind: azimuth a is also heard for pi - a (sign kept)."""
     back = math.copysign(math.pi, voice.azimuth_rad or 1.0) - voice.azimuth_rad
     return wrap_angle_rad(voice.yaw_rad - voice.azimuth_rad + back)
+
+
+def describe(candidate: Candidate) -> str:
+    """A candidate in a decision's reason: its yaw, depth (and whence) and mutual gaze."""
+    depth = f"depth {candidate.depth_m:.2f} m{' (from box size)' if candidate.depth_estimated else ''}"
+    gaze = ", mutual gaze" if candidate.mutual_gaze else ""
+    return f"yaw {math.degrees(candidate.pose.yaw_rad):.1f} deg, {depth}{gaze}"

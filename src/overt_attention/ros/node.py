@@ -32,10 +32,12 @@ from ..runtime.validation import InputValidator
 from ..types import BaseRotation, Decision
 from . import conversions as conv
 from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
+from .explainer import NodeExplainer
 from .head_client import HeadGoals
 from .inputs import MAX_INPUT_AGE_S, InputStore
+from .tick_trace import TickTracer, message_checksum
 from .logging_bridge import route_core_logging
-from .loop import EXIT_LOOP_STALLED, ControlLoop, Reporter, SupervisedThread  # noqa: F401  (an exit code)
+from .loop import ControlLoop, Reporter, SupervisedThread
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
 from .publishing import publish_unless_shutting_down
 
@@ -106,9 +108,14 @@ class OvertAttentionNode:
         rospy.loginfo("%s: serving %s; publishing %s at %.0f Hz and %s at 1 Hz", rospy.get_name(), SERVICE_NAME,
                       STATUS_TOPIC, config.status_rate_hz, DIAGNOSTICS_TOPIC)
         self.publish_status(force=True)
+        self.tracer = TickTracer()  # before the loop: each tick asks it whether anyone records
+        self.inputs.traced = self.tracer.wanted
         self.loop = ControlLoop(self)
+        # The explanation topics (events, gaze target, debug images on demand) beside the loop.
+        self.explainer = NodeExplainer(config, self.controller, stale_after_s=MAX_INPUT_AGE_S)
         self.threads = [SupervisedThread("control-loop", self.loop.iteration, lambda: self.stopping),
-                        SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping)]
+                        SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping),
+                        SupervisedThread("debug-images", self.explainer.render_iteration, lambda: self.stopping)]
         rospy.loginfo("%s: initialisation complete; mode disabled", rospy.get_name())
 
     def _subscribe(self, topics) -> None:
@@ -156,27 +163,29 @@ class OvertAttentionNode:
 
     # -- callbacks: convert, check and store ---------------------------------------------------
     def _on_joint_state(self, msg: JointState) -> None:
-        self.inputs.accept("JointStates", lambda: conv.joint_state_from_msg(msg, rospy.get_time()),
-                           self.inputs.validator.joints)
+        self.inputs.accept("JointStates", lambda t_s: conv.joint_state_from_msg(msg, t_s),
+                           self.inputs.validator.joints, msg.header.stamp.to_sec())
 
     def _on_faces(self, msg) -> None:
         # The face message carries no time stamp: its capture time is the arrival minus the latency.
-        if self.inputs.accept("FaceDetection", lambda: conv.faces_from_msg(msg, rospy.get_time() - self._face_latency_s),
-                              self.inputs.validator.faces):
+        if self.inputs.accept("FaceDetection", lambda t_s: conv.faces_from_msg(msg, t_s - self._face_latency_s),
+                              self.inputs.validator.faces, checksum=lambda: message_checksum(msg)):
             self.percept_arrived.set()
 
     def _on_sound(self, msg: Float32) -> None:
         sign = self.config.value("soundAngleSign")
         if self.inputs.accept("SoundLocalization",
-                              lambda: conv.sound_from_msg(msg, rospy.get_time() - self._sound_latency_s, sign=sign),
-                              self.inputs.validator.sound):
+                              lambda t_s: conv.sound_from_msg(msg, t_s - self._sound_latency_s, sign=sign),
+                              self.inputs.validator.sound, checksum=lambda: message_checksum(msg)):
             self.percept_arrived.set()
 
     def _on_pose(self, msg: Pose2D) -> None:
-        self.inputs.accept("RobotPose", lambda: conv.pose_from_msg(msg, rospy.get_time()), self.inputs.validator.pose)
+        self.inputs.accept("RobotPose", lambda t_s: conv.pose_from_msg(msg, t_s), self.inputs.validator.pose,
+                           checksum=lambda: message_checksum(msg))
 
     def _on_image(self, msg: Image) -> None:
-        self.inputs.accept("Camera", lambda: conv.image_from_msg(msg, rospy.get_time()), self.inputs.validator.image)
+        self.inputs.accept("Camera", lambda t_s: conv.image_from_msg(msg, t_s), self.inputs.validator.image,
+                           msg.header.stamp.to_sec())
 
     # -- the service: answers at once ------------------------------------------------------------
     def _on_set_mode(self, request) -> "setModeResponse":
@@ -202,9 +211,7 @@ class OvertAttentionNode:
 
     # -- acting ----------------------------------------------------------------------------------
     def act(self, decision: Decision, now_s: float) -> None:
-        if decision.reason and self.config.verbose:
-            # The tick's own time: the log record's stamp is taken later, after the step.
-            rospy.loginfo("%s: %s [decided at %.3f s]", rospy.get_name(), decision.reason, now_s)
+        # verboseMode's per-decision lines come from the explainer (throttled), with the tick's time.
         try:
             if decision.cancel_head and decision.head is None:
                 self.head.cancel()
@@ -272,6 +279,11 @@ class OvertAttentionNode:
         for thread in self.threads:
             thread.join(1.0)
         self.stop_base()
+        if self.lock.acquire(timeout=0.2):  # a hung tick may hold it: then the last events are not sent
+            try:
+                self.explainer.close(rospy.get_time())
+            finally:
+                self.lock.release()
         joints = self.inputs.latest("JointStates")
         if self.head.connected():
             goal = self.controller.envelope.enforce_head(plan_head_move(CENTRE_POSE, rospy.get_time(), joints))
