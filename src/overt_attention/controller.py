@@ -21,7 +21,7 @@ from .modes.registry import MODE_TABLE
 from .motion import GazeMotionPlanner, MotionConfig, MotionView, motion_config_from
 from .motion_metrics import ShiftRecorder
 from .percept_limits import admissible, percept_problems
-from .pose_history import PoseHistory
+from .resolve import Resolver
 from .runtime.throttle import Throttle, with_count
 from .safety import SafetyEnvelope
 from .types import Decision, ModeName, ModeStatus, Percepts
@@ -84,9 +84,10 @@ class AttentionController:
             config=config,
             camera=CAMERAS[config.camera],
             envelope=self.envelope,
-            history=PoseHistory(),
             motion=MotionView(self.planner),
         )
+        self.resolver = Resolver(config, self.context.camera, motion=self.context.motion)
+        """The resolve stage: the pose history (fed here every tick) applied to each tick's percepts."""
         self._verbose = bool(config.verbose)
         self._refusals = Throttle(REFUSAL_LOG_PERIOD_S)
         self._shifts = ShiftRecorder()
@@ -143,7 +144,8 @@ class AttentionController:
 
     # -- the tick ------------------------------------------------------------------------------
     def step(self, percepts: Percepts, now_s: float) -> Decision:
-        """Run one control tick: switch modes if requested, step the active mode, move, make it safe.
+        """Run one control tick: switch modes if requested, resolve the percepts, step the active mode, move,
+        make it safe.
 
         A percept outside :mod:`~overt_attention.percept_limits` is left out of the tick (logged);
         a time that is not finite is refused: nothing the caller passes makes work or memory unbounded.
@@ -159,12 +161,12 @@ class AttentionController:
         self._last_now_s = now_s
         self._now_s = now_s
         if percepts.joints is not None:
-            self.context.history.add_joints(percepts.joints)
+            self.resolver.history.add_joints(percepts.joints)
             self.planner.observe_joints(percepts.joints)
             if self._verbose:
                 self._log_shift(self._shifts.add(percepts.joints))
         if percepts.pose is not None:
-            self.context.history.add_pose(percepts.pose)
+            self.resolver.history.add_pose(percepts.pose)
         switched = False
         if self._pending is not None:
             request, self._pending = self._pending, None
@@ -177,7 +179,7 @@ class AttentionController:
             self._active_request = request
             self._active.enter(now_s, request)
             switched = True
-        decision = self._active.step(percepts, now_s)
+        decision = self._active.step(self.resolver.resolve(percepts, now_s), now_s)
         decision = self._move(decision, now_s, cancel_head=switched)
         decision = self._make_safe(decision)
         self._status = decision.status

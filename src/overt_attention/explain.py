@@ -191,26 +191,17 @@ def decision_line(now_s: float, mode: ModeName, decision: Decision, choice: Opti
     return " | ".join(parts)
 
 
-def overlay_for_frame(observer: AttentionObserver, frame: CameraFrame, context, percepts, *, mode: ModeName,
+def overlay_for_frame(observer: AttentionObserver, frame: CameraFrame, resolver, percepts, *, mode: ModeName,
                       status: ModeStatus, face_image_size: Optional[Tuple[int, int]] = None) -> CameraOverlay:
-    """The overlay of ``frame`` with the head pose and heading of its capture from the pose history.
+    """The overlay of ``frame`` with the head pose and heading of its capture.
 
-    ``context`` is the controller's :class:`~overt_attention.modes.base.ModeContext` (camera,
-    configuration, history); ``percepts`` the snapshot whose faces and sound are drawn. Without
-    history at the capture time the latest measurement stands in.
+    ``resolver`` is the controller's :class:`~overt_attention.resolve.Resolver` (camera, pose
+    history); ``percepts`` the snapshot whose faces and sound are drawn. Without history at the
+    capture time the latest measurement stands in.
     """
-    camera = CameraModel.for_camera(context.camera, frame.width_px, frame.height_px,
-                                    projection=context.config.camera_projection)
-    head = context.history.head_at(frame.stamp_s)
-    heading = context.history.heading_at(frame.stamp_s)
-    if head is not None:
-        head_pose = head.pose
-    else:
-        head_pose = percepts.joints.pose if percepts.joints is not None else HeadPose(0.0, 0.0)
-    if heading is not None:
-        heading_rad = heading.theta_rad
-    else:
-        heading_rad = percepts.pose.theta_rad if percepts.pose is not None else 0.0
-    return observer.camera_overlay(frame, camera, head_pose, heading_rad, mode=mode, status=status,
+    camera = resolver.camera_model(frame.width_px, frame.height_px)
+    capture = resolver.capture(frame.stamp_s, percepts, resolver.heading_now_rad(percepts))
+    head_pose = capture.head if capture.head is not None else HeadPose(0.0, 0.0)
+    return observer.camera_overlay(frame, camera, head_pose, capture.heading_rad, mode=mode, status=status,
                                    faces=percepts.faces, face_image_size=face_image_size, sound=percepts.sound)
 

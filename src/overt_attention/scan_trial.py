@@ -54,7 +54,7 @@ def run_scan_trial(
     wanted = 2 * scene.n_objects if n_fixations is None else int(n_fixations)
     config = load_config(DEFAULT_CONFIG_PATH, dict(overrides or {}))
     controller = AttentionController(config)
-    camera = controller.context.camera_model(*image_size_px)
+    camera = controller.resolver.camera_model(*image_size_px)
     plant = HeadPlant(initial=HeadPose(pitch_rad=-0.2, yaw_rad=0.0))
     rng = np.random.default_rng(noise_seed)
     dt = 1.0 / camera_rate_hz

@@ -19,7 +19,6 @@ from overt_attention.modes.registry import MODE_TABLE
 from overt_attention.motion_metrics import shift_metrics
 from overt_attention.sim.scenario import load_scenario
 from overt_attention.sim.world import SimWorld
-from overt_attention.targets import face_target
 from overt_attention.types import CameraFrame, Decision, GazeRequest, ModeName, ModeStatus, Percepts
 
 pytest.importorskip("pybullet")
@@ -132,10 +131,10 @@ class WorldBearingMode(Mode):
     def enter(self, now_s, request):
         pass
 
-    def step(self, percepts, now_s):
+    def step(self, seen, now_s):
         from overt_attention.geometry import point_to_head_angles, world_to_base
 
-        pose = percepts.pose
+        pose = seen.percepts.pose
         goal = point_to_head_angles(world_to_base(self.point_m, pose), self.context.camera)
         return Decision(ModeStatus.DEFAULT, gaze=GazeRequest(goal))
 
@@ -171,15 +170,15 @@ class FollowFaceMode(Mode):
     def enter(self, now_s, request):
         self._last_stamp_s = -math.inf
 
-    def step(self, percepts, now_s):
-        frame = percepts.faces
+    def step(self, seen, now_s):
+        frame = seen.faces
         if frame is None or not frame.faces or frame.stamp_s <= self._last_stamp_s:
             return Decision(ModeStatus.DEFAULT)
         self._last_stamp_s = frame.stamp_s
-        target = face_target(frame.faces[0], frame.stamp_s, self.context, percepts)
-        if target is None:
+        gaze = frame.faces[0].gaze
+        if gaze is None:
             return Decision(ModeStatus.DEFAULT)
-        return Decision(ModeStatus.DEFAULT, gaze=GazeRequest(target.pose, allow_base=False))
+        return Decision(ModeStatus.DEFAULT, gaze=GazeRequest(seen.head_pose(gaze), allow_base=False))
 
 
 def test_200_ms_percept_delay_while_the_head_moves_overshoots_under_2_deg():

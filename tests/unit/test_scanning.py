@@ -59,7 +59,7 @@ class Scene:
 
     def __init__(self, items: Sequence[Item], controller: AttentionController, *, background: float = 0.15):
         self.items = list(items)
-        self.model = controller.context.camera_model(*IMAGE_SIZE_PX)
+        self.model = controller.resolver.camera_model(*IMAGE_SIZE_PX)
         self.rays = map_rays_camera(self.model, (IMAGE_SIZE_PX[1], IMAGE_SIZE_PX[0]))
         self.background = background
 
@@ -318,7 +318,7 @@ def test_time_going_backwards_restarts_the_scan():
     rig.run(2.0)
     assert len(rig.mode.memory) > 0
     mode = rig.mode
-    mode.step(Percepts(joints=rig.joints), 0.5)
+    mode.step(rig.controller.resolver.resolve(Percepts(joints=rig.joints), 0.5), 0.5)
     assert len(mode.memory) == 0 and len(mode.shifts) == 0
 
 

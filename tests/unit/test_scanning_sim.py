@@ -18,7 +18,7 @@ import pytest
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
 from overt_attention.modes.scanning import ScanConfig
-from overt_attention.targets import depth_from_box_m
+from overt_attention.resolve import depth_from_box_m
 from overt_attention.types import HeadPose, ModeStatus, Percepts
 
 sim_world = pytest.importorskip("overt_attention.sim.world", reason="the simulator needs pybullet")

@@ -4,7 +4,7 @@ The face message was captured during the turn, before the tick that reads it; th
 still in the world. The turn is the motion layer's (a scheduled request of the search); the
 mode's gaze request goes to the same planner, as the controller sends it. Where the head must end
 (relative to the base when the turn is over) is worked out here from the person's world bearing
-and the turn's end heading, not from ``targets``.
+and the turn's end heading, not from ``resolve``.
 """
 
 from __future__ import annotations
@@ -50,12 +50,11 @@ def _heading(turn: BaseTurnPlan, t_s: float) -> float:
 
 def _follow_goal_yaw(bearing_deg: float, capture_s: float, now_s: float, turn_deg: float = 60.0) -> float:
     config, controller, mode, turn = _setup(turn_deg)
-    context = controller.context
     assert capture_s < now_s < turn.end_s  # the base is still turning when the message is read
     t = 0.0
     while t <= now_s + 1e-9:  # joints and poses recorded along the turn, as the shell would
-        context.history.add_joints(JointStateSample(t, LEVEL_PITCH_RAD, 0.0))
-        context.history.add_pose(RobotPose(t, 0.0, 0.0, _heading(turn, t)))
+        controller.resolver.history.add_joints(JointStateSample(t, LEVEL_PITCH_RAD, 0.0))
+        controller.resolver.history.add_pose(RobotPose(t, 0.0, 0.0, _heading(turn, t)))
         t = round(t + 0.02, 9)
     # The mode has found the person and the turn of its last sweep is under way.
     mode._state, mode._found_label = SeekState.FOUND, "v"
@@ -66,7 +65,7 @@ def _follow_goal_yaw(bearing_deg: float, capture_s: float, now_s: float, turn_de
     frame = FaceFrame(capture_s, (Face("v", float(x_px), float(y_px), FAR_M, mutual_gaze=True),))
     percepts = Percepts(joints=JointStateSample(now_s, LEVEL_PITCH_RAD, 0.0),
                         pose=RobotPose(now_s, 0.0, 0.0, _heading(turn, now_s)), faces=frame)
-    decision = mode.step(percepts, now_s)
+    decision = mode.step(controller.resolver.resolve(percepts, now_s), now_s)
     assert decision.gaze is not None and not decision.gaze.scheduled, decision.reason
     head = controller.planner.retarget(decision.gaze.pose, now_s, allow_base=decision.gaze.allow_base,
                                        dead_zone_deg=mode.gaze_dead_zone_deg)

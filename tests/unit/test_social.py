@@ -36,7 +36,8 @@ class Driver:
 
     def __init__(self, seed: int = 0, **overrides):
         self.config = load_config(DEFAULT_CONFIG_PATH, {k: str(v) for k, v in overrides.items()})
-        self.context = AttentionController(self.config, mode_table={ModeName.DISABLED: DisabledMode}).context
+        controller = AttentionController(self.config, mode_table={ModeName.DISABLED: DisabledMode})
+        self.context, self.resolver = controller.context, controller.resolver
         self.mode = SocialMode(self.context, rng=np.random.default_rng(seed))
         self.mode.enter(0.0, ModeRequest(ModeName.SOCIAL))
         self.faces = ()
@@ -63,15 +64,15 @@ class Driver:
             sound = SoundDirection(self.sound_stamp_s if self.sound_stamp_s is not None else now,
                                    math.radians(self.sound_az_deg))
         joints = JointStateSample(now, CENTRE_POSE.pitch_rad, self.head_yaw_rad)
-        self.context.history.add_joints(joints)
+        self.resolver.history.add_joints(joints)
         self.percepts = Percepts(joints=joints, faces=self.frame, sound=sound)
-        return self.mode.step(self.percepts, now)
+        return self.mode.step(self.resolver.resolve(self.percepts, now), now)
 
     def run(self, seconds: float):
         return [self.tick() for _ in range(int(round(seconds / TICK_S)))]
 
     def expected_gaze(self, face: Face) -> HeadPose:
-        """The gaze the mode should use for ``face``, worked out here without ``targets``."""
+        """The gaze the mode should use for ``face``, worked out here without ``resolve``."""
         head = HeadPose(CENTRE_POSE.pitch_rad, self.head_yaw_rad)
         pose = expected_gaze(face, head)
         return HeadPose(pose.pitch_rad - math.radians(self.config.y_offset_to_head_pitch_deg),
@@ -94,7 +95,7 @@ def expected_gaze(face: Face, head: HeadPose) -> HeadPose:
     The face's point is rebuilt from its pixel with a pinhole of the camera's field of view and its
     depth along the optical axis (camera frame: x forward, y left, z up), placed in the base frame
     by the forward kinematics, and the head angles that centre it are found by Newton's method on
-    the forward kinematics alone (``targets`` inverts the projection in closed form instead).
+    the forward kinematics alone (``resolve`` inverts the projection in closed form instead).
     """
     fy = (HEIGHT / 2) / math.tan(math.radians(SPEC.vfov_deg) / 2)
     d = face.depth_m
@@ -593,7 +594,7 @@ def test_every_decision_explains_itself():
 
 def test_waits_for_the_head_joint_states():
     d = Driver()
-    decision = d.mode.step(Percepts(faces=FaceFrame(0.0, (face("a", 0, 1.0),))), 0.0)
+    decision = d.mode.step(d.resolver.resolve(Percepts(faces=FaceFrame(0.0, (face("a", 0, 1.0),))), 0.0), 0.0)
     assert decision.gaze is None and d.mode.waiting_for == ("JointState",)
 
 

@@ -4,7 +4,8 @@ A mode is a small state machine driven by the controller, one tick at a time:
 
 * ``enter(now_s, request)`` runs once when the mode becomes active (also when the same mode is
   requested again): reset all of the mode's state here; nothing is sent yet.
-* ``step(percepts, now_s) -> Decision`` runs every control tick while the mode is active. It must be
+* ``step(seen, now_s) -> Decision`` runs every control tick while the mode is active, on the tick's
+  percepts resolved to world directions (:class:`~overt_attention.resolve.Resolved`). It must be
   almost instantaneous and never block: waiting is a state (``until_s`` fields), not a sleep.
 * ``exit(now_s)`` runs once when another mode takes over; release anything the mode holds (a mode
   that drove the base itself returns a stop, which the controller sends on the switch tick).
@@ -19,11 +20,11 @@ from dataclasses import dataclass
 from typing import Optional, Tuple
 
 from ..config import Config
-from ..geometry import CameraModel, CameraSpec
+from ..geometry import CameraSpec
 from ..motion import MotionView
-from ..pose_history import PoseHistory
+from ..resolve import Resolved
 from ..safety import SafetyEnvelope
-from ..types import Decision, HeadPose, ModeName, ModeStatus, Percepts
+from ..types import Decision, HeadPose, ModeName, ModeStatus
 
 #: Where the head rests: centred, slightly up (the original node's home pose).
 CENTRE_POSE = HeadPose(pitch_rad=-0.2, yaw_rad=0.0)
@@ -39,30 +40,18 @@ class ModeRequest:
 
 @dataclass(frozen=True)
 class ModeContext:
-    """What every mode may use: configuration, camera, envelope, pose history and the motion state.
+    """What every mode may use: configuration, camera, envelope and the motion state.
 
-    ``history`` holds the last seconds of head joint states and base headings (the controller feeds
-    it every tick), so a percept is converted with the head pose at its capture time. ``motion``
-    is a read-only view of the gaze motion layer (is a base turn running, how much of it is left);
-    modes move the head only through ``Decision(gaze=GazeRequest(...))``.
+    Percepts come to ``step`` already resolved (the pose of their capture time applied by the
+    controller's resolve stage); ``motion`` is a read-only view of the gaze motion layer (is a base
+    turn running, how much of it is left); modes move the head only through
+    ``Decision(gaze=GazeRequest(...))``.
     """
 
     config: Config
     camera: CameraSpec
     envelope: SafetyEnvelope
-    history: PoseHistory
     motion: Optional[MotionView] = None
-
-    def camera_model(self, width_px: int, height_px: int) -> CameraModel:
-        """The configured camera at the resolution actually received, with the configured projection."""
-        return CameraModel.for_camera(self.camera, width_px, height_px, projection=self.config.camera_projection)
-
-    def head_pose_at(self, stamp_s: float, percepts: Percepts) -> Optional[HeadPose]:
-        """The head pose at ``stamp_s`` from the history, else the latest measurement, else None."""
-        lookup = self.history.head_at(stamp_s)
-        if lookup is not None:
-            return lookup.pose
-        return percepts.joints.pose if percepts.joints is not None else None
 
 
 class Mode(abc.ABC):
@@ -89,8 +78,8 @@ class Mode(abc.ABC):
         """Reset the mode's state for a new request."""
 
     @abc.abstractmethod
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
-        """Decide what to do this tick; never blocks."""
+    def step(self, seen: Resolved, now_s: float) -> Decision:
+        """Decide what to do this tick on the resolved percepts ``seen``; never blocks."""
 
     def exit(self, now_s: float) -> None:
         """Release what the mode holds; the default has nothing to release.

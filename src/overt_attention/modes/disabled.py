@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..types import Decision, GazeRequest, ModeName, ModeStatus, Percepts
+from ..resolve import Resolved
+from ..types import Decision, GazeRequest, ModeName, ModeStatus
 from .base import CENTRE_POSE, Mode, ModeRequest
 
 
@@ -24,7 +25,7 @@ class DisabledMode(Mode):
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._centred = False
 
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
+    def step(self, seen: Resolved, now_s: float) -> Decision:
         if self._centred:
             return Decision(ModeStatus.IDLE)
         self._centred = True

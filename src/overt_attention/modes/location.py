@@ -10,7 +10,8 @@ import numpy as np
 
 from ..events import ScoredTarget, TargetChoice
 from ..geometry import head_joint_in_base_m, point_to_head_angles, world_to_base
-from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, RobotPose
+from ..resolve import Resolved
+from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus, RobotPose
 from .base import Mode, ModeRequest
 
 LOGGER = logging.getLogger(__name__)
@@ -65,7 +66,8 @@ class LocationMode(Mode):
     def idle(self) -> bool:
         return self._state == "failed" or (self._state == "aiming" and self._unchanged)
 
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
+    def step(self, seen: Resolved, now_s: float) -> Decision:
+        percepts = seen.percepts
         if self._state == "failed":
             return Decision(ModeStatus.DEFAULT)
         if percepts.pose is None:
@@ -74,7 +76,7 @@ class LocationMode(Mode):
         self.waiting_for = ()
         self._state = "aiming"
         try:
-            goal = self._request(percepts.pose, now_s)
+            goal = self._request(percepts.pose, now_s, seen.turn_start_heading_rad)
         except ValueError as error:
             LOGGER.error("location: %s; nothing to do", error)
             self._state = "failed"
@@ -99,14 +101,18 @@ class LocationMode(Mode):
         direction = tuple(float(v) for v in offset / distance) if distance > 0.0 else None
         return TargetChoice(ScoredTarget(self._target_id, math.nan, direction, distance), reason="requested point")
 
-    def _request(self, pose: RobotPose, now_s: float) -> HeadPose:
-        """Head angles to the point relative to the base now, for the motion layer."""
+    def _request(self, pose: RobotPose, now_s: float, turn_start_heading_rad: Optional[float]) -> HeadPose:
+        """Head angles to the point relative to the base now, for the motion layer.
+
+        ``turn_start_heading_rad`` is the resolved heading at the start of a running base turn.
+        """
         motion = self.context.motion
         turn = motion.base_turn(now_s) if motion is not None else None
         if turn is not None:
             if turn.end_s != self._turn_end_s:  # a new turn: where will the base head when it ends?
-                start = self.context.history.heading_at(turn.start_s)
-                start_theta = start.theta_rad if start is not None else pose.theta_rad - turn.heading_at(now_s)[0]
+                start_theta = turn_start_heading_rad
+                if start_theta is None:
+                    start_theta = pose.theta_rad - turn.heading_at(now_s)[0]
                 self._turn_end_s = turn.end_s
                 self._turn_final_theta_rad = start_theta + turn.angle_rad
             remaining = turn.angle_rad - turn.heading_at(now_s)[0]

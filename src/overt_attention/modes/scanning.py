@@ -25,9 +25,7 @@ from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import (
-    CameraModel, angles_from_direction, direction_from_angles, direction_to_head_angles, head_rotation, wrap_angle_rad,
-)
+from ..geometry import CameraModel, angles_from_direction, head_rotation, wrap_angle_rad
 from ..memory import (
     AttentionMemory,
     MemoryConfig,
@@ -44,11 +42,8 @@ from ..object_attention import (
 )
 from ..proto_objects import ProtoObjectSettings
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
-from ..targets import (
-    FACE_WIDTH_M, FAR_TARGET_DEPTH_M, calibration_offsets_rad, face_camera_model, face_distance_m, face_target,
-    is_engaged_visitor, pixel_target,
-)
-from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
+from ..resolve import FACE_WIDTH_M, FAR_TARGET_DEPTH_M, Resolved, ResolvedFace, ResolvedImage
+from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus
 from ..events import TargetChoice
 from ..explain import DebugMaps
 from .base import Mode, ModeRequest
@@ -128,17 +123,26 @@ class _Frame:
     saliency: np.ndarray
     rays_world: np.ndarray
     reachable: np.ndarray
+    image: ResolvedImage
 
 
 @dataclass(frozen=True)
 class FaceBox:
     """A face of the current frame as it falls on the saliency map: rows r0:r1, cols c0:c1."""
 
-    face: Face
+    person: ResolvedFace
     stamp_s: float
     rows: Tuple[int, int]
     cols: Tuple[int, int]
-    direction_world: np.ndarray
+
+    @property
+    def face(self) -> Face:
+        return self.person.face
+
+    @property
+    def direction_world(self) -> np.ndarray:
+        """The camera ray through the face's centre at its capture (world frame)."""
+        return self.person.ray_world
 
 
 @dataclass(frozen=True)
@@ -233,67 +237,65 @@ class ScanningMode(Mode):
         self.waiting_for = ()
 
     # -- the tick ------------------------------------------------------------------------------
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
+    def step(self, seen: Resolved, now_s: float) -> Decision:
         if self._last_now_s is not None and now_s < self._last_now_s:
             LOGGER.warning("scanning: time went backwards (%.3f s -> %.3f s); scan restarted", self._last_now_s, now_s)
             self._reset()
         self._last_now_s = now_s
-        self._check_visitor(percepts, now_s)
+        self._check_visitor(seen, now_s)
         status = ModeStatus.SUCCESS if self.visitor_found_s is not None else ModeStatus.WORKING
-        image = percepts.image
+        image = seen.image
         if image is None or now_s - image.stamp_s > IMAGE_MAX_AGE_S:
             self.waiting_for = ("Camera",)
             self.state = ScanState.WAITING
             return Decision(status, reason="scanning: waiting for a camera image")
-        head = self.context.head_pose_at(image.stamp_s, percepts)
-        if head is None:
+        if image.capture.head is None:
             self.waiting_for = ("JointStates",)
             self.state = ScanState.WAITING
             return Decision(status, reason="scanning: waiting for the head's joint states")
         self.waiting_for = ()
         if self._last_image_s is None or image.stamp_s > self._last_image_s:
-            self._frame = self._analyse(percepts, head)
-        elif percepts.faces is self._faces_used and self._faces_wait_since_s is None:
+            self._frame = self._analyse(seen, image)
+        elif seen.percepts.faces is self._faces_used and self._faces_wait_since_s is None:
             return Decision(status)  # nothing new: nothing to decide
-        return self._select(percepts, now_s, status)
+        return self._select(seen, now_s, status)
 
     # -- visitor -------------------------------------------------------------------------------
-    def _check_visitor(self, percepts: Percepts, now_s: float) -> None:
-        if self.visitor_found_s is not None or percepts.faces is None:
+    def _check_visitor(self, seen: Resolved, now_s: float) -> None:
+        frame = seen.faces
+        if self.visitor_found_s is not None or frame is None:
             return
-        frame = percepts.faces
         if now_s - frame.stamp_s > self.settings.percept_max_age_s:
             return
-        model = face_camera_model(self.context, percepts)
-        for face in frame.faces:
-            if is_engaged_visitor(face, model, self.settings.engagement_radius_m):
+        for person in frame.faces:
+            if person.engaged(self.settings.engagement_radius_m):
                 self.visitor_found_s = now_s
-                self.visitor_label = face.label
-                LOGGER.info("scanning: visitor found: face %s with mutual gaze at %.2f m", face.label,
-                            face_distance_m(face, model))
+                self.visitor_label = person.face.label
+                LOGGER.info("scanning: visitor found: face %s with mutual gaze at %.2f m", person.face.label,
+                            person.distance_m)
                 return
 
     # -- one image -----------------------------------------------------------------------------
-    def _analyse(self, percepts: Percepts, head: HeadPose) -> "_Frame":
+    def _analyse(self, seen: Resolved, image: ResolvedImage) -> "_Frame":
         """Saliency and viewing rays of a new image; ages the memory by one frame."""
-        image = percepts.image
         previous_s, self._last_image_s = self._last_image_s, image.stamp_s
-        heading = self._heading_at(image.stamp_s, percepts)
-        moving = self._camera_moving(previous_s, image.stamp_s, head, heading, percepts)
+        head, heading = image.capture.head, image.capture.heading_rad
+        moving = self._camera_moving(previous_s, image, seen)
         self.last_head_moving = moving
-        saliency = self.saliency.compute(image.pixels, stamp_s=image.stamp_s, head_moving=moving)
-        model = self.context.camera_model(image.width_px, image.height_px)
+        saliency = self.saliency.compute(image.frame.pixels, stamp_s=image.stamp_s, head_moving=moving)
+        model = image.model
         rays_base = self._rays_camera(model, saliency.shape) @ head_rotation(head).T
         rays_world = rays_base @ base_to_world_rotation(heading).T
         self.memory.observe_frame(image.stamp_s)
-        return _Frame(image.stamp_s, image.width_px, image.height_px, head, heading, model, moving, saliency,
-                      rays_world, self._reachable(rays_base))
+        return _Frame(image.stamp_s, image.frame.width_px, image.frame.height_px, head, heading, model, moving, saliency,
+                      rays_world, self._reachable(rays_base, seen.offsets_rad), image)
 
-    def _select(self, percepts: Percepts, now_s: float, status: ModeStatus) -> Decision:
+    def _select(self, seen: Resolved, now_s: float, status: ModeStatus) -> Decision:
         """Face boost, memory and range on the latest image's map; the winner, when a shift is due."""
         frame = self._frame
+        percepts = seen.percepts
         self._faces_used = percepts.faces
-        boxes = self._face_boxes(percepts, frame)
+        boxes = self._face_boxes(seen, frame)
         self._release_returning_faces(boxes, frame.stamp_s)
         boosted = frame.saliency.copy()
         for box in boxes:
@@ -333,15 +335,15 @@ class ScanningMode(Mode):
                                                              frame.reachable, self.object_settings)
             self.last_map = final
             if new:
-                return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
-            seen = self.candidates.best()
-            if seen is not None:
-                return self._shift_back(percepts, frame, seen[0], seen[1], now_s, status)
+                return self._shift(seen, frame, (row, col), salience, boxes, now_s, status)
+            earlier = self.candidates.best()
+            if earlier is not None:
+                return self._shift_back(seen, frame, earlier[0], earlier[1], now_s, status)
             if not self.memory.forget_oldest(frame.rays_world[frame.reachable]):
                 break
         if salience <= 0.0:
             return Decision(status, reason="scanning: nothing salient within the scan range")
-        return self._shift(percepts, frame, (row, col), salience, boxes, now_s, status)
+        return self._shift(seen, frame, (row, col), salience, boxes, now_s, status)
 
     def _release_returning_faces(self, boxes: List["FaceBox"], stamp_s: float) -> None:
         """A face that comes into view (not in any face message for longer than ``perceptMaxAge``)
@@ -357,13 +359,10 @@ class ScanningMode(Mode):
                         break
             self._faces_seen_s[label] = stamp_s
 
-    def _shift_back(self, percepts: Percepts, frame: "_Frame", direction: np.ndarray, salience: float,
+    def _shift_back(self, seen: Resolved, frame: "_Frame", direction: np.ndarray, salience: float,
                     now_s: float, status: ModeStatus) -> Decision:
         """A gaze shift to a salient place seen earlier and not attended yet (a far target)."""
-        heading_now = percepts.pose.theta_rad if percepts.pose is not None else frame.heading_rad
-        pose = direction_to_head_angles(base_to_world_rotation(heading_now).T @ direction)
-        pitch_offset, yaw_offset = calibration_offsets_rad(self.context.config)
-        goal = self.settings.clamp(HeadPose(pose.pitch_rad - pitch_offset, pose.yaw_rad - yaw_offset))
+        goal = self.settings.clamp(seen.head_pose(seen.visual_gaze(direction)))
         entry_id = remember_seen(self.memory, direction, frame.rays_world, self.object_settings.proto)
         self._to_measure = (entry_id, direction, now_s)
         yaw_world, pitch = angles_from_direction(direction)
@@ -379,7 +378,7 @@ class ScanningMode(Mode):
                   f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
         return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
 
-    def _shift(self, percepts: Percepts, frame: "_Frame", winner: Tuple[int, int], salience: float,
+    def _shift(self, seen: Resolved, frame: "_Frame", winner: Tuple[int, int], salience: float,
                boxes: List[FaceBox], now_s: float, status: ModeStatus) -> Decision:
         row, col = winner
         map_shape = frame.saliency.shape
@@ -387,22 +386,18 @@ class ScanningMode(Mode):
         attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
                                  label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
                                  ior_time_s=FACE_IOR_S if box is not None else None)
-        target = None
         if box is not None:
-            target = face_target(box.face, box.stamp_s, self.context, percepts)
+            gaze = box.person.gaze
             direction = box.direction_world
             label = f"face {box.face.label}"
-        if target is None:
-            box = None
+        else:
             aim_row, aim_col = attended.aim_rc
             x_px = (aim_col + 0.5) * frame.width_px / map_shape[1]
             y_px = (aim_row + 0.5) * frame.height_px / map_shape[0]
-            target = pixel_target(x_px, y_px, frame.stamp_s, self.context, percepts, model=frame.model)
+            gaze = seen.visual_gaze(frame.image.pixel_ray_world(x_px, y_px))
             direction = attended.aim_world
             label = f"pixel ({x_px:.0f}, {y_px:.0f})"
-        if target is None:
-            return Decision(status, reason="scanning: the head pose at the image's capture time is unknown")
-        goal = self.settings.clamp(target.pose)
+        goal = self.settings.clamp(seen.head_pose(gaze))
         yaw_world, pitch = angles_from_direction(direction)
         self.target_choice = scan_choice(self.last_map, self.memory.config.patch_radius_deg, label, salience,
                                          direction, boxes, frame.rays_world)
@@ -430,52 +425,53 @@ class ScanningMode(Mode):
             self._rays_cache = {key: rays}  # one camera at a time: keep only the latest
         return rays
 
-    def _heading_at(self, stamp_s: float, percepts: Percepts) -> float:
-        lookup = self.context.history.heading_at(stamp_s)
-        if lookup is not None:
-            return lookup.theta_rad
-        return percepts.pose.theta_rad if percepts.pose is not None else 0.0
+    def _camera_moving(self, previous_s: Optional[float], image: ResolvedImage, seen: Resolved) -> bool:
+        """Whether the camera moved while the image was taken (joint speed) or since the previous one.
 
-    def _camera_moving(self, previous_s: Optional[float], stamp_s: float, head: HeadPose, heading: float,
-                       percepts: Percepts) -> bool:
-        joints = percepts.joints
-        if joints is not None and abs(joints.stamp_s - stamp_s) <= IMAGE_MAX_AGE_S:
+        The previous image's pose is the pose history's answer now (the resolve stage's), else the
+        one kept from its analysis.
+        """
+        joints = seen.percepts.joints
+        if joints is not None and abs(joints.stamp_s - image.stamp_s) <= IMAGE_MAX_AGE_S:
             if max(abs(joints.pitch_vel_rad_s), abs(joints.yaw_vel_rad_s)) > STILL_JOINT_SPEED_RAD_S:
                 return True
         if previous_s is None:
             return False
-        before = self.context.history.head_at(previous_s)
-        if before is not None and max(abs(before.pose.pitch_rad - head.pitch_rad),
-                                      abs(before.pose.yaw_rad - head.yaw_rad)) > STILL_TOLERANCE_RAD:
+        if image.previous is not None and image.previous.stamp_s == previous_s:
+            before, heading_before = image.previous.head, image.previous.heading_rad
+        elif self._frame is not None and self._frame.stamp_s == previous_s:
+            before, heading_before = self._frame.head, self._frame.heading_rad
+        else:
+            return False
+        head, heading = image.capture.head, image.capture.heading_rad
+        if before is not None and max(abs(before.pitch_rad - head.pitch_rad),
+                                      abs(before.yaw_rad - head.yaw_rad)) > STILL_TOLERANCE_RAD:
             return True
-        heading_before = self.context.history.heading_at(previous_s)
-        return heading_before is not None and abs(wrap_angle_rad(heading - heading_before.theta_rad)) > STILL_TOLERANCE_RAD
+        return heading_before is not None and abs(wrap_angle_rad(heading - heading_before)) > STILL_TOLERANCE_RAD
 
-    def _reachable(self, rays_base: np.ndarray) -> np.ndarray:
+    def _reachable(self, rays_base: np.ndarray, offsets_rad: Tuple[float, float]) -> np.ndarray:
         """Map pixels whose far-target head pose (offsets applied) lies in the scan range."""
         yaw, pitch = angles_from_direction(rays_base)
-        pitch_offset, yaw_offset = calibration_offsets_rad(self.context.config)
+        pitch_offset, yaw_offset = offsets_rad
         yaw, pitch = yaw - yaw_offset, pitch - pitch_offset
         (y0, y1), (p0, p1) = self.settings.yaw_range_rad, self.settings.pitch_range_rad
         return (yaw >= y0) & (yaw <= y1) & (pitch >= p0) & (pitch <= p1)
 
-    def _face_boxes(self, percepts: Percepts, image: "_Frame") -> List[FaceBox]:
+    def _face_boxes(self, seen: Resolved, image: "_Frame") -> List[FaceBox]:
         """The faces of the current frame, moved to where they fall in this image, as map boxes."""
-        frame: Optional[FaceFrame] = percepts.faces
+        frame = seen.faces
         if frame is None or not frame.faces or abs(image.stamp_s - frame.stamp_s) > self.settings.percept_max_age_s:
             return []
-        head, heading, model, map_shape = image.head, image.heading_rad, image.model, image.saliency.shape
-        face_head = self.context.head_pose_at(frame.stamp_s, percepts) or head
-        face_heading = self._heading_at(frame.stamp_s, percepts)
-        to_world = base_to_world_rotation(face_heading) @ head_rotation(face_head)
-        to_camera_now = (base_to_world_rotation(heading) @ head_rotation(head)).T
+        model, map_shape = image.model, image.saliency.shape
+        to_camera_now = image.image.to_world.T
         h, w = map_shape
         sx, sy = w / float(image.width_px), h / float(image.height_px)
         boxes = []
-        for face in frame.faces:
-            dyaw, dpitch = model.pixel_to_angles(face.x_px, face.y_px)
-            world = to_world @ direction_from_angles(dyaw, dpitch)
-            ray = to_camera_now @ world
+        for person in frame.faces:
+            face = person.face
+            if person.ray_world is None:
+                continue
+            ray = to_camera_now @ person.ray_world
             if ray[0] <= 1e-6:
                 continue  # behind the camera now
             x_px, y_px = model.angles_to_pixel(*angles_from_direction(ray))
@@ -493,5 +489,5 @@ class ScanningMode(Mode):
             r0, r1 = max(r0, 0), min(max(r1, r0 + 1), h)
             if c0 >= c1 or r0 >= r1:
                 continue  # outside this image
-            boxes.append(FaceBox(face, frame.stamp_s, (r0, r1), (c0, c1), world))
+            boxes.append(FaceBox(person, frame.stamp_s, (r0, r1), (c0, c1)))
         return boxes

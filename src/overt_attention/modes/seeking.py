@@ -28,8 +28,8 @@ from typing import Deque, Dict, Optional, Tuple
 
 
 from ..geometry import wrap_angle_rad
-from ..targets import face_camera_model, face_target, is_engaged_visitor
-from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
+from ..resolve import Resolved, ResolvedFace, ResolvedFaces
+from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 
 LOGGER = logging.getLogger(__name__)
@@ -159,16 +159,17 @@ class SeekingMode(Mode):
         return self.context.motion.base_busy(now_s)
 
     # -- the tick ------------------------------------------------------------------------------
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
+    def step(self, seen: Resolved, now_s: float) -> Decision:
+        percepts = seen.percepts
         self._take_arrival()
         if self._state is SeekState.FAILED:
             return Decision(ModeStatus.FAILURE)
         if self._state is SeekState.FOUND:
-            return self._follow(percepts, now_s)
+            return self._follow(seen, now_s)
         if self._start_heading_rad is None and percepts.pose is not None:
             self._start_heading_rad = percepts.pose.theta_rad
-        if self._examine_faces(percepts, now_s):
-            return self._succeed(percepts, now_s)
+        if self._examine_faces(seen.faces):
+            return self._succeed(seen, now_s)
         if self.settings.timeout_s is not None and now_s - self._start_s >= self.settings.timeout_s:
             return self._fail(now_s, f"seeking: no mutual gaze within seekTimeout {self.settings.timeout_s:g} s", percepts)
         if self._state is SeekState.START:
@@ -269,16 +270,12 @@ class SeekingMode(Mode):
         self.arrivals.append(self._arrive_s)
 
     # -- faces ---------------------------------------------------------------------------------
-    def _qualifies(self, face: Face, percepts: Percepts) -> bool:
-        return is_engaged_visitor(face, face_camera_model(self.context, percepts), self.settings.engagement_radius_m)
-
-    def _examine_faces(self, percepts: Percepts, now_s: float) -> bool:
+    def _examine_faces(self, frame: Optional[ResolvedFaces]) -> bool:
         """Examine the face message if it is new; True when one face's mutual gaze is confirmed."""
-        frame = percepts.faces
         if frame is None or frame.stamp_s == self._last_face_stamp_s:
             return False
         self._last_face_stamp_s = frame.stamp_s
-        qualifying = {face.label for face in frame.faces if self._qualifies(face, percepts)}
+        qualifying = {seen.face.label for seen in frame.faces if seen.engaged(self.settings.engagement_radius_m)}
         runs: Dict[str, Tuple[float, float]] = {}
         for label in qualifying:
             first, last = self._runs.get(label, (frame.stamp_s, frame.stamp_s))
@@ -313,34 +310,34 @@ class SeekingMode(Mode):
         gaze = self._shift(CENTRE_POSE, now_s, stabilise=False, stop_base=self._turn_running(now_s))
         return Decision(ModeStatus.FAILURE, gaze=gaze, reason=reason)
 
-    def _succeed(self, percepts: Percepts, now_s: float) -> Decision:
+    def _succeed(self, seen: Resolved, now_s: float) -> Decision:
         self._state = SeekState.FOUND
         self.result_s = now_s
         LOGGER.info("seeking: mutual gaze with face %s confirmed", self._found_label)
-        return self._follow(percepts, now_s, first=True)
+        return self._follow(seen, now_s, first=True)
 
-    def _person(self, frame: FaceFrame) -> Optional[Face]:
-        for face in frame.faces:
-            if face.label == self._found_label:
-                return face
+    def _person(self, frame: ResolvedFaces) -> Optional[ResolvedFace]:
+        for person in frame.faces:
+            if person.face.label == self._found_label:
+                return person
         return None
 
-    def _follow(self, percepts: Percepts, now_s: float, *, first: bool = False) -> Decision:
+    def _follow(self, seen: Resolved, now_s: float, *, first: bool = False) -> Decision:
         """Centre on the person found and follow them with ordinary gaze requests.
 
-        The target is relative to the base now (the turn since the capture taken out); while a
-        turn of the search still runs, the motion layer keeps the gaze on the person in the world.
+        The target is relative to the base now (its world gaze turned by the heading now, once);
+        while a turn of the search still runs, the motion layer keeps the gaze on the person in the world.
         """
-        frame = percepts.faces
+        frame = seen.faces
         if frame is None or (not first and frame.stamp_s == self._last_face_stamp_s):
             return Decision(ModeStatus.SUCCESS)
         self._last_face_stamp_s = frame.stamp_s
-        face = self._person(frame)
-        if face is None:
+        person = self._person(frame)
+        if person is None:
             return Decision(ModeStatus.SUCCESS, reason="seeking: found; the person is out of view")
-        target = face_target(face, frame.stamp_s, self.context, percepts, now_s=now_s)
-        if target is None:
+        if person.gaze is None:
             return Decision(ModeStatus.SUCCESS)
-        reason = (f"seeking: following face {face.label} (mutual gaze, depth {target.depth_m:.2f} m"
-                  f"{' estimated' if target.depth_estimated else ''})")
-        return Decision(ModeStatus.SUCCESS, gaze=GazeRequest(target.pose, allow_base=True), reason=reason)
+        reason = (f"seeking: following face {person.face.label} (mutual gaze, depth {person.depth_m:.2f} m"
+                  f"{' estimated' if person.depth_estimated else ''})")
+        return Decision(ModeStatus.SUCCESS, gaze=GazeRequest(seen.head_pose(person.gaze), allow_base=True),
+                        reason=reason)

@@ -32,8 +32,8 @@ from ..geometry import wrap_angle_rad
 from ..social_saliency import (
     VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all,
 )
-from ..targets import base_turn_since, face_camera_model, face_target, heading_now_rad, sound_target
-from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts, SoundDirection
+from ..resolve import Resolved, ResolvedFaces, ResolvedSound
+from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 from .social_aversion import AversionAction, AversionSettings, GazeAversion
 from .social_choice import SocialExplanation
@@ -111,7 +111,7 @@ class SocialMode(SocialExplanation, Mode):
         self._voice_onsets = VoiceOnsets()
         self._view: List[Candidate] = []
         self._memory: Dict[str, Tuple[HeadPose, float, float]] = {}  # label -> (pose, heading, seen_s)
-        self._view_model = face_camera_model(self.context, Percepts())
+        self._view_model = None  # the face camera model of the latest view (set on the first tick)
         self._head_yaw_at_view: Optional[float] = None
         self._last_stimulus_s = now_s
         self._neutral_sent = False
@@ -123,21 +123,22 @@ class SocialMode(SocialExplanation, Mode):
         self.target = None
 
     # -- the tick ------------------------------------------------------------------------------
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
-        if self.context.head_pose_at(now_s, percepts) is None:
+    def step(self, seen: Resolved, now_s: float) -> Decision:
+        if seen.head_now is None:
             self.waiting_for = ("JointState",)
             return Decision(ModeStatus.DEFAULT, reason="social: waiting for the head joint states")
         self.waiting_for = ()
-        # The base heading now, as targets.base_turn_since takes it (the latest pose carried on to now_s).
-        self._heading_now_rad = heading_now_rad(self.context, percepts, now_s)
-        faces = self._fresh_faces(percepts, now_s)
+        self._heading_now_rad = seen.heading_now_rad  # the latest pose carried on to now_s
+        if self._view_model is None:
+            self._view_model = seen.face_model
+        faces = self._fresh_faces(seen.faces, now_s)
         new_faces = faces is not None and faces.stamp_s != self._last_face_stamp
         if faces is None:
             self._view = []
         elif new_faces:
             self._last_face_stamp = faces.stamp_s
-            self._view = self._candidates(faces, percepts, now_s)
-        voice, onset = self._fresh_voice(percepts, now_s)
+            self._view = self._candidates(faces, seen, now_s)
+        voice, onset = self._fresh_voice(seen, now_s)
         if voice is not None and onset:
             self._voice_onsets.add(voice.stamp_s, voice.yaw_rad + (self._heading_now_rad or 0.0))
         if self._view or voice is not None:
@@ -162,47 +163,39 @@ class SocialMode(SocialExplanation, Mode):
         return Decision(status, gaze=gaze, reason=f"social: {reason}" if reason else "")
 
     # -- inputs --------------------------------------------------------------------------------
-    def _fresh_faces(self, percepts: Percepts, now_s: float) -> Optional[FaceFrame]:
-        frame = percepts.faces
+    def _fresh_faces(self, frame: Optional[ResolvedFaces], now_s: float) -> Optional[ResolvedFaces]:
         if frame is None or not frame.faces or now_s - frame.stamp_s > self.max_age_s:
             return None
         return frame
 
-    def _fresh_voice(self, percepts: Percepts, now_s: float) -> Tuple[Optional[Voice], bool]:
+    def _fresh_voice(self, seen: Resolved, now_s: float) -> Tuple[Optional[Voice], bool]:
         """The latest voice if fresh, and whether it starts speech (after a silence longer than the age)."""
-        sound = percepts.sound
-        if sound is None or not math.isfinite(sound.azimuth_rad) or now_s - sound.stamp_s > self.max_age_s:
+        heard = seen.sound
+        if heard is None or not math.isfinite(heard.sound.azimuth_rad) or now_s - heard.stamp_s > self.max_age_s:
             return None, False
         onset = False
-        if sound.stamp_s != self._last_sound_stamp:
-            onset = self._last_sound_stamp is None or sound.stamp_s - self._last_sound_stamp > self.max_age_s
-            self._last_sound_stamp = sound.stamp_s
-        voice = self._voice(sound, percepts, now_s)
-        return voice, onset
+        if heard.stamp_s != self._last_sound_stamp:
+            onset = self._last_sound_stamp is None or heard.stamp_s - self._last_sound_stamp > self.max_age_s
+            self._last_sound_stamp = heard.stamp_s
+        return self._voice(heard, seen), onset
 
-    def _voice(self, sound: SoundDirection, percepts: Percepts, now_s: float) -> Optional[Voice]:
-        head = self.context.head_pose_at(sound.stamp_s, percepts)
-        if head is None:
+    @staticmethod
+    def _voice(heard: ResolvedSound, seen: Resolved) -> Optional[Voice]:
+        if heard.gaze is None:
             return None
-        heard = sound_target(sound.azimuth_rad, sound.stamp_s, self.context, percepts, pitch_rad=head.pitch_rad,
-                             now_s=now_s)
-        return Voice(sound.stamp_s, heard.yaw_rad, sound.azimuth_rad)
+        return Voice(heard.stamp_s, seen.head_pose(heard.gaze).yaw_rad, heard.sound.azimuth_rad)
 
-    def _candidates(self, frame: FaceFrame, percepts: Percepts, now_s: float) -> List[Candidate]:
-        turned = base_turn_since(frame.stamp_s, self.context, percepts, now_s)
-        self._view_model = face_camera_model(self.context, percepts)
-        head = self.context.head_pose_at(frame.stamp_s, percepts)
-        self._head_yaw_at_view = None if head is None else head.yaw_rad - turned
+    def _candidates(self, frame: ResolvedFaces, seen: Resolved, now_s: float) -> List[Candidate]:
+        self._view_model = frame.model
+        self._head_yaw_at_view = None if frame.head_gaze is None else seen.head_pose(frame.head_gaze).yaw_rad
         out: List[Candidate] = []
-        for face in frame.faces:
-            if not (math.isfinite(face.x_px) and math.isfinite(face.y_px)):
+        for person in frame.faces:
+            face = person.face
+            if person.gaze is None:
                 continue
-            target = face_target(face, frame.stamp_s, self.context, percepts, now_s=now_s)
-            if target is None:
-                continue
-            pose = target.pose  # relative to the base now: targets takes a base turn out
-            out.append(Candidate(face.label, pose, target.depth_m, target.depth_estimated, face.mutual_gaze,
-                                 face.x_px, face.y_px, face.width_px, face.height_px, target.distance_m))
+            pose = seen.head_pose(person.gaze)  # relative to the base now
+            out.append(Candidate(face.label, pose, person.depth_m, person.depth_estimated, face.mutual_gaze,
+                                 face.x_px, face.y_px, face.width_px, face.height_px, person.distance_m))
             if face.label:
                 self._memory.pop(face.label, None)  # re-inserted last: the dict stays in order of sighting
                 self._memory[face.label] = (pose, self._heading_now(now_s), now_s)

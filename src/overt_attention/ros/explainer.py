@@ -144,7 +144,7 @@ class NodeExplainer:
         frame = percepts.image
         overlay = None
         if frame is not None:
-            overlay = overlay_for_frame(self.observer, frame, self.controller.context, percepts, mode=mode,
+            overlay = overlay_for_frame(self.observer, frame, self.controller.resolver, percepts, mode=mode,
                                         status=status, face_image_size=self._face_image_size)
         maps = getattr(self.controller.active_mode, "debug_maps", None)
         return RenderJob(frame.stamp_s if frame is not None else now_s, now_s,

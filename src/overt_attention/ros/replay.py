@@ -209,7 +209,7 @@ class ReplayVideo:
         frame = arrival.value
         self._last_stamp_s = frame.stamp_s
         controller = runner.controller
-        overlay = overlay_for_frame(runner.observer, frame, controller.context, runner.snapshot(arrival.stamp_s),
+        overlay = overlay_for_frame(runner.observer, frame, controller.resolver, runner.snapshot(arrival.stamp_s),
                                     mode=controller.active_mode.name, status=controller.status,
                                     face_image_size=self._face_image_size)
         self._write(render_camera(frame.pixels, overlay))

@@ -1,6 +1,8 @@
-"""Percepts to gaze targets: faces with and without depth, capture-time pose, offsets, sound."""
+"""The resolve stage: faces with and without depth, capture-time pose, offsets, sound, the heading now."""
 
 import math
+from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -8,15 +10,42 @@ import pytest
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
 from overt_attention.geometry import CAMERAS, CameraModel, axis_miss_angle_rad, camera_pose_in_base
-from overt_attention.targets import FACE_WIDTH_M, depth_from_box_m, face_target, pixel_target, sound_target
-from overt_attention.types import Face, HeadPose, JointStateSample, Percepts
+from overt_attention.resolve import FACE_WIDTH_M, depth_from_box_m
+from overt_attention.types import CameraFrame, Face, FaceFrame, HeadPose, JointStateSample, Percepts, SoundDirection
 
 SPEC = CAMERAS["FrontCamera"]
 
 
 def context(**overrides):
+    """The controller's resolve stage (its pose history empty)."""
     config = load_config(DEFAULT_CONFIG_PATH, {k: str(v) for k, v in overrides.items()})
-    return AttentionController(config).context
+    return AttentionController(config).resolver
+
+
+def face_target(face, stamp_s, resolver, percepts, *, now_s=None):
+    """The head pose now (and what is known of the distance) for ``face`` in a message captured at ``stamp_s``."""
+    seen = resolver.resolve(replace(percepts, faces=FaceFrame(stamp_s, (face,))), now_s if now_s is not None else stamp_s)
+    person = seen.faces.faces[0]
+    if person.gaze is None:
+        return None
+    return SimpleNamespace(pose=seen.head_pose(person.gaze), depth_m=person.depth_m,
+                           depth_estimated=person.depth_estimated, distance_m=person.distance_m)
+
+
+def pixel_target(x_px, y_px, stamp_s, resolver, percepts, *, now_s=None):
+    """The head pose now that centres pixel (x, y) of a 640 x 480 image captured at ``stamp_s`` (far target)."""
+    image = CameraFrame(stamp_s, np.zeros((480, 640, 3), np.uint8))
+    seen = resolver.resolve(replace(percepts, image=image), now_s if now_s is not None else stamp_s)
+    if seen.image.capture.head is None:
+        return None
+    return SimpleNamespace(pose=seen.head_pose(seen.visual_gaze(seen.image.pixel_ray_world(x_px, y_px))))
+
+
+def sound_target(azimuth_rad, stamp_s, resolver, percepts, *, now_s=None):
+    """The head pose now that turns to a voice heard at ``azimuth_rad`` at ``stamp_s``."""
+    seen = resolver.resolve(replace(percepts, sound=SoundDirection(stamp_s, azimuth_rad)),
+                            now_s if now_s is not None else stamp_s)
+    return seen.head_pose(seen.sound.gaze)
 
 
 def project(point_base, head: HeadPose, model: CameraModel):
@@ -102,17 +131,14 @@ def test_sound_is_relative_to_the_head_at_capture_time():
     ctx = context()
     ctx.history.add_joints(JointStateSample(0.0, -0.2, 0.3))
     ctx.history.add_joints(JointStateSample(0.5, -0.2, 0.8))
-    pose = sound_target(math.radians(20), 0.0, ctx, Percepts(joints=JointStateSample(0.5, -0.2, 0.8)), pitch_rad=-0.1)
-    assert pose.yaw_rad == pytest.approx(0.3 + math.radians(20)) and pose.pitch_rad == -0.1
+    pose = sound_target(math.radians(20), 0.0, ctx, Percepts(joints=JointStateSample(0.5, -0.2, 0.8)), now_s=0.5)
+    assert pose.yaw_rad == pytest.approx(0.3 + math.radians(20)) and pose.pitch_rad == -0.2  # the head's pitch then
 
 
 def test_face_image_size_key_sets_the_face_pixels_frame():
-    from overt_attention.targets import face_camera_model
-    from overt_attention.types import CameraFrame
-
     image = CameraFrame(0.0, np.zeros((240, 320, 3), np.uint8))
-    assert face_camera_model(context(), Percepts(image=image)).width_px == 320
-    fixed = face_camera_model(context(faceImageSize="640x480"), Percepts(image=image))
+    assert context().face_model(Percepts(image=image)).width_px == 320
+    fixed = context(faceImageSize="640x480").face_model(Percepts(image=image))
     assert (fixed.width_px, fixed.height_px) == (640, 480)
 
 
@@ -124,14 +150,18 @@ def test_a_base_turn_since_the_capture_is_taken_out():
     ctx.history.add_pose(RobotPose(1.0, 0.0, 0.0, 0.0))
     ctx.history.add_pose(RobotPose(1.5, 0.0, 0.0, 0.4))  # the base turned 0.4 rad left since
     percepts = Percepts(joints=JointStateSample(1.5, -0.2, 0.0), pose=RobotPose(1.5, 0.0, 0.0, 0.4))
-    seen = pixel_target(320, 240, 1.0, ctx, percepts)
+    seen = pixel_target(320, 240, 1.0, ctx, percepts, now_s=1.5)
     assert seen.pose.yaw_rad == pytest.approx(-0.4)  # straight ahead then is 0.4 rad to the right now
-    heard = sound_target(0.3, 1.0, ctx, percepts, pitch_rad=0.0)
+    heard = sound_target(0.3, 1.0, ctx, percepts, now_s=1.5)
     assert heard.yaw_rad == pytest.approx(0.3 - 0.4)
 
 
 def test_engagement_uses_the_straight_line_distance():
-    from overt_attention.targets import face_distance_m, is_engaged_visitor
+    from overt_attention.resolve import ResolvedFace, face_depth_m, face_distance_m
+
+    def is_engaged_visitor(face, model, radius_m):
+        depth, estimated = face_depth_m(face, model)
+        return ResolvedFace(face, None, None, depth, estimated, face_distance_m(face, model)).engaged(radius_m)
 
     model = CameraModel.from_fov(640, 480, 56.3, 43.7)
     centre = Face("1", 320, 240, 1.9, mutual_gaze=True)
@@ -145,8 +175,15 @@ def test_engagement_uses_the_straight_line_distance():
 
 
 def test_the_heading_now_is_the_latest_pose_carried_on_at_its_rate():
-    from overt_attention.targets import MAX_HEADING_EXTRAPOLATION_S, base_turn_since, heading_now_rad
+    from overt_attention.resolve import MAX_HEADING_EXTRAPOLATION_S
     from overt_attention.types import RobotPose
+
+    def heading_now_rad(resolver, percepts, now_s=None):
+        return resolver.heading_now_rad(percepts, now_s)
+
+    def base_turn_since(stamp_s, resolver, percepts, now_s):
+        seen = resolver.resolve(replace(percepts, sound=SoundDirection(stamp_s, 0.0)), now_s)
+        return -seen.head_pose(seen.sound.gaze).yaw_rad  # the head's yaw then was 0
 
     ctx = context()
     ctx.history.add_joints(JointStateSample(1.0, -0.2, 0.0))
