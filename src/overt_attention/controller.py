@@ -24,7 +24,7 @@ from .percept_limits import admissible, percept_problems
 from .resolve import Resolver
 from .runtime.throttle import Throttle, with_count
 from .safety import SafetyEnvelope
-from .types import Decision, ModeName, ModeStatus, Percepts
+from .types import Action, Decision, ModeName, ModeStatus, Percepts
 
 LOGGER = logging.getLogger(__name__)
 
@@ -60,8 +60,9 @@ class AttentionController:
 
     Modes say where to look (``Decision.gaze``); the one :class:`~overt_attention.motion.GazeMotionPlanner`
     here turns that into a smooth head trajectory and, beyond the realignment threshold or for a
-    scheduled request that asks for one (seeking), a base turn with the head counter-rotating. The returned decision carries what the shell sends:
-    ``head`` (the trajectory), ``base`` (the base command of this tick) and ``cancel_head``.
+    scheduled request that asks for one (seeking), a base turn with the head counter-rotating. The returned
+    :class:`~overt_attention.types.Action` carries what the shell sends: ``head`` (the trajectory),
+    ``base`` (the base command of this tick) and ``cancel_head``.
     """
 
     def __init__(
@@ -143,7 +144,7 @@ class AttentionController:
         return SetModeResult(True, f"mode set to {name.value}{where}")
 
     # -- the tick ------------------------------------------------------------------------------
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
+    def step(self, percepts: Percepts, now_s: float) -> Action:
         """Run one control tick: switch modes if requested, resolve the percepts, step the active mode, move,
         make it safe.
 
@@ -180,12 +181,11 @@ class AttentionController:
             self._active.enter(now_s, request)
             switched = True
         decision = self._active.step(self.resolver.resolve(percepts, now_s), now_s)
-        decision = self._move(decision, now_s, cancel_head=switched)
-        decision = self._make_safe(decision)
-        self._status = decision.status
-        if decision.reason:
-            self.last_reason = decision.reason
-        return decision
+        action = self._make_safe(self._move(decision, now_s, cancel_head=switched))
+        self._status = action.status
+        if action.reason:
+            self.last_reason = action.reason
+        return action
 
     def _admissible(self, percepts: Percepts, now_s: float) -> Percepts:
         problems = percept_problems(percepts, now_s, self.envelope.head)
@@ -195,10 +195,8 @@ class AttentionController:
                 LOGGER.warning("a %s percept was left out of the tick: %s", name, with_count(problem, held_back))
         return admissible(percepts, problems)
 
-    def _move(self, decision: Decision, now_s: float, *, cancel_head: bool) -> Decision:
+    def _move(self, decision: Decision, now_s: float, *, cancel_head: bool) -> Action:
         """Turn the mode's gaze request into this tick's head trajectory and base command."""
-        if decision.head is not None or decision.base is not None:
-            LOGGER.error("the %s mode set a raw head or base command; only the motion layer does", self._active.name.value)
         head = None
         reason = decision.reason
         request = decision.gaze
@@ -222,16 +220,16 @@ class AttentionController:
                     self._log_shift(self._shifts.start(now_s, final.pitch_rad, final.yaw_rad,
                                                        head.start_s + head.duration_s))
         base = self.planner.base_command(now_s)
-        return replace(decision, head=head, base=base, cancel_head=cancel_head and head is None or decision.cancel_head,
-                       reason=reason)
+        return Action(decision.status, decision.gaze, head, cancel_head and head is None or decision.cancel_head,
+                      base, reason)
 
     def _log_shift(self, line: Optional[str]) -> None:
         if line:
             LOGGER.info("%s mode: %s", self._active.name.value, line)
 
-    def _make_safe(self, decision: Decision) -> Decision:
-        head = decision.head
-        cancel = decision.cancel_head
+    def _make_safe(self, action: Action) -> Action:
+        head = action.head
+        cancel = action.cancel_head
         if head is not None:
             safe = self.envelope.enforce_head(head)
             if safe is None:
@@ -239,8 +237,8 @@ class AttentionController:
                 cancel = True
                 self.planner.cancel(head.start_s)
             head = safe
-        base = self.envelope.enforce_base(decision.base) if decision.base is not None else None
-        return replace(decision, head=head, cancel_head=cancel, base=base)
+        base = self.envelope.enforce_base(action.base) if action.base is not None else None
+        return replace(action, head=head, cancel_head=cancel, base=base)
 
     @property
     def idle(self) -> bool:

@@ -26,7 +26,7 @@ from typing import Dict, List, Mapping, Optional, Tuple
 import numpy as np
 
 from .geometry import head_rotation
-from .types import BaseRotation, Decision, HeadPose, HeadTrajectory, ModeName, ModeStatus
+from .types import Action, BaseRotation, HeadPose, HeadTrajectory, ModeName, ModeStatus
 
 Vector3 = Tuple[float, float, float]
 #: A velocity command slower than this counts as no base motion (rad/s).
@@ -119,7 +119,7 @@ class TickRecord:
     now_s: float
     mode: ModeName
     status: ModeStatus
-    decision: Decision
+    decision: Action
     base_turning: bool = False
     input_ages_s: Mapping[str, Optional[float]] = field(default_factory=dict)
     choice: Optional[TargetChoice] = None
@@ -276,7 +276,7 @@ class EventTracker:
 
     def close(self, now_s: float, mode: ModeName) -> List[AttentionEvent]:
         """The events that end what is still open (a shift, a base turn), e.g. when the node stops."""
-        tick = TickRecord(now_s=now_s, mode=mode, status=self._status or ModeStatus.IDLE, decision=Decision(ModeStatus.IDLE))
+        tick = TickRecord(now_s=now_s, mode=mode, status=self._status or ModeStatus.IDLE, decision=Action(ModeStatus.IDLE))
         events: List[AttentionEvent] = []
         if self._shift is not None:
             self._end_shift(tick, events, "stopped")

@@ -18,7 +18,7 @@ import numpy as np
 from .debug_images import CameraOverlay, FaceMark, focus_in_image
 from .events import AttentionEvent, EventTracker, TargetChoice, TickRecord, Vector3, gaze_direction_world
 from .geometry import CameraModel, head_rotation
-from .types import CameraFrame, Decision, FaceFrame, HeadPose, ModeName, ModeStatus, SoundDirection
+from .types import Action, CameraFrame, FaceFrame, HeadPose, ModeName, ModeStatus, SoundDirection
 
 #: A gaze target with no known distance is shown this far away (metres) on the gaze-target topic.
 DEFAULT_TARGET_DISTANCE_M = 2.0
@@ -93,7 +93,7 @@ class AttentionObserver:
         self._update_focus(tick.decision, tick.now_s, heading_rad)
         return Observation(tuple(self._tracker.observe(tick)), self.focus)
 
-    def _update_focus(self, decision: Decision, now_s: float, heading_rad: float) -> None:
+    def _update_focus(self, decision: Action, now_s: float, heading_rad: float) -> None:
         if decision.gaze is not None:
             pose = decision.gaze.pose
         elif decision.head is not None:
@@ -153,7 +153,7 @@ class AttentionObserver:
         return tuple(marks)
 
 
-def _motion_text(decision: Decision) -> str:
+def _motion_text(decision: Action) -> str:
     parts = []
     if decision.head is not None:
         final = decision.head.final
@@ -172,7 +172,7 @@ def _motion_text(decision: Decision) -> str:
     return ", ".join(parts) or "no motion"
 
 
-def decision_line(now_s: float, mode: ModeName, decision: Decision, choice: Optional[TargetChoice],
+def decision_line(now_s: float, mode: ModeName, decision: Action, choice: Optional[TargetChoice],
                   ages_s: Mapping[str, Optional[float]], *, max_candidates: int = 4) -> str:
     """One terminal line per decision: candidates with scores, the winner and why, the motion, percept ages."""
     parts = [f"{now_s:.3f} {mode.value}"]

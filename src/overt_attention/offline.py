@@ -20,7 +20,7 @@ from .config import Config
 from .controller import AttentionController
 from .events import AttentionEvent, TickRecord
 from .explain import AttentionObserver
-from .types import Decision, ModeName, Percepts
+from .types import Action, ModeName, Percepts
 
 #: The inputs that wake a tick at once (as in the node).
 WAKING_ROLES = ("FaceDetection", "SoundLocalization")
@@ -77,7 +77,7 @@ class TickResult:
 
     now_s: float
     mode: ModeName
-    decision: Decision
+    decision: Action
     events: Tuple[AttentionEvent, ...] = field(default=())
 
     @property

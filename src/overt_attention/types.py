@@ -238,12 +238,28 @@ class GazeRequest:
 
 @dataclass(frozen=True)
 class Decision:
-    """What the core wants done this tick, and why.
+    """What a mode decides this tick, and why: where to look, never how to move.
 
-    A mode fills ``status``, ``gaze`` (a new gaze target for the motion layer; ``None``: keep
-    going where it goes), ``cancel_head`` (stop the running motion without a new one) and
-    ``reason`` (a human-readable explanation). ``head`` (the head goal) and ``base`` (this tick's
-    base command) are filled by the controller's motion layer only; a mode never sets them.
+    ``status`` the mode's status; ``gaze`` a new gaze target for the motion layer (``None``: keep
+    going where it goes); ``cancel_head`` stop the running motion without a new one; ``reason`` a
+    human-readable explanation. The head goal and the base command are the motion layer's: the
+    controller hands them to the shell in an :class:`Action`.
+    """
+
+    status: ModeStatus
+    gaze: Optional[GazeRequest] = None
+    cancel_head: bool = False
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class Action:
+    """What the controller hands the shell for one tick: the mode's decision, moved and made safe.
+
+    ``head`` is the head goal to send (the motion layer's trajectory, inside the envelope),
+    ``base`` this tick's base command, ``cancel_head`` whether to cancel the running head goal
+    (when no new one is sent). ``status``, ``gaze`` and ``reason`` are the mode's (the reason with
+    the motion layer's words added).
     """
 
     status: ModeStatus

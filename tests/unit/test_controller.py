@@ -4,6 +4,7 @@ Closed-loop tests drive the simulated head and base plants with what the control
 feed their joint states and pose back, as the ROS node does with the robot.
 """
 
+import dataclasses
 import logging
 import math
 
@@ -16,17 +17,15 @@ from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, point_to_head
 from overt_attention.modes.base import CENTRE_POSE, Mode
 from overt_attention.sim.plants import BasePlant, HeadPlant
 from overt_attention.types import (
-    BaseRotation,
+    Action,
     Decision,
     GazeRequest,
     HeadPose,
-    HeadTrajectory,
     JointStateSample,
     ModeName,
     ModeStatus,
     Percepts,
     RobotPose,
-    TrajectoryPoint,
 )
 
 CONFIG = load_config(DEFAULT_CONFIG_PATH)
@@ -289,34 +288,35 @@ def test_mode_entry_with_nothing_to_move_cancels_the_running_goal():
     assert abs(decision.head.points[0].yaw_rad - loop.samples[-1][1].yaw_rad) < math.radians(2.0)
 
 
-class RawCommandMode(Mode):
-    """A test-only mode that tries to send a raw head goal and base command, then a gaze request."""
+class GazeOnceMode(Mode):
+    """A test-only mode that asks for one gaze target on its 60th tick and nothing else."""
 
     name = ModeName.SOCIAL
 
     def enter(self, now_s, request):
         self._tick = 0
 
-    def step(self, percepts, now_s):
+    def step(self, seen, now_s):
         self._tick += 1
-        if self._tick == 1:
-            traj = HeadTrajectory(now_s, (TrajectoryPoint(0.0, -0.2, 0.0), TrajectoryPoint(1.0, -0.2, 0.5)))
-            return Decision(ModeStatus.DEFAULT, head=traj, base=BaseRotation(angle_rad=0.3))
         if self._tick == 60:
             return Decision(ModeStatus.DEFAULT, gaze=GazeRequest(HeadPose(-0.2, 0.2)))
         return Decision(ModeStatus.DEFAULT)
 
 
-def test_a_modes_raw_head_and_base_commands_are_not_sent(caplog):
-    controller = make(mode_table={**MODE_TABLE, ModeName.SOCIAL: RawCommandMode})
+def test_a_mode_decides_where_to_look_and_only_the_controller_moves():
+    # A mode's decision has no place for a raw command; the controller's action carries the motion layer's.
+    decision_fields = {f.name for f in dataclasses.fields(Decision)}
+    assert decision_fields == {"status", "gaze", "cancel_head", "reason"}
+    with pytest.raises(TypeError):
+        Decision(ModeStatus.DEFAULT, head=None)  # type: ignore[call-arg]
+    controller = make(mode_table={**MODE_TABLE, ModeName.SOCIAL: GazeOnceMode})
     loop = Loop(controller, head=HeadPose(-0.2, 0.0))
     loop.tick()
     loop.run(0.6)
     assert controller.set_mode("social").success
     first = loop.tick()
     switch_s = loop.decisions[-1][0]
-    assert first.head is None and first.base is None  # only the motion layer moves the robot
-    assert "raw head or base command" in caplog.text
+    assert isinstance(first, Action) and first.head is None and first.cancel_head  # the switch pre-empts
     loop.run(2.0)                                      # 60th mode tick: the gaze request
     shift = next(d.head for t, d in loop.decisions if t > switch_s and d.head is not None)
     assert shift.points[0].yaw_rad == pytest.approx(0.0, abs=1e-3)  # from where the head is

@@ -9,7 +9,7 @@ from overt_attention.events import (
     EventKind, EventTracker, ScoredTarget, TargetChoice, TickRecord, gaze_direction_world,
 )
 from overt_attention.types import (
-    BaseRotation, Decision, HeadPose, HeadTrajectory, ModeName, ModeStatus, TrajectoryPoint,
+    Action, BaseRotation, HeadPose, HeadTrajectory, ModeName, ModeStatus, TrajectoryPoint,
 )
 
 
@@ -26,17 +26,17 @@ def test_mode_target_shift_and_base_in_order():
     alice = ScoredTarget("alice", 0.9, (1.0, 0.0, 0.0))
     bob = ScoredTarget("bob", 0.4, (0.0, 1.0, 0.0))
     ticks = [
-        TickRecord(0.0, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT)),
-        TickRecord(0.1, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT, head=_goal(0.1, 0.5)),
+        TickRecord(0.0, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT)),
+        TickRecord(0.1, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT, head=_goal(0.1, 0.5)),
                    choice=TargetChoice(alice, bob, "nearest face")),
-        TickRecord(0.7, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT)),
+        TickRecord(0.7, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT)),
         TickRecord(0.8, ModeName.SOCIAL, ModeStatus.DEFAULT,
-                   Decision(ModeStatus.DEFAULT, head=_goal(0.8, 1.0), base=BaseRotation(angle_rad=1.2)),
+                   Action(ModeStatus.DEFAULT, head=_goal(0.8, 1.0), base=BaseRotation(angle_rad=1.2)),
                    base_turning=True, choice=TargetChoice(bob, alice, "voice")),
-        TickRecord(1.0, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT), base_turning=True),
-        TickRecord(1.2, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT, head=_goal(1.2, 1.0)),
+        TickRecord(1.0, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT), base_turning=True),
+        TickRecord(1.2, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT, head=_goal(1.2, 1.0)),
                    base_turning=False),
-        TickRecord(1.3, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT, cancel_head=True),
+        TickRecord(1.3, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT, cancel_head=True),
                    choice=TargetChoice(None, None, "bob left")),
     ]
     events = [e for tick in ticks for e in tracker.observe(tick)]
@@ -65,7 +65,7 @@ def test_seeking_result_once_per_outcome_and_inputs_stale_and_back():
         (0.3, ModeStatus.SUCCESS, {"faces": 0.05, "joints": 0.01}),
     ]
     events = [e for now, status, ages in seq
-              for e in tracker.observe(TickRecord(now, ModeName.SEEKING, status, Decision(status), input_ages_s=ages))]
+              for e in tracker.observe(TickRecord(now, ModeName.SEEKING, status, Action(status), input_ages_s=ages))]
     assert [(e.kind, e.stamp_s) for e in events] == [
         (EventKind.MODE_CHANGED, 0.0),
         (EventKind.INPUT_STALE, 0.1),
@@ -89,7 +89,7 @@ def test_every_head_goal_is_bracketed_by_shift_started_and_done(seed):
         roll = rng.random()
         head = _goal(now, float(rng.uniform(0.05, 1.0))) if roll < 0.3 else None
         goals += head is not None
-        decision = Decision(ModeStatus.WORKING, head=head, cancel_head=head is None and roll > 0.95)
+        decision = Action(ModeStatus.WORKING, head=head, cancel_head=head is None and roll > 0.95)
         mode = ModeName.SCANNING if rng.random() < 0.9 else ModeName.SOCIAL
         events += tracker.observe(TickRecord(now, mode, ModeStatus.WORKING, decision, base_turning=bool(rng.random() < 0.2)))
     events += tracker.close(now + 1.0, ModeName.SCANNING)
@@ -115,8 +115,8 @@ def test_gaze_direction_world_follows_head_and_heading():
 
 def test_describe_is_one_readable_line():
     tracker = EventTracker()
-    tracker.observe(TickRecord(0.0, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT)))
-    [event] = tracker.observe(TickRecord(0.1, ModeName.SOCIAL, ModeStatus.DEFAULT, Decision(ModeStatus.DEFAULT),
+    tracker.observe(TickRecord(0.0, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT)))
+    [event] = tracker.observe(TickRecord(0.1, ModeName.SOCIAL, ModeStatus.DEFAULT, Action(ModeStatus.DEFAULT),
                                          choice=TargetChoice(ScoredTarget("face:3", 0.75), ScoredTarget("voice", 0.5), "saliency")))
     line = event.describe()
     assert "\n" not in line

@@ -10,7 +10,7 @@ from overt_attention.events import EventKind, ScoredTarget, TargetChoice, TickRe
 from overt_attention.explain import AttentionObserver, camera_angles_of, target_point_world
 from overt_attention.geometry import CAMERAS, CameraModel
 from overt_attention.types import (
-    CameraFrame, Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, SoundDirection,
+    Action, CameraFrame, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, SoundDirection,
 )
 
 CAMERA = CameraModel.for_camera(CAMERAS["FrontCamera"], 320, 240)
@@ -39,7 +39,7 @@ def test_the_focus_is_drawn_where_the_core_aimed():
     observer = AttentionObserver()
     aim = HeadPose(-0.05, 0.25)
     choice = TargetChoice(ScoredTarget("alice", 0.8, distance_m=1.6), ScoredTarget("bob", 0.3), "nearest")
-    result = observer.observe(_tick(1.0, Decision(ModeStatus.DEFAULT, gaze=GazeRequest(aim)), choice=choice), 0.3)
+    result = observer.observe(_tick(1.0, Action(ModeStatus.DEFAULT, gaze=GazeRequest(aim)), choice=choice), 0.3)
     assert [e.kind for e in result.events] == [EventKind.MODE_CHANGED, EventKind.TARGET_CHANGED]
     assert result.focus.target_id == "alice" and result.focus.distance_m == 1.6
     # an image taken with the head halfway there and the base 0.05 rad further left
@@ -60,7 +60,7 @@ def test_the_focus_is_drawn_where_the_core_aimed():
 def test_faces_get_the_choice_scores_scaled_to_the_camera():
     observer = AttentionObserver()
     choice = TargetChoice(ScoredTarget("face 2", 0.9), ScoredTarget("7", 0.4), "")  # social's ids, or labels
-    observer.observe(_tick(0.0, Decision(ModeStatus.DEFAULT, gaze=GazeRequest(HeadPose(0.0, 0.0))), choice=choice), 0.0)
+    observer.observe(_tick(0.0, Action(ModeStatus.DEFAULT, gaze=GazeRequest(HeadPose(0.0, 0.0))), choice=choice), 0.0)
     faces = FaceFrame(0.95, (Face("2", 100, 50, 1.5, 20, 24), Face("7", 500, 200, 2.0, 18, 20), Face("9", 10, 10, 3.0)))
     frame = CameraFrame(1.0, np.zeros((240, 320, 3), dtype=np.uint8))
     overlay = observer.camera_overlay(frame, CAMERA, HeadPose(0.0, 0.0), 0.0, mode=ModeName.SOCIAL,
@@ -80,11 +80,11 @@ def test_faces_get_the_choice_scores_scaled_to_the_camera():
 
 def test_a_mode_change_forgets_the_focus_and_the_target_point_is_along_it():
     observer = AttentionObserver()
-    observer.observe(_tick(0.0, Decision(ModeStatus.DEFAULT, gaze=GazeRequest(HeadPose(0.0, 0.5)))), 0.0)
+    observer.observe(_tick(0.0, Action(ModeStatus.DEFAULT, gaze=GazeRequest(HeadPose(0.0, 0.5)))), 0.0)
     assert observer.focus is not None
     point = target_point_world(observer.focus, (1.0, 2.0, 1.2))
     assert point == pytest.approx((1.0 + 2.0 * math.cos(0.5), 2.0 + 2.0 * math.sin(0.5), 1.2))
-    observer.observe(_tick(0.1, Decision(ModeStatus.WORKING), mode=ModeName.SCANNING), 0.0)
+    observer.observe(_tick(0.1, Action(ModeStatus.WORKING), mode=ModeName.SCANNING), 0.0)
     assert observer.focus is None
     frame = CameraFrame(0.1, np.zeros((24, 32, 3), dtype=np.uint8))
     assert observer.camera_overlay(frame, CameraModel.for_camera(CAMERAS["FrontCamera"], 32, 24), HeadPose(0, 0), 0.0,
@@ -99,11 +99,11 @@ def test_the_decision_line_says_candidates_winner_motion_and_ages():
                                  "the voice's face")
     assert (choice.winner.target_id, choice.runner_up.target_id) == ("alice", "bob")
     head = HeadTrajectory(1.0, (TrajectoryPoint(0.0, -0.2, 0.0), TrajectoryPoint(0.5, -0.1, math.radians(20.0))))
-    decision = Decision(ModeStatus.DEFAULT, head=head, base=BaseRotation(angle_rad=math.radians(-30.0)),
+    decision = Action(ModeStatus.DEFAULT, head=head, base=BaseRotation(angle_rad=math.radians(-30.0)),
                         reason="social: the voice's face")
     line = decision_line(1.0, ModeName.SOCIAL, decision, choice, {"joints": 0.012, "faces": 0.134, "sound": None})
     assert line == ("1.000 social | candidates alice 0.91, bob 0.42, x nan | winner alice | social: the voice's face | "
                     "head -> pitch -5.7 yaw 20.0 deg in 0.50 s, base turn -30.0 deg | "
                     "ages joints 0.01s, faces 0.13s, sound -")
-    bare = decision_line(2.0, ModeName.SCANNING, Decision(ModeStatus.WORKING, reason="dwell"), None, {})
+    bare = decision_line(2.0, ModeName.SCANNING, Action(ModeStatus.WORKING, reason="dwell"), None, {})
     assert bare == "2.000 scanning | dwell | no motion"

@@ -9,7 +9,12 @@ from overt_attention.events import EventKind, EventTracker, TickRecord
 from overt_attention.social_saliency import proximity_weight
 
 from test_social import Driver, x_for_yaw
-from overt_attention.types import Face
+from overt_attention.types import Action, Face
+
+
+def unmoved(decision) -> Action:
+    """The mode's decision as the tracker sees a tick's action with no motion (the driver has no motion layer)."""
+    return Action(decision.status, decision.gaze, cancel_head=decision.cancel_head, reason=decision.reason)
 
 
 def test_social_reports_the_winner_and_runner_up_with_their_scores_then_the_loss():
@@ -19,7 +24,7 @@ def test_social_reports_the_winner_and_runner_up_with_their_scores_then_the_loss
     events = []
     for _ in range(40):
         decision = driver.tick()
-        events += tracker.observe(TickRecord(driver.now_s, driver.mode.name, decision.status, decision,
+        events += tracker.observe(TickRecord(driver.now_s, driver.mode.name, decision.status, unmoved(decision),
                                              choice=driver.mode.target_choice))
     changed = [e for e in events if e.kind is EventKind.TARGET_CHANGED]
     assert len(changed) == 1
@@ -35,7 +40,7 @@ def test_social_reports_the_winner_and_runner_up_with_their_scores_then_the_loss
     driver.frame = None
     for _ in range(60):
         decision = driver.tick()
-        events += tracker.observe(TickRecord(driver.now_s, driver.mode.name, decision.status, decision,
+        events += tracker.observe(TickRecord(driver.now_s, driver.mode.name, decision.status, unmoved(decision),
                                              choice=driver.mode.target_choice))
     lost = [e for e in events if e.kind is EventKind.TARGET_LOST]
     assert len(lost) == 1 and lost[0].target_id == "face 1"

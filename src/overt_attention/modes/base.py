@@ -7,8 +7,8 @@ A mode is a small state machine driven by the controller, one tick at a time:
 * ``step(seen, now_s) -> Decision`` runs every control tick while the mode is active, on the tick's
   percepts resolved to world directions (:class:`~overt_attention.resolve.Resolved`). It must be
   almost instantaneous and never block: waiting is a state (``until_s`` fields), not a sleep.
-* ``exit(now_s)`` runs once when another mode takes over; release anything the mode holds (a mode
-  that drove the base itself returns a stop, which the controller sends on the switch tick).
+* ``exit(now_s)`` runs once when another mode takes over; release anything the mode holds (the
+  motion it asked for is the motion layer's: the controller stops it on the switch).
 
 Modes never import ROS and never read a clock: time and inputs come in as arguments.
 """

@@ -26,7 +26,7 @@ from ..explain import (
 )
 from ..geometry import head_joint_in_base_m
 from ..throttle import Throttle
-from ..types import Decision, ModeName, ModeStatus, Percepts
+from ..types import Action, ModeName, ModeStatus, Percepts
 from .debug_topics import ATTENTION_IMAGE_TOPIC, CAMERA_IMAGE_TOPIC, DEBUG_IMAGE_RATE_HZ, SALIENCY_IMAGE_TOPIC
 from .explain_publishers import ExplanationPublishers
 
@@ -80,7 +80,7 @@ class NodeExplainer:
         self._face_image_size = config.face_image_size
 
     # -- in the tick ------------------------------------------------------------------------
-    def after_tick(self, now_s: float, percepts: Percepts, decision: Decision,
+    def after_tick(self, now_s: float, percepts: Percepts, decision: Action,
                    ages_s: Optional[Mapping[str, Optional[float]]] = None) -> None:
         """Observe one tick and publish its events; call under the node's lock, after the step.
 
@@ -95,7 +95,7 @@ class NodeExplainer:
                 rospy.logerr("%s: explanation failed (%d so far): %s: %s", rospy.get_name(), self._errors,
                              type(error).__name__, error)
 
-    def _after_tick(self, now_s: float, percepts: Percepts, decision: Decision,
+    def _after_tick(self, now_s: float, percepts: Percepts, decision: Action,
                     ages_s: Optional[Mapping[str, Optional[float]]]) -> None:
         controller = self.controller
         mode = controller.active_mode.name
@@ -129,7 +129,7 @@ class NodeExplainer:
         c, s = math.cos(theta), math.sin(theta)
         return target_point_world(focus, (x + c * hx - s * hy, y + s * hx + c * hy, hz))
 
-    def _verbose_line(self, now_s: float, mode: ModeName, decision: Decision, choice, ages) -> None:
+    def _verbose_line(self, now_s: float, mode: ModeName, decision: Action, choice, ages) -> None:
         if not self._verbose_throttle.ready(now_s):
             self._verbose_held += 1
             return

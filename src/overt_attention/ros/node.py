@@ -29,7 +29,7 @@ from ..motion import plan_head_move
 from ..runtime.health import HealthMonitor
 from ..runtime.supervisor import TickSupervisor
 from ..runtime.validation import InputValidator
-from ..types import BaseRotation, Decision
+from ..types import Action, BaseRotation
 from . import conversions as conv
 from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
 from .explainer import NodeExplainer
@@ -210,7 +210,7 @@ class OvertAttentionNode:
         return setModeResponse(mode_set_success=1 if result.success else 0)
 
     # -- acting ----------------------------------------------------------------------------------
-    def act(self, decision: Decision, now_s: float) -> None:
+    def act(self, decision: Action, now_s: float) -> None:
         # verboseMode's per-decision lines come from the explainer (throttled), with the tick's time.
         try:
             if decision.cancel_head and decision.head is None:

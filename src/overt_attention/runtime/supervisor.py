@@ -20,7 +20,7 @@ from typing import Dict, Optional, Tuple
 from ..controller import AttentionController, SetModeResult
 from ..geometry import point_to_head_angles, world_to_base
 from ..offline import TracedTick
-from ..types import BaseRotation, Decision, ModeStatus, Percepts, RobotPose
+from ..types import Action, BaseRotation, ModeStatus, Percepts, RobotPose
 from .throttle import Throttle, with_count
 
 LOGGER = logging.getLogger(__name__)
@@ -113,16 +113,16 @@ class TickSupervisor:
                           {role: checksum for role, (_, _, checksum) in inputs.items() if checksum})
 
     # -- the tick --------------------------------------------------------------------------------
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
+    def step(self, percepts: Percepts, now_s: float) -> Action:
         """One supervised tick: the controller's decision, or the safe decision when it failed."""
         if now_s < self._last_now_s and self._retry_at_s is not None:
             self._retry_at_s = now_s  # the clock went back: a retry planned on the old clock is due
         self._last_now_s = now_s
         if self._held:
-            return Decision(self._status())
+            return Action(self._status())
         if self._retry_at_s is not None:
             if now_s < self._retry_at_s:
-                return Decision(self._status())
+                return Action(self._status())
             self._retry_at_s = None
             self._reenter()
         try:
@@ -134,7 +134,7 @@ class TickSupervisor:
         self._failures_in_row = 0
         return decision
 
-    def _on_failure(self, error: Exception, now_s: float) -> Decision:
+    def _on_failure(self, error: Exception, now_s: float) -> Action:
         self._errors_total += 1
         self._failures_in_row += 1
         self._report("tick", error, now_s)
@@ -149,7 +149,7 @@ class TickSupervisor:
         else:
             delay = min(self.first_retry_delay_s * 2 ** (self._failures_in_row - 1), MAX_RETRY_DELAY_S)
             self._retry_at_s = now_s + delay
-        return Decision(self._status(), cancel_head=True, base=BaseRotation(stop=True),
+        return Action(self._status(), cancel_head=True, base=BaseRotation(stop=True),
                         reason=f"tick failed: {type(error).__name__}: {error}; head held, base stopped")
 
     def _reenter(self) -> None:

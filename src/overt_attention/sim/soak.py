@@ -25,7 +25,7 @@ import numpy as np
 
 from ..controller import AttentionController
 from ..geometry import CAMERAS, CameraModel, wrap_angle_rad
-from ..types import CameraFrame, Decision, Face, FaceFrame, ModeName, Percepts, SoundDirection
+from ..types import Action, CameraFrame, Face, FaceFrame, ModeName, Percepts, SoundDirection
 from .plants import BasePlant, HeadPlant
 
 #: Image size of the synthetic camera (pixels): small, so that scanning's saliency stays cheap.
@@ -144,7 +144,7 @@ class SoakRun:
         image = CameraFrame(self.now_s, self._textures[self.ticks % len(self._textures)])
         return Percepts(joints=joints, pose=pose, faces=self._faces, sound=self._sound, image=image)
 
-    def _act(self, decision: Decision) -> None:
+    def _act(self, decision: Action) -> None:
         if decision.cancel_head and decision.head is None:
             self.head.cancel(self.now_s)
         if decision.head is not None:
@@ -152,7 +152,7 @@ class SoakRun:
         if decision.base is not None:
             self.base.command(decision.base, self.now_s)
 
-    def tick(self) -> Decision:
+    def tick(self) -> Action:
         """One control tick: a request when due, sense, the controller's step, act; the clock moves on."""
         if self.now_s >= self._next_request_s:
             self._request()
@@ -162,7 +162,7 @@ class SoakRun:
         self.now_s = self.ticks * self.tick_s
         return decision
 
-    def run_until(self, end_s: float, *, on_tick: Optional[Callable[[Decision], None]] = None) -> None:
+    def run_until(self, end_s: float, *, on_tick: Optional[Callable[[Action], None]] = None) -> None:
         while self.now_s < end_s:
             decision = self.tick()
             if on_tick is not None:

@@ -35,7 +35,7 @@ import numpy as np
 import pybullet as pb
 
 from ..geometry import CAMERAS, CameraModel, CameraSpec
-from ..types import BaseRotation, CameraFrame, Decision, FaceFrame, HeadPose, HeadTrajectory, JointStateSample, RobotPose, SoundDirection
+from ..types import Action, BaseRotation, CameraFrame, FaceFrame, HeadPose, HeadTrajectory, JointStateSample, RobotPose, SoundDirection
 from .people import PersonMotion, PersonState
 from .perception import (
     CameraPose, DeliveryQueue, FaceDetectorStandIn, FaceView, SoundLocaliserStandIn, view_faces,
@@ -237,7 +237,7 @@ class SimWorld:
         self.step(now_s)
         self.base.command(cmd, now_s)
 
-    def apply_decision(self, decision: Decision, now_s: float) -> None:
+    def apply_decision(self, decision: Action, now_s: float) -> None:
         """Do what the controller decided, as the ROS node does: cancel (when no new goal replaces
         the running one), the new head goal, the base command."""
         if decision.cancel_head and decision.head is None:
