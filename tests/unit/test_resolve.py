@@ -9,7 +9,7 @@ import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
-from overt_attention.geometry import CAMERAS, CameraModel, axis_miss_angle_rad, camera_pose_in_base
+from overt_attention.geometry import CAMERAS, CameraModel, angles_from_direction, axis_miss_angle_rad, camera_pose_in_base
 from overt_attention.resolve import FACE_WIDTH_M, depth_from_box_m
 from overt_attention.types import CameraFrame, Face, FaceFrame, HeadPose, JointStateSample, Percepts, SoundDirection
 
@@ -203,3 +203,43 @@ def test_the_heading_now_is_the_latest_pose_carried_on_at_its_rate():
     still.history.add_pose(RobotPose(1.05, 0.0, 0.0, 0.3))
     assert heading_now_rad(still, Percepts(pose=RobotPose(1.05, 0.0, 0.0, 0.3)), 1.1) == pytest.approx(0.3)
     assert heading_now_rad(still, Percepts(), 1.1) is None
+
+
+def test_a_world_gaze_is_turned_by_the_heading_now_the_short_way():
+    from overt_attention.resolve import WorldGaze, head_pose_toward
+
+    assert head_pose_toward(WorldGaze(0.5, -0.1), 0.2) == HeadPose(-0.1, pytest.approx(0.3))
+    across = head_pose_toward(WorldGaze(math.radians(170.0), 0.0), math.radians(-30.0))
+    assert math.degrees(across.yaw_rad) == pytest.approx(-160.0)  # wrapped: never more than half a turn
+
+
+def test_the_previous_image_is_answered_from_the_history_now():
+    from overt_attention.types import RobotPose
+
+    ctx = context()
+    for t, yaw in ((0.0, 0.0), (0.1, 0.1), (0.2, 0.2)):
+        ctx.history.add_joints(JointStateSample(t, -0.2, yaw))
+        ctx.history.add_pose(RobotPose(t, 0.0, 0.0, 0.0))
+    first = ctx.resolve(Percepts(image=CameraFrame(0.1, np.zeros((48, 64, 3), np.uint8))), 0.2)
+    assert first.image.previous is None and first.image.capture.head.yaw_rad == pytest.approx(0.1)
+    again = ctx.resolve(Percepts(image=CameraFrame(0.1, np.zeros((48, 64, 3), np.uint8))), 0.2)
+    assert again.image.previous is None  # the same image: no previous one yet
+    second = ctx.resolve(Percepts(image=CameraFrame(0.2, np.zeros((48, 64, 3), np.uint8))), 0.2)
+    previous = second.image.previous
+    assert previous.stamp_s == 0.1 and previous.head.yaw_rad == pytest.approx(0.1) and previous.heading_rad == 0.0
+    # the image's own ray: the centre pixel looks along the head's axis, in the world frame
+    yaw, pitch = angles_from_direction(second.image.pixel_ray_world(32, 24))
+    assert (yaw, pitch) == (pytest.approx(0.2), pytest.approx(-0.2))
+
+
+def test_a_face_seen_before_a_base_turn_is_as_far_right_now_as_the_base_turned_left():
+    from overt_attention.types import RobotPose
+
+    ctx = context()
+    ctx.history.add_joints(JointStateSample(1.0, -0.2, 0.0))
+    ctx.history.add_pose(RobotPose(1.0, 0.0, 0.0, 0.0))
+    ctx.history.add_pose(RobotPose(1.5, 0.0, 0.0, 0.3))
+    percepts = Percepts(joints=JointStateSample(1.5, -0.2, 0.0), pose=RobotPose(1.5, 0.0, 0.0, 0.3))
+    before = face_target(Face("1", 320, 240, 60.0), 1.0, ctx, percepts, now_s=1.5)
+    plain = face_target(Face("1", 320, 240, 60.0), 1.0, context(), Percepts(joints=JointStateSample(1.0, -0.2, 0.0)))
+    assert before.pose.yaw_rad == pytest.approx(plain.pose.yaw_rad - 0.3)  # taken out once, not twice
