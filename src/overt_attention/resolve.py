@@ -248,6 +248,7 @@ class Resolver:
         self.motion = motion
         self.offsets_rad = calibration_offsets_rad(config)
         self._image_stamps: Tuple[Optional[float], Optional[float]] = (None, None)  # previous, latest
+        self._faces: Optional[ResolvedFaces] = None  # the latest face message, resolved when first seen
 
     def camera_model(self, width_px: int, height_px: int) -> CameraModel:
         """The configured camera at the resolution actually received, with the configured projection."""
@@ -274,7 +275,7 @@ class Resolver:
             head_now=self.capture(now_s, percepts, heading_now).head,
             heading_now_rad=heading_now,
             face_model=face_model,
-            faces=None if percepts.faces is None else self._faces(percepts.faces, percepts, face_model, heading_now),
+            faces=None if percepts.faces is None else self._resolved_faces(percepts, face_model, heading_now),
             sound=None if percepts.sound is None else self._sound(percepts.sound, percepts, heading_now),
             image=None if percepts.image is None else self._image(percepts.image, percepts, heading_now),
             offsets_rad=self.offsets_rad,
@@ -320,8 +321,16 @@ class Resolver:
         then = self.history.heading_at(stamp_s)
         return CapturePose(stamp_s, head, then.theta_rad if then is not None else heading_now_rad)
 
-    def _faces(self, frame: FaceFrame, percepts: Percepts, model: CameraModel,
-               heading_now: Optional[float]) -> ResolvedFaces:
+    def _resolved_faces(self, percepts: Percepts, model: CameraModel, heading_now: Optional[float]) -> ResolvedFaces:
+        """The face message resolved once, on the first tick that holds it (the same message on the
+        following ticks keeps its world directions: they do not change with the pose now)."""
+        known = self._faces
+        if known is None or known.frame is not percepts.faces or known.model != model:
+            self._faces = known = self._faces_of(percepts.faces, percepts, model, heading_now)
+        return known
+
+    def _faces_of(self, frame: FaceFrame, percepts: Percepts, model: CameraModel,
+                  heading_now: Optional[float]) -> ResolvedFaces:
         capture = self.capture(frame.stamp_s, percepts, heading_now)
         head_gaze = None
         if capture.head is not None:
