@@ -21,10 +21,10 @@ from .modes.registry import MODE_TABLE
 from .motion import GazeMotionPlanner, MotionConfig, MotionView, motion_config_from
 from .motion_metrics import ShiftRecorder
 from .percept_limits import admissible, percept_problems
-from .pose_history import PoseHistory
+from .resolve import Resolver
 from .runtime.throttle import Throttle, with_count
 from .safety import SafetyEnvelope
-from .types import BaseRotation, Decision, ModeName, ModeStatus, Percepts
+from .types import Action, Decision, ModeName, ModeStatus, Percepts
 
 LOGGER = logging.getLogger(__name__)
 
@@ -59,9 +59,10 @@ class AttentionController:
     """Owns the active mode and the gaze motion layer; turns percepts into safe decisions, tick by tick.
 
     Modes say where to look (``Decision.gaze``); the one :class:`~overt_attention.motion.GazeMotionPlanner`
-    here turns that into a smooth head trajectory and, beyond the realignment threshold, a base
-    turn with the head counter-rotating. The returned decision carries what the shell sends:
-    ``head`` (the trajectory), ``base`` (the base command of this tick) and ``cancel_head``.
+    here turns that into a smooth head trajectory and, beyond the realignment threshold or for a
+    scheduled request that asks for one (seeking), a base turn with the head counter-rotating. The returned
+    :class:`~overt_attention.types.Action` carries what the shell sends: ``head`` (the trajectory),
+    ``base`` (the base command of this tick) and ``cancel_head``.
     """
 
     def __init__(
@@ -84,9 +85,10 @@ class AttentionController:
             config=config,
             camera=CAMERAS[config.camera],
             envelope=self.envelope,
-            history=PoseHistory(),
             motion=MotionView(self.planner),
         )
+        self.resolver = Resolver(config, self.context.camera, motion=self.context.motion)
+        """The resolve stage: the pose history (fed here every tick) applied to each tick's percepts."""
         self._verbose = bool(config.verbose)
         self._refusals = Throttle(REFUSAL_LOG_PERIOD_S)
         self._shifts = ShiftRecorder()
@@ -142,8 +144,9 @@ class AttentionController:
         return SetModeResult(True, f"mode set to {name.value}{where}")
 
     # -- the tick ------------------------------------------------------------------------------
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
-        """Run one control tick: switch modes if requested, step the active mode, move, make it safe.
+    def step(self, percepts: Percepts, now_s: float) -> Action:
+        """Run one control tick: switch modes if requested, resolve the percepts, step the active mode, move,
+        make it safe.
 
         A percept outside :mod:`~overt_attention.percept_limits` is left out of the tick (logged);
         a time that is not finite is refused: nothing the caller passes makes work or memory unbounded.
@@ -159,18 +162,17 @@ class AttentionController:
         self._last_now_s = now_s
         self._now_s = now_s
         if percepts.joints is not None:
-            self.context.history.add_joints(percepts.joints)
+            self.resolver.history.add_joints(percepts.joints)
             self.planner.observe_joints(percepts.joints)
             if self._verbose:
                 self._log_shift(self._shifts.add(percepts.joints))
         if percepts.pose is not None:
-            self.context.history.add_pose(percepts.pose)
+            self.resolver.history.add_pose(percepts.pose)
         switched = False
-        left_moving: Optional[BaseRotation] = None
         if self._pending is not None:
             request, self._pending = self._pending, None
             if request.mode is not self._active.name:
-                left_moving = self._active.exit(now_s)  # a stop when the old mode drove the base itself
+                self._active.exit(now_s)
             self.planner.cancel(now_s, keep_cooldown=False)  # pre-empt: the head holds, a base turn stops
             if self._verbose:
                 self._log_shift(self._shifts.finish(interrupted=True))
@@ -178,15 +180,12 @@ class AttentionController:
             self._active_request = request
             self._active.enter(now_s, request)
             switched = True
-        decision = self._active.step(percepts, now_s)
-        if left_moving is not None and decision.base is None:
-            decision = replace(decision, base=left_moving)
-        decision = self._move(decision, now_s, cancel_head=switched)
-        decision = self._make_safe(decision)
-        self._status = decision.status
-        if decision.reason:
-            self.last_reason = decision.reason
-        return decision
+        decision = self._active.step(self.resolver.resolve(percepts, now_s), now_s)
+        action = self._make_safe(self._move(decision, now_s, cancel_head=switched))
+        self._status = action.status
+        if action.reason:
+            self.last_reason = action.reason
+        return action
 
     def _admissible(self, percepts: Percepts, now_s: float) -> Percepts:
         problems = percept_problems(percepts, now_s, self.envelope.head)
@@ -196,26 +195,23 @@ class AttentionController:
                 LOGGER.warning("a %s percept was left out of the tick: %s", name, with_count(problem, held_back))
         return admissible(percepts, problems)
 
-    def _move(self, decision: Decision, now_s: float, *, cancel_head: bool) -> Decision:
+    def _move(self, decision: Decision, now_s: float, *, cancel_head: bool) -> Action:
         """Turn the mode's gaze request into this tick's head trajectory and base command."""
-        head = decision.head
-        base = decision.base
+        head = None
         reason = decision.reason
-        if base is not None:
-            if self.planner.release_base(now_s):
-                cancel_head = True
-        if decision.cancel_head and head is None and decision.gaze is None:
+        request = decision.gaze
+        if decision.cancel_head and request is None:
             self.planner.cancel(now_s)  # the mode pre-empts the running goal itself
-        if head is not None:
-            self.planner.release_head(now_s)
-            if self._verbose:
-                self._log_shift(self._shifts.finish(interrupted=True))
-        elif decision.gaze is not None:
-            request = decision.gaze
-            head = self.planner.retarget(
-                request.pose, now_s, allow_base=request.allow_base, duration_s=request.duration_s,
-                dead_zone_deg=self._active.gaze_dead_zone_deg,
-            )
+        elif request is not None:
+            if request.stop_base:
+                self.planner.stop_base(now_s)
+            if request.scheduled:
+                head = self.planner.schedule(request, now_s)
+            else:
+                head = self.planner.retarget(
+                    request.pose, now_s, allow_base=request.allow_base, duration_s=request.duration_s,
+                    dead_zone_deg=self._active.gaze_dead_zone_deg,
+                )
             if head is not None:
                 motion = self.planner.last_reason
                 reason = f"{reason}; {motion}" if reason else motion
@@ -223,18 +219,17 @@ class AttentionController:
                     final = head.final
                     self._log_shift(self._shifts.start(now_s, final.pitch_rad, final.yaw_rad,
                                                        head.start_s + head.duration_s))
-        if base is None:
-            base = self.planner.base_command(now_s)
-        return replace(decision, head=head, base=base, cancel_head=cancel_head and head is None or decision.cancel_head,
-                       reason=reason)
+        base = self.planner.base_command(now_s)
+        return Action(decision.status, decision.gaze, head, cancel_head and head is None or decision.cancel_head,
+                      base, reason)
 
     def _log_shift(self, line: Optional[str]) -> None:
         if line:
             LOGGER.info("%s mode: %s", self._active.name.value, line)
 
-    def _make_safe(self, decision: Decision) -> Decision:
-        head = decision.head
-        cancel = decision.cancel_head
+    def _make_safe(self, action: Action) -> Action:
+        head = action.head
+        cancel = action.cancel_head
         if head is not None:
             safe = self.envelope.enforce_head(head)
             if safe is None:
@@ -242,8 +237,8 @@ class AttentionController:
                 cancel = True
                 self.planner.cancel(head.start_s)
             head = safe
-        base = self.envelope.enforce_base(decision.base) if decision.base is not None else None
-        return replace(decision, head=head, cancel_head=cancel, base=base)
+        base = self.envelope.enforce_base(action.base) if action.base is not None else None
+        return replace(action, head=head, cancel_head=cancel, base=base)
 
     @property
     def idle(self) -> bool:

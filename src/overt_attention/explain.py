@@ -18,7 +18,7 @@ import numpy as np
 from .debug_images import CameraOverlay, FaceMark, focus_in_image
 from .events import AttentionEvent, EventTracker, TargetChoice, TickRecord, Vector3, gaze_direction_world
 from .geometry import CameraModel, head_rotation
-from .types import CameraFrame, Decision, FaceFrame, HeadPose, ModeName, ModeStatus, SoundDirection
+from .types import Action, CameraFrame, FaceFrame, HeadPose, ModeName, ModeStatus, SoundDirection
 
 #: A gaze target with no known distance is shown this far away (metres) on the gaze-target topic.
 DEFAULT_TARGET_DISTANCE_M = 2.0
@@ -93,7 +93,7 @@ class AttentionObserver:
         self._update_focus(tick.decision, tick.now_s, heading_rad)
         return Observation(tuple(self._tracker.observe(tick)), self.focus)
 
-    def _update_focus(self, decision: Decision, now_s: float, heading_rad: float) -> None:
+    def _update_focus(self, decision: Action, now_s: float, heading_rad: float) -> None:
         if decision.gaze is not None:
             pose = decision.gaze.pose
         elif decision.head is not None:
@@ -153,7 +153,7 @@ class AttentionObserver:
         return tuple(marks)
 
 
-def _motion_text(decision: Decision) -> str:
+def _motion_text(decision: Action) -> str:
     parts = []
     if decision.head is not None:
         final = decision.head.final
@@ -172,7 +172,7 @@ def _motion_text(decision: Decision) -> str:
     return ", ".join(parts) or "no motion"
 
 
-def decision_line(now_s: float, mode: ModeName, decision: Decision, choice: Optional[TargetChoice],
+def decision_line(now_s: float, mode: ModeName, decision: Action, choice: Optional[TargetChoice],
                   ages_s: Mapping[str, Optional[float]], *, max_candidates: int = 4) -> str:
     """One terminal line per decision: candidates with scores, the winner and why, the motion, percept ages."""
     parts = [f"{now_s:.3f} {mode.value}"]
@@ -191,31 +191,17 @@ def decision_line(now_s: float, mode: ModeName, decision: Decision, choice: Opti
     return " | ".join(parts)
 
 
-def overlay_for_frame(observer: AttentionObserver, frame: CameraFrame, context, percepts, *, mode: ModeName,
+def overlay_for_frame(observer: AttentionObserver, frame: CameraFrame, resolver, percepts, *, mode: ModeName,
                       status: ModeStatus, face_image_size: Optional[Tuple[int, int]] = None) -> CameraOverlay:
-    """The overlay of ``frame`` with the head pose and heading of its capture from the pose history.
+    """The overlay of ``frame`` with the head pose and heading of its capture.
 
-    ``context`` is the controller's :class:`~overt_attention.modes.base.ModeContext` (camera,
-    configuration, history); ``percepts`` the snapshot whose faces and sound are drawn. Without
-    history at the capture time the latest measurement stands in.
+    ``resolver`` is the controller's :class:`~overt_attention.resolve.Resolver` (camera, pose
+    history); ``percepts`` the snapshot whose faces and sound are drawn. Without history at the
+    capture time the latest measurement stands in.
     """
-    camera = CameraModel.for_camera(context.camera, frame.width_px, frame.height_px,
-                                    projection=context.config.camera_projection)
-    head = context.history.head_at(frame.stamp_s)
-    heading = context.history.heading_at(frame.stamp_s)
-    if head is not None:
-        head_pose = head.pose
-    else:
-        head_pose = percepts.joints.pose if percepts.joints is not None else HeadPose(0.0, 0.0)
-    if heading is not None:
-        heading_rad = heading.theta_rad
-    else:
-        heading_rad = percepts.pose.theta_rad if percepts.pose is not None else 0.0
-    return observer.camera_overlay(frame, camera, head_pose, heading_rad, mode=mode, status=status,
+    camera = resolver.camera_model(frame.width_px, frame.height_px)
+    capture = resolver.capture(frame.stamp_s, percepts, resolver.heading_now_rad(percepts))
+    head_pose = capture.head if capture.head is not None else HeadPose(0.0, 0.0)
+    return observer.camera_overlay(frame, camera, head_pose, capture.heading_rad, mode=mode, status=status,
                                    faces=percepts.faces, face_image_size=face_image_size, sound=percepts.sound)
 
-
-def face_image_size_of(config) -> Optional[Tuple[int, int]]:
-    """The ``faceImageSize`` key as (width, height), None when the faces come in camera pixels."""
-    size = str(config.value("faceImageSize"))
-    return None if size == "camera" else tuple(int(v) for v in size.split("x"))  # type: ignore[return-value]

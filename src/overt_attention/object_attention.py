@@ -21,7 +21,8 @@ from typing import Optional, Tuple
 import cv2
 import numpy as np
 
-from .memory import AttentionMemory, angles_from_direction
+from .geometry import angles_from_direction
+from .memory import AttentionMemory
 from .proto_objects import ProtoObject, ProtoObjectSettings, extract_proto_object
 
 

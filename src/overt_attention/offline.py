@@ -20,7 +20,7 @@ from .config import Config
 from .controller import AttentionController
 from .events import AttentionEvent, TickRecord
 from .explain import AttentionObserver
-from .types import Decision, ModeName, Percepts
+from .types import Action, ModeName, Percepts
 
 #: The inputs that wake a tick at once (as in the node).
 WAKING_ROLES = ("FaceDetection", "SoundLocalization")
@@ -77,7 +77,7 @@ class TickResult:
 
     now_s: float
     mode: ModeName
-    decision: Decision
+    decision: Action
     events: Tuple[AttentionEvent, ...] = field(default=())
 
     @property
@@ -177,7 +177,7 @@ class OfflineRunner:
                 requests = tick.requests
                 self.controller.set_mode(tick.request_state, tick.request_location_m)
             if tick.head_released:
-                self.controller.planner.release_head(tick.now_s)
+                self.controller.planner.resync_head(tick.now_s)
             self._latest = {role: (tick.arrivals_s[role], value) for role, value in values.items() if value is not None}
             fields = {SNAPSHOT_FIELDS[role]: value for role, (_, value) in self._latest.items()}
             self._last_step_s = tick.now_s

@@ -16,7 +16,8 @@ import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
-from overt_attention.memory import direction_from_angles, map_rays_camera, map_rays_world
+from overt_attention.geometry import direction_from_angles
+from overt_attention.memory import map_rays_camera, map_rays_world
 from overt_attention.modes.registry import MODE_TABLE
 from overt_attention.modes.scanning import ScanConfig, ScanningMode
 from overt_attention.sim.plants import HeadPlant
@@ -58,7 +59,7 @@ class Scene:
 
     def __init__(self, items: Sequence[Item], controller: AttentionController, *, background: float = 0.15):
         self.items = list(items)
-        self.model = controller.context.camera_model(*IMAGE_SIZE_PX)
+        self.model = controller.resolver.camera_model(*IMAGE_SIZE_PX)
         self.rays = map_rays_camera(self.model, (IMAGE_SIZE_PX[1], IMAGE_SIZE_PX[0]))
         self.background = background
 
@@ -317,7 +318,7 @@ def test_time_going_backwards_restarts_the_scan():
     rig.run(2.0)
     assert len(rig.mode.memory) > 0
     mode = rig.mode
-    mode.step(Percepts(joints=rig.joints), 0.5)
+    mode.step(rig.controller.resolver.resolve(Percepts(joints=rig.joints), 0.5), 0.5)
     assert len(mode.memory) == 0 and len(mode.shifts) == 0
 
 

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..types import BaseRotation, Decision, GazeRequest, ModeName, ModeStatus, Percepts
+from ..resolve import Resolved
+from ..types import Decision, GazeRequest, ModeName, ModeStatus
 from .base import CENTRE_POSE, Mode, ModeRequest
 
 
@@ -24,14 +25,13 @@ class DisabledMode(Mode):
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._centred = False
 
-    def step(self, percepts: Percepts, now_s: float) -> Decision:
+    def step(self, seen: Resolved, now_s: float) -> Decision:
         if self._centred:
             return Decision(ModeStatus.IDLE)
         self._centred = True
         return Decision(
             ModeStatus.IDLE,
-            gaze=GazeRequest(CENTRE_POSE, allow_base=False),
-            base=BaseRotation(stop=True),
+            gaze=GazeRequest(CENTRE_POSE, allow_base=False, stop_base=True),
             reason="disabled: centring the head and stopping the base",
         )
 

@@ -20,7 +20,7 @@ from typing import Callable, Dict, List, Optional, Tuple
 from ..geometry import CAMERAS, CameraModel
 from ..runtime.inputs import InputStore
 from ..runtime.loop import SupervisedThread
-from ..types import CameraFrame, Decision, FaceFrame, HeadPose, HeadTrajectory, SoundDirection
+from ..types import Action, CameraFrame, FaceFrame, HeadPose, HeadTrajectory, SoundDirection
 from . import conversions as conv
 
 LOGGER = logging.getLogger(__name__)
@@ -319,7 +319,7 @@ class NaoqiRobot:
         return self.inputs.latest(role)
 
     # -- commands --------------------------------------------------------------------------------------
-    def act(self, decision: Decision, now_s: float) -> None:
+    def act(self, decision: Action, now_s: float) -> None:
         """Send what the tick decided: cancel, the head goal, the base command (never waits)."""
         if decision.cancel_head and decision.head is None:
             self._stream = None

@@ -26,7 +26,7 @@ from ..runtime.inputs import MAX_INPUT_AGE_S, InputStore
 from ..runtime.loop import ControlLoop, Reporter, SupervisedThread, note_base_command
 from ..runtime.supervisor import TickSupervisor
 from ..runtime.validation import InputValidator
-from ..types import BaseRotation, Decision, ModeName, ModeStatus
+from ..types import Action, BaseRotation, ModeName, ModeStatus
 from . import conversions as conv
 from . import require_qi
 from .robot import NaoqiRobot, NaoqiSettings
@@ -119,7 +119,7 @@ class NaoqiShell:
     def now(self) -> float:
         return time.monotonic()
 
-    def act(self, decision: Decision, now_s: float) -> None:
+    def act(self, decision: Action, now_s: float) -> None:
         if decision.reason and self.config.verbose:
             LOGGER.info("%s [decided at %.3f s]", decision.reason, now_s)
         if decision.base is not None:
@@ -155,7 +155,7 @@ class NaoqiShell:
     def describe_inputs(self, roles: Sequence[str]) -> str:
         return ", ".join(SOURCES.get(role, role) for role in roles)
 
-    def after_step(self, now_s: float, percepts, decision: Decision) -> None:
+    def after_step(self, now_s: float, percepts, decision: Action) -> None:
         pass  # no explanation topics in the NAOqi shell (yet)
 
     def tick_traced(self) -> bool:

@@ -25,13 +25,12 @@ from std_msgs.msg import Float32
 
 from ..config import Config
 from ..controller import AttentionController
-from ..explain import face_image_size_of
 from ..modes.base import CENTRE_POSE
 from ..motion import plan_head_move
 from ..runtime.health import HealthMonitor
 from ..runtime.supervisor import TickSupervisor
 from ..runtime.validation import InputValidator
-from ..types import BaseRotation, Decision
+from ..types import Action, BaseRotation
 from . import conversions as conv
 from .diagnostics import DIAGNOSTICS_TOPIC, MasterWatch, diagnostics_msg
 from .explainer import NodeExplainer
@@ -41,6 +40,7 @@ from ..runtime.loop import EXIT_LOOP_STALLED, ControlLoop, Reporter, SupervisedT
 from .logging_bridge import route_core_logging
 from .tick_trace import TickTracer, message_checksum
 from .messages import Status, face_detection_msg_file, setMode, setModeResponse
+from .publishing import publish_unless_shutting_down
 
 NODE_NAME = "overtAttention"
 SERVICE_NAME = "/overtAttention/set_mode"
@@ -87,9 +87,8 @@ class OvertAttentionNode:
         }
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (self.topic_of_role[role], MAX_INPUT_AGE_S[role]) for role in INPUT_ROLES})
-        face_image_size = face_image_size_of(config)
-        validator = InputValidator(self.controller.envelope.head, face_image_size=face_image_size)
-        self._faces_sized_by_camera = face_image_size is None
+        validator = InputValidator(self.controller.envelope.head, face_image_size=config.face_image_size)
+        self._faces_sized_by_camera = config.face_image_size is None
         self.inputs = InputStore(self.topic_of_role, self.health, validator, threading.Lock(), clock=rospy.get_time,
                                  log=LOG)
         #: Set by the face and sound callbacks to wake the loop; made before the first subscription.
@@ -215,7 +214,7 @@ class OvertAttentionNode:
         return setModeResponse(mode_set_success=1 if result.success else 0)
 
     # -- acting ----------------------------------------------------------------------------------
-    def act(self, decision: Decision, now_s: float) -> None:
+    def act(self, decision: Action, now_s: float) -> None:
         # verboseMode's per-decision lines come from the explainer (throttled), with the tick's time.
         try:
             if decision.cancel_head and decision.head is None:
@@ -231,10 +230,7 @@ class OvertAttentionNode:
 
     def publish_base(self, command: BaseRotation) -> None:
         note_base_command(self, command)
-        try:
-            self._wheels.publish(conv.base_to_twist(command))
-        except rospy.ROSException:
-            pass  # shutting down
+        publish_unless_shutting_down(self._wheels, conv.base_to_twist(command))
 
     def stop_base(self) -> None:
         self.publish_base(BaseRotation(stop=True))
@@ -265,7 +261,7 @@ class OvertAttentionNode:
     def describe_inputs(self, roles) -> str:
         return ", ".join(self.topic_of_role.get(role, role) for role in roles)
 
-    def after_step(self, now_s: float, percepts, decision: Decision) -> None:
+    def after_step(self, now_s: float, percepts, decision: Action) -> None:
         self.explainer.after_tick(now_s, percepts, decision, self.inputs.ages_s())
 
     def tick_traced(self) -> bool:
@@ -291,10 +287,7 @@ class OvertAttentionNode:
             if not force and current == self._last_published:
                 return
             self._last_published = current
-            try:
-                self._status.publish(conv.status_to_msg(*current))
-            except rospy.ROSException:
-                pass
+            publish_unless_shutting_down(self._status, conv.status_to_msg(*current))
 
     def current_status(self, wait_s: float = LOCK_WAIT_S) -> tuple:
         """(mode, status) read under the tick lock, or the last one read when a tick holds it longer."""
@@ -306,10 +299,7 @@ class OvertAttentionNode:
         return self._known_status
 
     def publish_diagnostics(self, entries) -> None:
-        try:
-            self._diagnostics.publish(diagnostics_msg(entries, rospy.Time.now()))
-        except rospy.ROSException:
-            pass
+        publish_unless_shutting_down(self._diagnostics, diagnostics_msg(entries, rospy.Time.now()))
 
     # -- shutdown --------------------------------------------------------------------------------
     def shutdown(self) -> None:

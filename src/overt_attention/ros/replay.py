@@ -23,7 +23,7 @@ from typing import Dict, Iterator, List, Optional, Tuple, Union
 
 from ..config import DEFAULT_CONFIG_PATH, Config, ConfigError, load_config
 from ..debug_images import render_camera
-from ..explain import face_image_size_of, overlay_for_frame
+from ..explain import overlay_for_frame
 from ..runtime.validation import InputValidator
 from ..events import EventKind
 from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals, compare_targets
@@ -77,7 +77,7 @@ class Converter:
         }
         self._mode: Optional[str] = None
         # The node's checks: a message it refuses is not used (its last good value stays).
-        self._validator = InputValidator(face_image_size=face_image_size_of(config))
+        self._validator = InputValidator(face_image_size=config.face_image_size)
         self._checks = {"JointStates": self._validator.joints, "FaceDetection": self._validator.faces,
                         "SoundLocalization": self._validator.sound, "RobotPose": self._validator.pose,
                         "Camera": self._validator.image}
@@ -200,7 +200,7 @@ class ReplayVideo:
         self.path = path
         self.frames = 0
         self._writer = None
-        self._face_image_size = face_image_size_of(config)
+        self._face_image_size = config.face_image_size
         self._last_stamp_s = -math.inf
 
     def on_arrival(self, runner: OfflineRunner, arrival: Arrival) -> None:
@@ -209,7 +209,7 @@ class ReplayVideo:
         frame = arrival.value
         self._last_stamp_s = frame.stamp_s
         controller = runner.controller
-        overlay = overlay_for_frame(runner.observer, frame, controller.context, runner.snapshot(arrival.stamp_s),
+        overlay = overlay_for_frame(runner.observer, frame, controller.resolver, runner.snapshot(arrival.stamp_s),
                                     mode=controller.active_mode.name, status=controller.status,
                                     face_image_size=self._face_image_size)
         self._write(render_camera(frame.pixels, overlay))

@@ -28,7 +28,7 @@ from typing import Callable, Deque, List, Optional, Protocol, Sequence, Tuple
 from ..config import Config
 from ..controller import AttentionController
 from ..offline import TracedTick
-from ..types import BaseRotation, Decision, Percepts
+from ..types import Action, BaseRotation, Percepts
 from .health import Entry, HealthMonitor, Level, summary_line
 from .inputs import InputStore
 from .supervisor import TickSupervisor
@@ -80,7 +80,7 @@ class Shell(Protocol):
 
     def now(self) -> float: ...
 
-    def act(self, decision: Decision, now_s: float) -> None: ...
+    def act(self, decision: Action, now_s: float) -> None: ...
 
     def retry_due(self, now_s: float) -> bool: ...
 
@@ -98,7 +98,7 @@ class Shell(Protocol):
 
     def thread_errors(self) -> int: ...
 
-    def after_step(self, now_s: float, percepts: Percepts, decision: Decision) -> None:
+    def after_step(self, now_s: float, percepts: Percepts, decision: Action) -> None:
         """Within the tick, after the step (the explanation's events; cheap)."""
 
     def tick_traced(self) -> bool:
@@ -208,7 +208,7 @@ class ControlLoop:
                 return
             self._last_step_wall = start
             if retry:
-                controller.planner.release_head(now)  # the next gaze is planned from the measured joints
+                controller.planner.resync_head(now)  # the next gaze is planned from the measured joints
             snapshot, arrivals = shell.inputs.traced_snapshot()
             trace = shell.supervisor.traced(now, retry, arrivals) if shell.tick_traced() else None
             decision = shell.supervisor.step(snapshot, now)
