@@ -48,11 +48,6 @@ SOURCES = {
 }
 
 
-def _face_image_size(config: Config):
-    size = str(config.value("faceImageSize"))
-    return None if size == "camera" else tuple(int(v) for v in size.split("x"))
-
-
 class NaoqiShell:
     """The supervised controller, the robot and the service, run by the shared loop and reporter."""
 
@@ -73,7 +68,7 @@ class NaoqiShell:
         self.base_last_command_wall = 0.0
         self.health = HealthMonitor(NODE_NAME, config.control_rate_hz,
                                     {role: (source, MAX_INPUT_AGE_S[role]) for role, source in SOURCES.items()})
-        validator = InputValidator(self.controller.envelope.head, face_image_size=_face_image_size(config))
+        validator = InputValidator(self.controller.envelope.head, face_image_size=config.face_image_size)
         self.inputs = InputStore(SOURCES, self.health, validator, threading.Lock(), clock=time.monotonic, log=LOGGER)
         self.loop = ControlLoop(self, LOGGER)
         self.robot = NaoqiRobot(session, settings, camera=config.camera, projection=config.camera_projection,
