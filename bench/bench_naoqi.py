@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import os
 import re
-import signal
 import subprocess
-import sys
 import tempfile
 import textwrap
 import time
@@ -25,6 +23,8 @@ from typing import List
 
 import numpy as np
 import qi
+
+from overt_attention.processes import stop_process
 from _harness import Row, cli  # the bench folder is on sys.path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -108,12 +108,7 @@ def measure(calls: int, idle_s: float):
     finally:
         session.close()
         for process in reversed(processes):
-            if process.poll() is None:
-                process.send_signal(signal.SIGTERM)
-                try:
-                    process.wait(15)
-                except subprocess.TimeoutExpired:
-                    os.killpg(process.pid, signal.SIGKILL)
+            stop_process(process)
     return baseline, node, idle_percent
 
 

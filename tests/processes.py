@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import time
 from pathlib import Path
 from typing import Callable, List, Mapping, Optional
+
+from overt_attention.processes import stop_process
 
 
 class LoggedProcess:
@@ -28,15 +29,9 @@ class LoggedProcess:
 
     def stop(self, sig: int = signal.SIGTERM, timeout_s: float = 15.0) -> Optional[int]:
         """Signal, wait, kill the group if it hangs; the exit code (negative: killed)."""
-        if self.popen.poll() is None:
-            self.popen.send_signal(sig)
-            try:
-                self.popen.wait(timeout_s)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.popen.pid, signal.SIGKILL)
-                self.popen.wait(5)
+        code = stop_process(self.popen, sig=sig, timeout_s=timeout_s)
         self._log.close()
-        return self.popen.returncode
+        return code
 
     @property
     def pid(self) -> int:

@@ -17,7 +17,6 @@ import json
 import math
 import os
 import queue
-import signal
 import subprocess
 import sys
 import tempfile
@@ -30,6 +29,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
+from ..processes import stop_process
 from .loopback import free_port
 
 REPO = Path(__file__).resolve().parents[3]
@@ -97,14 +97,7 @@ class Stack:
 
     def stop(self) -> None:
         for name, process in reversed(self.processes):
-            if process.poll() is None:
-                process.send_signal(signal.SIGTERM)
-                try:
-                    process.wait(15)
-                except subprocess.TimeoutExpired:
-                    os.killpg(process.pid, signal.SIGKILL)
-                    process.wait(5)
-            say(f"stopped {name} (exit code {process.returncode})")
+            say(f"stopped {name} (exit code {stop_process(process)})")
 
 
 def _environment(master_uri: str, log_dir: Path) -> dict:

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import List, Optional
 
 from .debug_topics import ATTENTION_IMAGE_TOPIC, CAMERA_IMAGE_TOPIC, EVENTS_TOPIC, SALIENCY_IMAGE_TOPIC
+from ..processes import stop_process
 from .loopback import free_port
 
 NODE_NAME = "overtAttentionView"
@@ -75,13 +76,7 @@ class RerunServer:
         raise RuntimeError(f"the rerun server did not open its ports within {timeout_s:.0f} s")
 
     def stop(self) -> None:
-        if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGTERM)
-            try:
-                self.process.wait(5.0)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.process.pid, signal.SIGKILL)
-                self.process.wait(5.0)
+        stop_process(self.process, timeout_s=5.0, whole_group=True)
         shutil.rmtree(self._config, ignore_errors=True)
 
 
