@@ -35,9 +35,6 @@ from .types import HeadPose
 
 LOGGER = logging.getLogger(__name__)
 
-#: Entries rendered per matrix product (a temporary of map pixels x their members' booleans).
-_RENDER_CHUNK = 64
-
 #: Entries rendered per matrix product (a temporary of map pixels x this many booleans).
 _RENDER_CHUNK = 64
 
@@ -370,22 +367,12 @@ class AttentionMemory:
             raise ValueError(f"`rays_world` must have shape (h, w, 3); got {rays.shape}")
         penalty = np.zeros(rays.shape[:2], np.float32)
         blocked = np.zeros(rays.shape[:2], bool)
-        flat_rays = rays.reshape(-1, 3)
-        flat_penalty, flat_blocked = penalty.reshape(-1), blocked.reshape(-1)
-        # All entries' member directions at once, a chunk of entries at a time (one matrix product
-        # instead of a pass over the map per entry; the chunk bounds the pixels x members temporary).
-        for start in range(0, len(self._entries), _RENDER_CHUNK):
-            entries = self._entries[start:start + _RENDER_CHUNK]
-            counts = [e.members.shape[0] for e in entries]
-            members = np.concatenate([e.members for e in entries])
-            cos_tolerance = np.repeat([e.cos_tolerance for e in entries], counts)
-            is_blocked = np.repeat([e.blocked_frame is not None for e in entries], counts)
-            inside = flat_rays @ members.T >= cos_tolerance
-            if is_blocked.any():
-                flat_blocked |= inside[:, is_blocked].any(axis=1)
-            if not is_blocked.all():
-                values = np.repeat(np.array([self._penalty(e) for e in entries], np.float32), counts)[~is_blocked]
-                np.maximum(flat_penalty, (inside[:, ~is_blocked] * values).max(axis=1), out=flat_penalty)
+        for entry in self._entries:
+            inside = entry.inside(rays)
+            if entry.blocked_frame is not None:
+                blocked |= inside
+            else:
+                np.maximum(penalty, np.where(inside, np.float32(self._penalty(entry)), np.float32(0.0)), out=penalty)
         return penalty, blocked
 
     def suppress(self, saliency: np.ndarray, rays_world: np.ndarray) -> np.ndarray:
