@@ -15,7 +15,7 @@ from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import MODE_TABLE, AttentionController, validate_mode_table
 from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, point_to_head_angles, world_to_base
 from overt_attention.modes.base import CENTRE_POSE, Mode
-from overt_attention.sim.plants import BasePlant, HeadPlant
+from overt_attention.sim.plants import BasePlant, HeadPlant, apply_action
 from overt_attention.types import (
     Action,
     Decision,
@@ -57,12 +57,7 @@ class Loop:
         t = self.now_s
         joints, pose = self.head.step(t), self.base.step(t)
         decision = self.controller.step(Percepts(joints=joints, pose=pose), t)
-        if decision.cancel_head and decision.head is None:
-            self.head.cancel(t)
-        if decision.head is not None:
-            self.head.set_trajectory(decision.head)
-        if decision.base is not None:
-            self.base.command(decision.base, t)
+        apply_action(decision, self.head, self.base, t)
         self.decisions.append((t, decision))
         self.samples.append((t, joints, pose))
         self.now_s = t + DT_S

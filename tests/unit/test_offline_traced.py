@@ -12,7 +12,7 @@ from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
 from overt_attention.offline import OfflineRunner
 from overt_attention.runtime.supervisor import TickSupervisor
-from overt_attention.sim.plants import BasePlant, HeadPlant
+from overt_attention.sim.plants import BasePlant, HeadPlant, apply_action
 from overt_attention.types import HeadPose, Percepts, RobotPose
 
 CONFIG = load_config(DEFAULT_CONFIG_PATH)
@@ -39,12 +39,7 @@ def live_run(seed: int):
             arrivals = {role: (arrival_s, 0.0, 0) for role in values}
         trace = supervisor.traced(now_s, False, arrivals)
         decision = supervisor.step(Percepts(joints=values.get("JointStates"), pose=values.get("RobotPose")), now_s)
-        if decision.cancel_head and decision.head is None:
-            head.cancel(now_s)
-        if decision.head is not None:
-            head.set_trajectory(decision.head)
-        if decision.base is not None:
-            base.command(decision.base, now_s)
+        apply_action(decision, head, base, now_s)
         traced.append((trace, dict(values)))
         decisions.append(decision)
     return decisions, traced

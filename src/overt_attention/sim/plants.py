@@ -29,7 +29,7 @@ import numpy as np
 from ..geometry import wrap_angle_rad
 from ..motion import PITCH, YAW, evaluate_quintic, quintic_coefficients
 from ..safety import PEPPER_BASE_LIMITS, PEPPER_HEAD_LIMITS, BaseLimits, HeadLimits
-from ..types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample, RobotPose
+from ..types import Action, BaseRotation, HeadPose, HeadTrajectory, JointStateSample, RobotPose
 
 LOGGER = logging.getLogger(__name__)
 
@@ -312,6 +312,17 @@ class BasePlant:
         self._vel = new_vel
         if self._mode == "stop" and self._vel == 0.0:
             self._mode = "idle"
+
+
+def apply_action(action: Action, head: HeadPlant, base: BasePlant, now_s: float) -> None:
+    """Do what the controller handed the shell, as the ROS node does: cancel the running head goal
+    (when no new one replaces it), start the new head goal, send the base command."""
+    if action.cancel_head and action.head is None:
+        head.cancel(now_s)
+    if action.head is not None:
+        head.set_trajectory(action.head)
+    if action.base is not None:
+        base.command(action.base, now_s)
 
 
 def _displacement_segments(angle_rad: float, vel_rad_s: float, limits: BaseLimits) -> List[List[float]]:

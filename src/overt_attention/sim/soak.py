@@ -26,7 +26,7 @@ import numpy as np
 from ..controller import AttentionController
 from ..geometry import CAMERAS, CameraModel, wrap_angle_rad
 from ..types import Action, CameraFrame, Face, FaceFrame, ModeName, Percepts, SoundDirection
-from .plants import BasePlant, HeadPlant
+from .plants import BasePlant, HeadPlant, apply_action
 
 #: Image size of the synthetic camera (pixels): small, so that scanning's saliency stays cheap.
 IMAGE_SIZE_PX: Tuple[int, int] = (160, 120)
@@ -145,12 +145,7 @@ class SoakRun:
         return Percepts(joints=joints, pose=pose, faces=self._faces, sound=self._sound, image=image)
 
     def _act(self, decision: Action) -> None:
-        if decision.cancel_head and decision.head is None:
-            self.head.cancel(self.now_s)
-        if decision.head is not None:
-            self.head.set_trajectory(decision.head)
-        if decision.base is not None:
-            self.base.command(decision.base, self.now_s)
+        apply_action(decision, self.head, self.base, self.now_s)
 
     def tick(self) -> Action:
         """One control tick: a request when due, sense, the controller's step, act; the clock moves on."""

@@ -40,7 +40,7 @@ from .people import PersonMotion, PersonState
 from .perception import (
     CameraPose, DeliveryQueue, FaceDetectorStandIn, FaceView, SoundLocaliserStandIn, view_faces,
 )
-from .plants import BasePlant, HeadPlant
+from .plants import BasePlant, HeadPlant, apply_action
 from .render import CameraRenderer, FAR_M, Rendered, Scene, quiet_stdout, yaw_quaternion
 from .scenario import Scenario, load_scenario
 
@@ -240,12 +240,8 @@ class SimWorld:
     def apply_decision(self, decision: Action, now_s: float) -> None:
         """Do what the controller decided, as the ROS node does: cancel (when no new goal replaces
         the running one), the new head goal, the base command."""
-        if decision.cancel_head and decision.head is None:
-            self.cancel_head(now_s)
-        if decision.head is not None:
-            self.apply_head_goal(decision.head)
-        if decision.base is not None:
-            self.apply_base_command(decision.base, now_s)
+        self.step(now_s)
+        apply_action(decision, self.head, self.base, now_s)
 
     def head_active(self, now_s: float) -> bool:
         return self.head.is_active(now_s)
