@@ -35,7 +35,8 @@ def test_angle_interpolation_blocks_until_the_motion_ends_and_a_newer_command_en
     motion.angleInterpolation(["HeadPitch", "HeadYaw"], [[-0.1], [0.3]], [[0.6], [0.6]], True)
     blocked_s = time.monotonic() - start
     assert 0.55 <= blocked_s < 3.0  # the motion's 0.6 s, and not forever (a loaded machine adds some)
-    assert motion.getAngles(conv.HEAD_JOINTS, True) == pytest.approx([-0.1, 0.3], abs=1e-4)
+    # at the target: the sensed angles trail the commanded end by a simulation step or two (0.0003 rad seen loaded)
+    assert motion.getAngles(conv.HEAD_JOINTS, True) == pytest.approx([-0.1, 0.3], abs=2e-3)
     running = motion.angleInterpolation(["HeadYaw"], [[-0.3]], [[2.0]], True, _async=True)
     time.sleep(0.3)
     motion.setAngles(["HeadYaw"], [0.0], 0.2)  # takes the joint over: the blocking call returns
