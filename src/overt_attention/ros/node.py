@@ -117,9 +117,11 @@ class OvertAttentionNode:
         self.loop = ControlLoop(self)
         # The explanation topics (events, gaze target, debug images on demand) beside the loop.
         self.explainer = NodeExplainer(config, self.controller, stale_after_s=MAX_INPUT_AGE_S)
-        self.threads = [SupervisedThread("control-loop", self.loop.iteration, lambda: self.stopping),
-                        SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping),
-                        SupervisedThread("debug-images", self.explainer.render_iteration, lambda: self.stopping)]
+        # The list first: a thread that starts at once may ask for the others' errors.
+        self.threads: list = []
+        self.threads.append(SupervisedThread("control-loop", self.loop.iteration, lambda: self.stopping))
+        self.threads.append(SupervisedThread("reporter", self.reporter.iteration, lambda: self.stopping))
+        self.threads.append(SupervisedThread("debug-images", self.explainer.render_iteration, lambda: self.stopping))
         rospy.loginfo("%s: initialisation complete; mode disabled", rospy.get_name())
 
     def _subscribe(self, topics) -> None:
@@ -363,10 +365,11 @@ def main(config_path: Optional[str]) -> int:
 def run(config: Config) -> int:
     """Run the node until SIGINT, SIGTERM, ``rosnode kill`` or a restarted master; returns the exit code."""
     route_core_logging(verbose=config.verbose)
-    node = OvertAttentionNode(config)
+    # Before the node is built: a SIGTERM during start-up stops it cleanly too.
     stop = threading.Event()
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    node = OvertAttentionNode(config)
     # Client shutdown hooks run before rospy unregisters from the master, so the centring goal still
     # reaches the head controller when the node is stopped by `rosnode kill`.
     rospy.on_shutdown(node.shutdown)
