@@ -121,12 +121,12 @@ def generate_room(seed: int, *, eye_height_m: float = 1.2, n_range: Tuple[int, i
         f"name: seeded_room_{seed}", f"description: A plain room with {len(placed)} objects and posters (seed {seed}).",
         "duration_s: 60", "room:", f"  x_range_m: {list(ROOM_X_M)}", f"  y_range_m: {list(ROOM_Y_M)}",
         f"  height_m: {ROOM_HEIGHT_M}", "  floor: {texture: plain, colour: [0.55, 0.50, 0.45]}",
-        "objects:", *(objects or ["  []"]), "posters:", *(posters or ["  []"]), "people: []",
+        "objects:" if objects else "objects: []", *objects, "posters:" if posters else "posters: []", *posters,
+        "people: []",
         "robot: {x_m: 0.0, y_m: 0.0, theta_deg: 0.0, head_pitch_deg: -11.46, head_yaw_deg: 0.0}",
         "camera: {name: FrontCamera, width_px: 320, height_px: 240, rate_hz: 15, renderer: auto}",
     ])
-    return parse_scenario(text.replace("objects:\n  []", "objects: []").replace("posters:\n  []", "posters: []"),
-                          source=f"seeded room {seed}")
+    return parse_scenario(text, source=f"seeded room {seed}")
 
 
 def _gap_deg(a: Tuple[float, float], b: Tuple[float, float]) -> float:
