@@ -151,9 +151,25 @@ class SafetyEnvelope:
         if not finite.all():
             LOGGER.error("rejected a head goal with a non-finite value: %s", trajectory.points[int(np.argmin(finite))])
             return None
+        if self._already_safe(values):
+            return trajectory  # what the planner sends: nothing to clamp or stretch
         clamped = self._clamp_points(values)
         timed = self._limit_speed(clamped)
         return HeadTrajectory(start_s=trajectory.start_s, points=tuple(timed))
+
+    def _already_safe(self, values: np.ndarray) -> bool:
+        """True when clamping and stretching would leave every point as it is (the same checks, at once)."""
+        pitch, yaw = self.head.clamp_arrays(values[:, 1], values[:, 2])
+        if not (np.array_equal(pitch, values[:, 1]) and np.array_equal(yaw, values[:, 2])):
+            return False
+        if np.any(np.abs(values[:, 3]) > self.pitch_vel_max_rad_s) or np.any(np.abs(values[:, 4]) > self.yaw_vel_max_rad_s):
+            return False
+        times = values[:, 0]
+        if np.any(times < 0.0):
+            return False
+        need = np.maximum(np.maximum(np.abs(np.diff(values[:, 1])) / self.pitch_vel_max_rad_s,
+                                     np.abs(np.diff(values[:, 2])) / self.yaw_vel_max_rad_s), MIN_POINT_STEP_S)
+        return bool(np.all(np.diff(times) >= need))
 
     def _clamp_points(self, values: np.ndarray) -> List[TrajectoryPoint]:
         """Positions into the envelope (a saturated joint rests at the bound), speeds into the limits."""

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
-from typing import Optional, Tuple
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -120,11 +120,12 @@ class Percepts:
     image: Optional[CameraFrame] = None
 
 
-@dataclass(frozen=True)
-class TrajectoryPoint:
+class TrajectoryPoint(NamedTuple):
     """One point of a head trajectory, relative to the trajectory's start time.
 
-    The motion planner also uses it for the head's state now (``time_from_start_s`` 0).
+    The motion planner also uses it for the head's state now (``time_from_start_s`` 0). A named
+    tuple rather than a frozen dataclass: every head goal builds a few dozen of them on the path
+    from a face message to the goal, and a tuple is built several times faster.
     """
 
     time_from_start_s: float

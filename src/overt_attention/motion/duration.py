@@ -11,7 +11,8 @@ import numpy as np
 from ..safety import PEPPER_HEAD_LIMITS, HeadLimits
 from ..types import HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
 from .settings import MotionConfig
-from .trajectory import MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory
+from .trajectory import (MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory, peak_abs_velocity,
+                         quintic_coefficients)
 
 LOGGER = logging.getLogger(__name__)
 
@@ -58,7 +59,7 @@ def shift_duration_s(
     best_duration, best_excess = duration, math.inf
     for k in range(48):
         candidate = duration * 1.05**k
-        peak = MinJerkTrajectory.plan(start, vel, acc, goal, candidate).peak_speed()
+        peak = peak_abs_velocity(quintic_coefficients(start, vel, acc, goal, 0.0, 0.0, candidate), candidate)
         excess = float(np.max(peak / bound))
         if excess <= 1.0 + 1e-9:
             return candidate

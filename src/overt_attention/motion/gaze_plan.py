@@ -53,9 +53,17 @@ class GazePlan(_Motion):
         return q, qd, qdd
 
     def state(self, t_s: float) -> TrajectoryPoint:
-        q, qd, qdd = clamp_head_states(*self.at(t_s), self.limits)
-        return TrajectoryPoint(0.0, float(q[0, PITCH]), float(q[0, YAW]), float(qd[0, PITCH]), float(qd[0, YAW]),
-                         float(qdd[0, PITCH]), float(qdd[0, YAW]))
+        """The head's commanded state at one time: :meth:`at` and :func:`clamp_head_states`, in floats."""
+        (pitch, yaw), (pitch_vel, yaw_vel), (pitch_acc, yaw_acc) = self.gaze.state_floats(t_s)
+        if self.base is not None:
+            phi, phid, phidd = (float(x) for x in self.base.heading_at(float(t_s)))
+            yaw, yaw_vel, yaw_acc = yaw - (phi - self._phi0), yaw_vel - phid, yaw_acc - phidd
+        safe = self.limits.clamp(HeadPose(pitch, yaw))
+        if safe.pitch_rad != pitch:  # a saturated joint rests at the bound
+            pitch_vel = pitch_acc = 0.0
+        if safe.yaw_rad != yaw:
+            yaw_vel = yaw_acc = 0.0
+        return TrajectoryPoint(0.0, safe.pitch_rad, safe.yaw_rad, pitch_vel, yaw_vel, pitch_acc, yaw_acc)
 
     def gaze_goal_now(self, t_s: float) -> np.ndarray:
         """Where the gaze ends, in the frame of the base *at* ``t_s`` ([pitch, yaw])."""

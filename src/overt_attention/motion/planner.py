@@ -6,7 +6,6 @@ import enum
 import logging
 import math
 from collections import deque
-from dataclasses import replace
 from typing import Deque, Optional, Tuple
 
 import numpy as np
@@ -17,7 +16,7 @@ from ..types import BaseRotation, GazeRequest, HeadPose, HeadTrajectory, JointSt
 from .base_turn import BaseTurnPlan
 from .duration import sample_head_trajectory, shift_duration_s
 from .gaze_plan import GazePlan, plan_scheduled_shift
-from .settings import MotionConfig
+from .settings import MotionConfig, request_variant
 from .trajectory import PITCH, YAW, MinJerkTrajectory
 
 LOGGER = logging.getLogger(__name__)
@@ -291,12 +290,7 @@ class GazeMotionPlanner:
             raise ValueError(f"`duration_s` must be in (0, 5] s or None; got {duration_s!r}")
         if dead_zone_deg is not None and not (math.isfinite(dead_zone_deg) and 0.0 <= dead_zone_deg <= 20.0):
             raise ValueError(f"`dead_zone_deg` must be in [0, 20] degrees or None; got {dead_zone_deg!r}")
-        cfg = self.config
-        if duration_s is not None:
-            cfg = replace(cfg, base_duration_s=float(duration_s), duration_per_deg_s=0.0)
-        if dead_zone_deg is not None:
-            cfg = replace(cfg, dead_zone_deg=float(dead_zone_deg))
-        return cfg
+        return request_variant(self.config, duration_s, dead_zone_deg)
 
     def _shift(self, start: TrajectoryPoint, target: np.ndarray, now_s: float, cfg: MotionConfig, *,
                damped: bool) -> HeadTrajectory:

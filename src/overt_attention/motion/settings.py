@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Dict, Optional
 
 from ..config_keys import ALL_KEYS
@@ -151,3 +152,17 @@ def motion_config_from(config, *, command_period_s: Optional[float] = None) -> M
     values["oscillation_max_reversals"] = int(values["oscillation_max_reversals"])
     period = 1.0 / float(config.control_rate_hz) if command_period_s is None else float(command_period_s)
     return MotionConfig(base_command_lookahead_s=period, **values)
+
+
+@functools.lru_cache(maxsize=16)
+def request_variant(config: MotionConfig, duration_s: Optional[float], dead_zone_deg: Optional[float]) -> MotionConfig:
+    """``config`` with one request's own duration and dead zone (checked by the caller).
+
+    A mode asks with the same few values again and again (social's 1 deg dead zone on every
+    face): each variant is built once.
+    """
+    if duration_s is not None:
+        config = replace(config, base_duration_s=float(duration_s), duration_per_deg_s=0.0)
+    if dead_zone_deg is not None:
+        config = replace(config, dead_zone_deg=float(dead_zone_deg))
+    return config

@@ -7,7 +7,7 @@ acceleration (C²). Joint arrays are ``[pitch, yaw]``; radians and seconds.
 from __future__ import annotations
 
 import math
-from typing import Sequence, Tuple, Union
+from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -61,27 +61,52 @@ def evaluate_quintic(coefficients: np.ndarray, duration_s: float, tau: np.ndarra
     return q, dq / duration_s, ddq / duration_s**2
 
 
-def _peak_abs_velocity(coefficients: np.ndarray, duration_s: float) -> np.ndarray:
-    """Exact max |q'(t)| over the segment, per joint: velocity extrema sit at the ends or where q'' = 0."""
-    c = coefficients
-    # q''(τ) = 2c2 + 6c3 τ + 12c4 τ² + 20c5 τ³, highest power first, one row per joint.
-    acc_polys = np.stack([20.0 * c[5], 12.0 * c[4], 6.0 * c[3], 2.0 * c[2]], axis=1)
-    if np.all(acc_polys[:, 0] != 0.0) and np.all(acc_polys[:, -1] != 0.0):
-        # Every joint a true cubic: np.roots' companion matrices, all joints in one eigvals call
-        # (the same matrices, so the same roots, without np.roots' overhead per joint).
-        companions = np.zeros((acc_polys.shape[0], 3, 3))
-        companions[:, 1, 0] = companions[:, 2, 1] = 1.0
-        companions[:, 0, :] = -acc_polys[:, 1:] / acc_polys[:, :1]
-        all_roots = list(np.linalg.eigvals(companions))
+def _cubic_roots_in_unit(a: float, b: float, c: float, d: float) -> List[float]:
+    """Real roots in [0, 1] of a·τ³ + b·τ² + c·τ + d with a != 0, in closed form (Cardano / Viète).
+
+    Two joints per shift and one root finding per candidate duration: plain floats cost a few
+    microseconds where a numpy eigenvalue solve costs tens. Each root is polished by one Newton
+    step; a root slightly off moves the velocity extremum only to second order.
+    """
+    b, c, d = b / a, c / a, d / a
+    shift = b / 3.0
+    p = c - b * shift
+    q = 2.0 * shift**3 - shift * c + d
+    disc = (q / 2.0) ** 2 + (p / 3.0) ** 3
+    if disc > 0.0:
+        root = math.sqrt(disc)
+        roots = [math.copysign(abs(-q / 2.0 + root) ** (1.0 / 3.0), -q / 2.0 + root)
+                 + math.copysign(abs(-q / 2.0 - root) ** (1.0 / 3.0), -q / 2.0 - root) - shift]
     else:
-        all_roots = [np.roots(np.trim_zeros(poly, "f")) if np.any(poly != 0.0) else np.zeros(0) for poly in acc_polys]
-    peaks = np.zeros(c.shape[1])
-    for j, roots in enumerate(all_roots):
-        cj = c[:, j]
-        candidates = [0.0, 1.0] + [float(r.real) for r in roots if abs(r.imag) < 1e-9 and 0.0 <= r.real <= 1.0]
-        tau = np.asarray(candidates)
-        vel = cj[1] + tau * (2 * cj[2] + tau * (3 * cj[3] + tau * (4 * cj[4] + tau * 5 * cj[5])))
-        peaks[j] = float(np.max(np.abs(vel))) / duration_s
+        r = math.sqrt(max(-p / 3.0, 0.0))
+        if r == 0.0:
+            roots = [-shift]
+        else:
+            angle = math.acos(max(-1.0, min(1.0, -q / (2.0 * r**3))))
+            roots = [2.0 * r * math.cos((angle - 2.0 * math.pi * k) / 3.0) - shift for k in range(3)]
+    polished = []
+    for x in roots:
+        slope = (3.0 * x + 2.0 * b) * x + c
+        if slope != 0.0:
+            x -= (((x + b) * x + c) * x + d) / slope
+        if 0.0 <= x <= 1.0:
+            polished.append(x)
+    return polished
+
+
+def peak_abs_velocity(coefficients: np.ndarray, duration_s: float) -> np.ndarray:
+    """Exact max |q'(t)| over the segment, per joint: velocity extrema sit at the ends or where q'' = 0."""
+    columns = np.asarray(coefficients, dtype=float).T.tolist()
+    peaks = np.zeros(len(columns))
+    for j, (_, c1, c2, c3, c4, c5) in enumerate(columns):
+        # q''(τ) = 2c2 + 6c3 τ + 12c4 τ² + 20c5 τ³
+        if c5 != 0.0:
+            candidates = [0.0, 1.0] + _cubic_roots_in_unit(20.0 * c5, 12.0 * c4, 6.0 * c3, 2.0 * c2)
+        else:
+            poly = np.trim_zeros(np.array([12.0 * c4, 6.0 * c3, 2.0 * c2]), "f")
+            roots = np.roots(poly) if poly.size > 1 else np.zeros(0)
+            candidates = [0.0, 1.0] + [float(r.real) for r in roots if abs(r.imag) < 1e-9 and 0.0 <= r.real <= 1.0]
+        peaks[j] = max(abs(c1 + t * (2 * c2 + t * (3 * c3 + t * (4 * c4 + t * 5 * c5)))) for t in candidates) / duration_s
     return peaks
 
 
@@ -103,6 +128,7 @@ class MinJerkTrajectory:
         self.duration_s = float(duration_s)
         self.start_s = float(start_s)
         self._scalar = scalar
+        self._columns: Optional[List[List[float]]] = None  # the coefficients per joint as floats, on first use
 
     @classmethod
     def plan(
@@ -163,7 +189,24 @@ class MinJerkTrajectory:
                 return float(q), float(qd), float(qdd)
         return q, qd, qdd
 
+    def state_floats(self, t_s: float) -> Tuple[Tuple[float, ...], Tuple[float, ...], Tuple[float, ...]]:
+        """(q, qd, qdd) per joint at one time, as tuples of floats: :meth:`at`'s values without arrays.
+
+        The planner asks for the head's state once per request; for two joints plain floats are
+        several times cheaper than numpy's small-array calls.
+        """
+        if self._columns is None:
+            self._columns = self._c.T.tolist()
+        tau = min(max((float(t_s) - self.start_s) / self.duration_s, 0.0), 1.0)
+        T = self.duration_s
+        q, qd, qdd = [], [], []
+        for c0, c1, c2, c3, c4, c5 in self._columns:
+            q.append(c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5)))))
+            qd.append((c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)))) / T)
+            qdd.append((2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5))) / T**2)
+        return tuple(q), tuple(qd), tuple(qdd)
+
     def peak_speed(self):
         """Exact peak |velocity| per joint over the move (rad/s)."""
-        peaks = _peak_abs_velocity(self._c, self.duration_s)
+        peaks = peak_abs_velocity(self._c, self.duration_s)
         return float(peaks[0]) if self._scalar else peaks

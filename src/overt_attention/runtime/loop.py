@@ -212,10 +212,12 @@ class ControlLoop:
             snapshot, arrivals = shell.inputs.traced_snapshot()
             trace = shell.supervisor.traced(now, retry, arrivals) if shell.tick_traced() else None
             decision = shell.supervisor.step(snapshot, now)
+            # The decision goes out first (neither shell's act waits on the robot), then the
+            # explanation's events, which read the controller and so stay under the lock.
+            shell.act(decision, now)
             shell.after_step(now, snapshot, decision)
             waiting = controller.active_mode.waiting_for
             mode = controller.mode.value
-        shell.act(decision, now)
         if trace is not None:
             shell.publish_trace(trace)
         shell.health.tick_done(time.monotonic(), time.monotonic() - start)
