@@ -24,6 +24,8 @@ STATUS_TOPIC = "/overtAttention/mode"
 CONFIG_TOPIC = "/overtAttention/recorded_parameters"
 NODE_PARAMETERS = "/overtAttention"
 IMAGE_BUFF_SIZE = 2**24
+#: The tick trace is small and a replay needs every tick: a recorder behind on its images must not drop one.
+TICKS_QUEUE_SIZE = 10000
 
 
 def recorded_topics(config, *, camera: bool = True) -> Dict[str, Tuple[str, str]]:
@@ -69,9 +71,9 @@ class Recorder:
         self.counts: Dict[str, int] = {topic: 0 for topic in topics}
         self._closed = False
         self.subscribers = [
-            rospy.Subscriber(topic, _message_class(type_name), self._writer(topic), queue_size=100,
-                             buff_size=IMAGE_BUFF_SIZE)
-            for topic, (_role, type_name) in topics.items()
+            rospy.Subscriber(topic, _message_class(type_name), self._writer(topic),
+                             queue_size=TICKS_QUEUE_SIZE if role == "Ticks" else 100, buff_size=IMAGE_BUFF_SIZE)
+            for topic, (role, type_name) in topics.items()
         ]
 
     def _writer(self, topic: str):

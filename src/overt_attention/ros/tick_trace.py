@@ -18,8 +18,8 @@ from ..offline import TracedTick
 from .messages import TickTrace
 
 TICKS_TOPIC = "/overtAttention/ticks"
-#: Ticks held for a slow subscriber: four seconds at 25 Hz; a recording that loses one is reported.
-QUEUE_SIZE = 100
+#: Ticks held for a slow subscriber: 20 s at 50 Hz (a few hundred bytes each).
+QUEUE_SIZE = 1000
 
 
 class TickTracer:
