@@ -145,8 +145,7 @@ class SafetyEnvelope:
             return None
         # Every point at once (this runs for every head goal): (time, pitch, yaw, pitch vel, yaw
         # vel, pitch acc, yaw acc) per row.
-        values = np.array([(p.time_from_start_s, p.pitch_rad, p.yaw_rad, p.pitch_vel_rad_s, p.yaw_vel_rad_s,
-                             p.pitch_acc_rad_s2, p.yaw_acc_rad_s2) for p in trajectory.points], dtype=float)
+        values = np.array(trajectory.points, dtype=float)  # TrajectoryPoint is a tuple in this order
         finite = np.isfinite(values).all(axis=1)
         if not finite.all():
             LOGGER.error("rejected a head goal with a non-finite value: %s", trajectory.points[int(np.argmin(finite))])
