@@ -68,7 +68,7 @@ def traced_ticks(bag, converter, report: Optional[MatchReport] = None, *, camera
     # role → (bag time, message, checksum of a message without a header)
     windows: Dict[str, Deque[Tuple[float, object, Optional[int]]]] = {role: deque() for role in converter.roles.values()}
     pending: Deque[Tuple[float, object]] = deque()  # (time, a traced tick or a camera message), in time order
-    cache: Dict[str, Tuple[float, object]] = {}
+    cache: Dict[str, Tuple[Tuple[float, Optional[float], Optional[int]], object]] = {}
     first_s: Dict[str, float] = {}  # role -> the first recorded message's time
     topics = list(converter.roles) + [TICKS_TOPIC]
     for topic, msg, stamp in bag.read_messages(topics=topics):
@@ -98,7 +98,10 @@ def _resolved(tick, windows, converter, cache, report: MatchReport, first_s: Dic
     report.ticks += 1
     values: Dict[str, object] = {}
     for role, arrived_s in tick.arrivals_s.items():
-        if role in cache and cache[role][0] == arrived_s:
+        # Several messages of a role can arrive at one ROS time (a simulator's clock behind its
+        # messages): the same arrival is the same message only with the same stamp and checksum.
+        identity = (arrived_s, tick.header_stamps_s.get(role), tick.checksums.get(role))
+        if role in cache and cache[role][0] == identity:
             values[role] = cache[role][1]
             continue
         window = windows.get(role)
@@ -111,7 +114,7 @@ def _resolved(tick, windows, converter, cache, report: MatchReport, first_s: Dic
         early = arrived_s < first_s.get(role, math.inf) + EARLY_MARGIN_S
         report.matched(role, abs(recorded_s - arrived_s), identified, early)
         values[role] = converter.value_at(role, msg, arrived_s)
-        cache[role] = (arrived_s, values[role])
+        cache[role] = (identity, values[role])
     return tick, values
 
 
