@@ -24,7 +24,8 @@ from bench_saliency import _natural_like  # noqa: E402
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
 from overt_attention.controller import AttentionController  # noqa: E402
-from overt_attention.modes.scanning import ScanConfig, make_scan_saliency  # noqa: E402
+from overt_attention.config_keys.scanning import ScanningSettings  # noqa: E402
+from overt_attention.modes.scanning import make_scan_saliency  # noqa: E402
 from overt_attention.types import CameraFrame, Face, FaceFrame, JointStateSample, Percepts, RobotPose  # noqa: E402
 
 SIZES = ((320, 240), (640, 480), (1280, 960))
@@ -36,7 +37,7 @@ def _median_ms(samples: List[float]) -> float:
     return statistics.median(samples) * 1e3
 
 
-def time_saliency(images: List[np.ndarray], settings: ScanConfig, frames: int) -> float:
+def time_saliency(images: List[np.ndarray], settings: ScanningSettings, frames: int) -> float:
     model = make_scan_saliency(settings)
     samples = []
     for k in range(frames + 3):
@@ -82,7 +83,7 @@ def run(quick: bool) -> List[Row]:
     except ImportError:  # pragma: no cover - OpenCV is a dependency
         pass
     overrides = {"saliencyModel": MODEL}
-    settings = ScanConfig.from_config(load_config(DEFAULT_CONFIG_PATH, overrides))
+    settings = load_config(DEFAULT_CONFIG_PATH, overrides).scanning
     print(f"scanning step, saliencyModel={MODEL}, motion weight {settings.motion_weight:g}, {frames} frames per size")
     print(f"{'size':10s} {'saliency ms':>12s} {'step ms':>9s} {'ratio':>6s} {'cpu ms/frame':>13s} "
           f"{'core at 30 Hz':>14s} {'shifts':>7s}")

@@ -13,8 +13,12 @@ from dataclasses import dataclass, field as dataclass_field, fields
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
-from .config_keys import ALL_KEYS, GROUPS
-from .config_keys.spec import KeySpec
+from .config_keys import ALL_KEYS, CORE_KEYS, GROUPS, SETTINGS
+from .config_keys.motion import MotionConfig
+from .config_keys.scanning import ScanningSettings
+from .config_keys.seeking import SeekingSettings
+from .config_keys.social import SocialSettings
+from .config_keys.spec import KeySpec, build_settings
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 DATA_DIR = PACKAGE_ROOT / "data"
@@ -88,41 +92,44 @@ class Topics:
 
 @dataclass(frozen=True)
 class Config:
-    """The validated configuration (immutable)."""
+    """The validated configuration (immutable), every value typed once at load.
+
+    The core keys are attributes of their own (:data:`~overt_attention.config_keys.CORE_KEYS`);
+    each group's keys are one frozen record: ``motion``, ``social``, ``scanning``, ``seeking``.
+    """
 
     path: Path
     platform: str
     camera: str
-    realignment_threshold_deg: float
-    x_offset_to_head_yaw_deg: float
-    y_offset_to_head_pitch_deg: float
+    yaw_offset_rad: float
+    """``xOffsetToHeadYaw``: subtracted from every yaw target."""
+    pitch_offset_rad: float
+    """``yOffsetToHeadPitch``: subtracted from every pitch target."""
     robot_topics: str
     simulator_topics: str
-    social_attention_mode: str
     verbose: bool
     camera_projection: str
-    base_interface: str
-    status_rate_hz: float
-    control_rate_hz: float
     face_image_size: Optional[Tuple[int, int]]
     """The face detector's image size (width, height) in pixels; None: the camera images' size."""
+    face_detection_latency_s: float
+    sound_detection_latency_s: float
+    head_goal_start: str
+    status_rate_hz: float
+    control_rate_hz: float
     topics_path: Path
     topics: Topics
-    values: Mapping[str, object] = dataclass_field(default_factory=dict, repr=False)
-    """Every key's parsed value, by key name (core keys too)."""
-
-    def value(self, key: str):
-        """The parsed value of ``key``; raises KeyError naming the known keys for a typo."""
-        try:
-            return self.values[key]
-        except KeyError:
-            raise KeyError(f"unknown configuration key {key!r}; known: {', '.join(s.key for s in KEYS)}") from None
+    motion: MotionConfig
+    social: SocialSettings
+    scanning: ScanningSettings
+    seeking: SeekingSettings
+    file_values: Mapping[str, object] = dataclass_field(default_factory=dict, repr=False)
+    """Every key's value as parsed, in the file's units, by key name: for :meth:`describe` only."""
 
     def describe(self) -> List[str]:
         """Lines for the start-up log: every key and its value."""
         lines = [f"configuration file: {self.path}"]
         for spec in KEYS:
-            value = self.values[spec.key]
+            value = self.file_values[spec.key]
             lines.append(f"  {spec.key:22s} {'camera' if value is None else value}")
         lines.append(f"  topics file            {self.topics_path}")
         for field in fields(Topics):
@@ -178,7 +185,7 @@ def load_config(path: Path | str = DEFAULT_CONFIG_PATH, overrides: Optional[Mapp
             by_key[spec.key] = spec.parse(spec.default)
     if problems:
         raise ConfigError(problems)
-    values = {spec.field: by_key[spec.key] for spec in KEYS if spec.field}
+    values = {spec.field: spec.core_value(by_key[spec.key]) for spec in CORE_KEYS}
 
     platform = str(values["platform"])
     topics_name = str(values["robot_topics"] if platform == "robot" else values["simulator_topics"])
@@ -190,7 +197,11 @@ def load_config(path: Path | str = DEFAULT_CONFIG_PATH, overrides: Optional[Mapp
             [f"{where}: key '{topics_key}': topic file '{topics_name}' not found next to {path.name} or in {DATA_DIR}"]
         )
     topics = load_topics(topics_path, camera_key=str(values["camera"]))
-    return Config(path=path, topics_path=topics_path, topics=topics, values=by_key, **values)  # type: ignore[arg-type]
+    groups = {name: build_settings(record, by_key) for name, record in SETTINGS if name != "motion"}
+    # A velocity command asks for the planned rate one control tick ahead (not a key of its own).
+    groups["motion"] = build_settings(MotionConfig, by_key, base_command_lookahead_s=1.0 / float(values["control_rate_hz"]))
+    return Config(path=path, topics_path=topics_path, topics=topics, file_values=by_key,  # type: ignore[arg-type]
+                  **values, **groups)
 
 
 def load_topics(path: Path, *, camera_key: str) -> Topics:

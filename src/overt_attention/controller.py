@@ -18,7 +18,7 @@ from .config import Config
 from .geometry import CAMERAS
 from .modes.base import Mode, ModeContext, ModeRequest
 from .modes.registry import MODE_TABLE
-from .motion import GazeMotionPlanner, MotionConfig, MotionView, motion_config_from
+from .motion import GazeMotionPlanner, MotionConfig, MotionView
 from .motion_metrics import ShiftRecorder
 from .percept_limits import admissible, percept_problems
 from .resolve import Resolver
@@ -77,7 +77,7 @@ class AttentionController:
         validate_mode_table(self.mode_table)
         self.envelope = envelope or SafetyEnvelope()
         self.planner = GazeMotionPlanner(
-            motion_config or motion_config_from(config),
+            motion_config or config.motion,
             head_limits=self.envelope.head,
             base_limits=self.envelope.base,
         )

@@ -79,17 +79,15 @@ class MemoryConfig:
             raise ValueError("invalid MemoryConfig: " + "; ".join(problems))
 
     @classmethod
-    def from_config(cls, config) -> "MemoryConfig":
-        """Read the scanning keys (``habituationRate`` ... ``attentionPatchRadius``); 0 s means "count frames"."""
-        hab_s = float(config.value("habituationTime"))
-        ior_s = float(config.value("iorTime"))
+    def from_settings(cls, scanning) -> "MemoryConfig":
+        """The memory's part of the scanning settings (``habituationRate`` ... ``attentionPatchRadius``)."""
         return cls(
-            habituation_rate=float(config.value("habituationRate")),
-            habituation_frames=int(config.value("habituationFrames")),
-            ior_frames=int(config.value("iorFrames")),
-            habituation_time_s=hab_s if hab_s > 0.0 else None,
-            ior_time_s=ior_s if ior_s > 0.0 else None,
-            patch_radius_deg=float(config.value("attentionPatchRadius")),
+            habituation_rate=scanning.habituation_rate,
+            habituation_frames=scanning.habituation_frames,
+            ior_frames=scanning.ior_frames,
+            habituation_time_s=scanning.habituation_time_s,
+            ior_time_s=scanning.ior_time_s,
+            patch_radius_deg=scanning.patch_radius_deg,
         )
 
     @property

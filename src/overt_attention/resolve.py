@@ -230,7 +230,7 @@ class Resolved:
 
 def calibration_offsets_rad(config) -> Tuple[float, float]:
     """(pitch, yaw) to subtract from the head pose aimed at a target: the calibration offsets, in radians."""
-    return math.radians(config.y_offset_to_head_pitch_deg), math.radians(config.x_offset_to_head_yaw_deg)
+    return config.pitch_offset_rad, config.yaw_offset_rad
 
 
 class Resolver:

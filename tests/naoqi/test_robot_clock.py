@@ -77,8 +77,7 @@ class FakeSession:
 def robot_with(memory, clock, offset_s):
     health = HealthMonitor("test", 50.0, {role: (source, None) for role, source in SOURCES.items()})
     inputs = InputStore(SOURCES, health, InputValidator(), threading.Lock(), clock=clock, log=logging.getLogger("test"))
-    robot = NaoqiRobot(FakeSession(memory), NaoqiSettings(url="tcp://fake:9559", fallback_face_latency_s=0.12,
-                                                          fallback_sound_latency_s=0.07),
+    robot = NaoqiRobot(FakeSession(memory), NaoqiSettings(url="tcp://fake:9559"), latencies_s=(0.12, 0.07),
                        camera="FrontCamera", projection="pinhole", inputs=inputs, clock=clock)
     robot.clock_map.offset_s = offset_s
     return robot

@@ -42,7 +42,7 @@ REAL_TIME_FACTOR = 1.0
 GROUND_TRUTH_RATE_HZ = 50.0
 CONFIG = load_config(overrides={"platform": "simulator"})
 TOPICS = CONFIG.topics
-CAMERA = CAMERAS[CONFIG.value("camera")]
+CAMERA = CAMERAS[CONFIG.camera]
 NODE_ARGS = ("_platform:=simulator", "_verboseMode:=true", "_faceImageSize:=320x240",
              f"{TOPICS.camera}:=/overtAttention/sim/camera_not_read")
 #: Median lag of the node's clock behind the simulator's at a head goal (four simulator steps).
@@ -302,7 +302,7 @@ def test_mutual_gaze_gives_success_within_half_a_second(visitor):
 
 
 def test_no_face_switch_faster_than_min_fixation(quiet_group):
-    min_fixation_s = float(CONFIG.value("minFixationTime"))
+    min_fixation_s = CONFIG.social.min_fixation_s
     assert min_fixation_s == pytest.approx(1.5)
     # (simulation time of the decision, face label), from the node's own target_changed events
     switches = [(t, target.split(" ", 1)[1]) for t, target, _ in quiet_group.target_changes()

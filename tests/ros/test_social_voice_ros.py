@@ -41,7 +41,7 @@ def bearing_deg(truth: dict, name: str) -> float:
 
 
 def test_a_single_voice_burst_turns_the_head_to_it_and_the_base_stays(voice_only):
-    assert CONFIG.value("voiceBackSearch") is False  # the shipped default
+    assert CONFIG.social.voice_back_search is False  # the shipped default
     speaker = voice_only.scenario.person("kwame")
     (onset_s, end_s), = speaker.speaks
     truths = voice_only.truths()
@@ -57,7 +57,7 @@ def test_a_single_voice_burst_turns_the_head_to_it_and_the_base_stays(voice_only
     # then too, unless neutralPoseTimeout (5 s after the last voice message) brings it back first.
     window = [g for g in truths if onset_s <= g["stamp_s"] <= reached + 5.0]
     assert window[-1]["stamp_s"] >= reached + 4.9
-    hold_until_s = min(reached + 5.0, end_s + float(CONFIG.value("neutralPoseTimeout")) - 0.1)
+    hold_until_s = min(reached + 5.0, end_s + CONFIG.social.neutral_pose_timeout_s - 0.1)
     stays = [miss for t, miss in misses if reached + 0.2 <= t <= hold_until_s]
     turn = max(abs(g["robot"]["theta_deg"] - start["robot"]["theta_deg"]) for g in window)
     moved = max(math.hypot(g["robot"]["x_m"] - start["robot"]["x_m"], g["robot"]["y_m"] - start["robot"]["y_m"])

@@ -7,11 +7,14 @@ import pytest
 from overt_attention.config import (
     DEFAULT_CONFIG_PATH,
     KEYS,
+    Config,
     ConfigError,
     key_reference_markdown,
     load_config,
     parse_key_values,
 )
+from overt_attention.config_keys import CORE_KEYS, SETTINGS
+from overt_attention.config_keys.social import SocialStrategy
 
 GOOD = """\
 # a comment
@@ -41,7 +44,7 @@ def test_shipped_configuration_loads():
     config = load_config(DEFAULT_CONFIG_PATH)
     assert config.platform == "robot"
     assert config.camera == "FrontCamera"
-    assert config.realignment_threshold_deg == 50.0
+    assert config.motion.realignment_threshold_deg == 50.0
     assert config.topics.head == "/pepper_dcm/Head_controller/follow_joint_trajectory"
     assert config.topics.camera == "/naoqi_driver/camera/front/image_raw"
     assert config.topics.wheels == "/pepper_dcm/cmd_moveto"
@@ -56,10 +59,10 @@ def test_simulator_platform_has_every_topic():
 
 def test_comments_blank_lines_floats_and_case_insensitive_booleans(tmp_path):
     config = load_config(write(tmp_path, GOOD))
-    assert config.realignment_threshold_deg == 42.5
+    assert config.motion.realignment_threshold_deg == 42.5
     assert config.verbose is True
-    assert config.social_attention_mode == "saliency"  # default
-    assert config.x_offset_to_head_yaw_deg == 0.0
+    assert config.social.strategy is SocialStrategy.SALIENCY  # default
+    assert config.yaw_offset_rad == 0.0
 
 
 def test_value_is_the_rest_of_the_line():
@@ -187,3 +190,67 @@ def test_every_key_is_in_the_shipped_file():
     entries, problems = parse_key_values(DEFAULT_CONFIG_PATH.read_text(), str(DEFAULT_CONFIG_PATH))
     assert problems == []
     assert sorted(entries) == sorted(spec.key for spec in KEYS)
+
+
+# -- typed settings ------------------------------------------------------------------------------
+def _landings():
+    """(key, record name, field) for every key: Config itself ("") or one group's record."""
+    found = [(spec.key, "", spec.field) for spec in CORE_KEYS]
+    for name, record in SETTINGS:
+        found += [(spec.key, name, spec.field) for spec in record.KEY_SPECS]
+    return found
+
+
+def test_every_key_lands_in_exactly_one_typed_field():
+    landings = _landings()
+    keys = [key for key, _, _ in landings]
+    assert sorted(keys) == sorted(spec.key for spec in KEYS)  # every key, none twice
+    assert len(set(keys)) == len(keys)
+    places = [(name, field) for _, name, field in landings]
+    assert len(set(places)) == len(places)  # no field holds two keys
+    config = load_config(DEFAULT_CONFIG_PATH)
+    core_fields = set(Config.__dataclass_fields__)
+    for key, name, field in landings:
+        if name:
+            assert hasattr(getattr(config, name), field), (key, name, field)
+        else:
+            assert field in core_fields, key
+    # Every field of a group's record holds a key, except the one derived at load.
+    for name, record in SETTINGS:
+        fields = set(record.__dataclass_fields__) - {spec.field for spec in record.KEY_SPECS}
+        assert fields == ({"base_command_lookahead_s"} if name == "motion" else set()), name
+
+
+def test_values_are_typed_in_core_units_once_at_load(tmp_path):
+    import math
+
+    config = load_config(DEFAULT_CONFIG_PATH, {
+        "seekPitch": "-20", "seekYawAngles": "-30, 30", "seekTimeout": "0", "scanYawRange": "-10 10",
+        "iorTime": "0", "habituationTime": "3", "voiceFaceTolerance": "10", "socialAttentionMode": "random",
+        "xOffsetToHeadYaw": "2", "controlRate": "20", "gazeDeadZone": "3"})
+    assert config.seeking.pitch_rad == pytest.approx(math.radians(-20.0))
+    assert config.seeking.yaws_rad == pytest.approx((math.radians(-30.0), math.radians(30.0)))
+    assert config.seeking.timeout_s is None  # 0: no limit
+    assert config.scanning.yaw_range_rad == pytest.approx((math.radians(-10.0), math.radians(10.0)))
+    assert config.scanning.ior_time_s is None and config.scanning.habituation_time_s == 3.0
+    assert config.social.voice_face_tolerance_rad == pytest.approx(math.radians(10.0))
+    assert config.social.strategy is SocialStrategy.RANDOM
+    assert config.yaw_offset_rad == pytest.approx(math.radians(2.0))
+    assert config.motion.dead_zone_deg == 3.0 and config.motion.base_command_lookahead_s == pytest.approx(0.05)
+    assert isinstance(config.seeking.rotations, int) and isinstance(config.motion.oscillation_max_reversals, int)
+
+
+def test_a_record_built_in_code_has_the_keys_defaults():
+    loaded = load_config(DEFAULT_CONFIG_PATH)
+    for name, record in SETTINGS:
+        built = record() if name != "motion" else record(base_command_lookahead_s=loaded.motion.base_command_lookahead_s)
+        assert built == getattr(loaded, name), name
+
+
+def test_records_are_frozen():
+    config = load_config(DEFAULT_CONFIG_PATH)
+    for name, _ in SETTINGS:
+        with pytest.raises(Exception):
+            setattr(getattr(config, name), "anything", 1)
+    with pytest.raises(Exception):
+        config.social.min_fixation_s = 3.0  # type: ignore[misc]

@@ -23,7 +23,7 @@ MODEL = CameraModel.from_fov(320, 240, 56.3, 43.7)
 
 
 def test_defaults_habituate_like_the_design_and_inhibit_for_a_whole_pass():
-    config = MemoryConfig.from_config(load_config(DEFAULT_CONFIG_PATH))
+    config = MemoryConfig.from_settings(load_config(DEFAULT_CONFIG_PATH).scanning)
     assert (config.habituation_rate, config.habituation_frames, config.ior_frames) == (0.1, 50, 50)
     # In seconds: the design's 50 frames of habituation at about 25 Hz; inhibition for 12 s, one
     # pass over eight objects at a shift every 1-1.5 s (issue 14). 0 s would count frames.

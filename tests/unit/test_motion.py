@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
+from overt_attention.config import DEFAULT_CONFIG_PATH, ConfigError, load_config
 from overt_attention.motion import (
     BaseTurnPlan,
     MinJerkTrajectory,
@@ -166,14 +167,16 @@ def test_plan_head_move_is_safe_and_matches_the_amplitude_law():
 
 
 # -- configuration -----------------------------------------------------------------------------
-def test_config_errors_name_every_bad_field_with_its_range_and_value():
-    with pytest.raises(ValueError) as error:
-        MotionConfig(dead_zone_deg=25.0, sample_rate_hz=10.0, base_interface="wheels", oscillation_max_reversals=1.5)
+def test_config_errors_name_every_bad_key_with_its_range_and_value():
+    """The motion keys' ranges are checked once, at load (the record itself checks nothing again)."""
+    with pytest.raises(ConfigError) as error:
+        load_config(DEFAULT_CONFIG_PATH, {"gazeDeadZone": "25", "gazeTrajectoryRate": "10", "baseInterface": "wheels",
+                                          "oscillationMaxReversals": "1.5"})
     message = str(error.value)
-    assert "`dead_zone_deg` must be in [0, 20]; got 25.0" in message
-    assert "`sample_rate_hz` must be in [20, 1000]; got 10.0" in message
-    assert "`base_interface` must be one of moveto, velocity; got 'wheels'" in message
-    assert "`oscillation_max_reversals`" in message
+    assert "parameter ~gazeDeadZone: key 'gazeDeadZone': 25 is outside [0, 20] degrees" in message
+    assert "parameter ~gazeTrajectoryRate: key 'gazeTrajectoryRate': 10 is outside [20, 1000] Hz" in message
+    assert "key 'baseInterface': 'wheels' is not one of: moveto, velocity" in message
+    assert "key 'oscillationMaxReversals': '1.5' is not a whole number" in message
 
 
 def test_config_is_frozen():

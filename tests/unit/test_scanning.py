@@ -19,7 +19,7 @@ from overt_attention.controller import AttentionController
 from overt_attention.geometry import direction_from_angles
 from overt_attention.memory import map_rays_camera, map_rays_world
 from overt_attention.modes.registry import MODE_TABLE
-from overt_attention.modes.scanning import ScanConfig, ScanningMode
+from overt_attention.modes.scanning import ScanningMode
 from overt_attention.sim.plants import HeadPlant
 from overt_attention.types import (
     CameraFrame,
@@ -336,7 +336,7 @@ def test_motion_channel_is_silent_while_the_head_moves():
 
 
 def test_scan_config_reads_the_keys():
-    settings = ScanConfig.from_config(config(scanDwell=1.5, faceSaliencyBoost=2, saliencyModel="ittiKoch"))
+    settings = config(scanDwell=1.5, faceSaliencyBoost=2, saliencyModel="ittiKoch").scanning
     assert settings.dwell_s == 1.5 and settings.face_boost == 2.0 and settings.saliency_model == "ittiKoch"
     assert settings.yaw_range_rad[1] == pytest.approx(0.58353, abs=1e-6) and settings.yaw_range_rad[1] <= 0.58353
     assert settings.pitch_range_rad[0] == pytest.approx(-0.3, abs=1e-6) and settings.pitch_range_rad[0] >= -0.3

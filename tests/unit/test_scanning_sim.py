@@ -17,7 +17,7 @@ import pytest
 
 from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import AttentionController
-from overt_attention.modes.scanning import ScanConfig
+from overt_attention.config_keys.scanning import ScanningSettings
 from overt_attention.resolve import depth_from_box_m
 from overt_attention.types import HeadPose, ModeStatus, Percepts
 
@@ -50,7 +50,7 @@ class Run:
     fixations: List[Tuple[float, str, Optional[str]]] = field(default_factory=list)  # (t, focus label, centre)
     shifts: List[Shift] = field(default_factory=list)
     labels: Dict[str, str] = field(default_factory=dict)  # detector label -> person
-    settings: Optional[ScanConfig] = None
+    settings: Optional[ScanningSettings] = None
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +63,7 @@ def run() -> Run:
     controller = AttentionController(config)
     result = Run()
     image = faces = None
-    radius_m = float(config.value("engagementRadius"))
+    radius_m = config.social.engagement_radius_m
     try:
         controller.step(Percepts(joints=world.joint_state(), pose=world.robot_pose()), 0.0)
         assert controller.set_mode("scanning").success
@@ -105,7 +105,7 @@ def run() -> Run:
     return result
 
 
-def _in_view(truth, camera_model, settings: ScanConfig) -> FrozenSet[str]:
+def _in_view(truth, camera_model, settings: ScanningSettings) -> FrozenSet[str]:
     """People the scan can see and reach: the simulated detector sees their face (in the image,
     not turned away, not occluded) and the head pose that centres the face lies in the scan range."""
     names = set()

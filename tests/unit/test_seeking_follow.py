@@ -18,7 +18,7 @@ from overt_attention.controller import AttentionController
 from overt_attention.geometry import CAMERAS, CameraModel, wrap_angle_rad
 from overt_attention.modes.base import ModeRequest
 from overt_attention.modes.seeking import SeekingMode, SeekState
-from overt_attention.motion import BaseTurnPlan, motion_config_from
+from overt_attention.motion import BaseTurnPlan
 from overt_attention.types import (
     Face, FaceFrame, GazeRequest, HeadPose, JointStateSample, ModeName, Percepts, RobotPose,
 )
@@ -39,7 +39,7 @@ def _setup(turn_deg: float):
     planner.schedule(GazeRequest(HeadPose(LEVEL_PITCH_RAD, 0.0), scheduled=True, base_turn_rad=math.radians(turn_deg)),
                      0.0)
     turn = planner.base_plan
-    expected = BaseTurnPlan.within(0.0, math.radians(turn_deg), context.envelope.base, motion_config_from(config))
+    expected = BaseTurnPlan.within(0.0, math.radians(turn_deg), context.envelope.base, config.motion)
     assert turn.end_s == pytest.approx(expected.end_s)
     return config, controller, mode, turn
 

@@ -75,8 +75,7 @@ class Driver:
         """The gaze the mode should use for ``face``, worked out here without ``resolve``."""
         head = HeadPose(CENTRE_POSE.pitch_rad, self.head_yaw_rad)
         pose = expected_gaze(face, head)
-        return HeadPose(pose.pitch_rad - math.radians(self.config.y_offset_to_head_pitch_deg),
-                        pose.yaw_rad - math.radians(self.config.x_offset_to_head_yaw_deg))
+        return HeadPose(pose.pitch_rad - self.config.pitch_offset_rad, pose.yaw_rad - self.config.yaw_offset_rad)
 
     @property
     def engaged(self):

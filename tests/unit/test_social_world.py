@@ -133,7 +133,7 @@ def test_no_face_switch_faster_than_min_fixation(loop):
     world = loop("social_quiet_group")
     world.run(20.0)
     mode = world.controller.active_mode
-    assert mode.min_fixation_s == pytest.approx(1.5)
+    assert mode.settings.min_fixation_s == pytest.approx(1.5)
     switches = []
     previous = None
     for t, decision, _ in world.log:

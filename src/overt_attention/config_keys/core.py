@@ -1,11 +1,18 @@
-"""Core keys: the original node's keys plus the shell's rates and interfaces."""
+"""Core keys: the original node's keys plus the shell's rates and interfaces.
+
+Their values land in :class:`~overt_attention.config.Config` itself, except three listed here but
+defined with the group that uses them: ``realignmentThreshold`` and ``baseInterface`` (motion,
+``config.motion``) and ``socialAttentionMode`` (social, ``config.social``).
+"""
 
 from __future__ import annotations
 
 from typing import Optional, Tuple
 
 from ..geometry import CAMERAS, PROJECTIONS
-from .spec import KeySpec, boolean, choice, file_name, number
+from .motion import BASE_INTERFACE_KEY, REALIGNMENT_THRESHOLD_KEY
+from .social import STRATEGY_KEY
+from .spec import KeySpec, boolean, choice, file_name, number, radians
 
 
 def image_size(value: str) -> Optional[Tuple[int, int]]:
@@ -22,18 +29,16 @@ KEYS: Tuple[KeySpec, ...] = (
             "robot, simulator", "which topic file to use: robotTopics or simulatorTopics"),
     KeySpec("camera", "camera", choice(tuple(sorted(CAMERAS))), None,
             ", ".join(sorted(CAMERAS)), "the RGB camera to use; also its key in the topic file"),
-    KeySpec("realignmentThreshold", "realignment_threshold_deg", number(0.0, 119.5, low_open=True, unit="degrees"),
-            "50", "(0, 119.5] degrees", "head yaw beyond which the base turns so the head comes back to centre"),
-    KeySpec("xOffsetToHeadYaw", "x_offset_to_head_yaw_deg", number(-30.0, 30.0, unit="degrees"), "0",
-            "[-30, 30] degrees", "calibration offset subtracted from every yaw target"),
-    KeySpec("yOffsetToHeadPitch", "y_offset_to_head_pitch_deg", number(-30.0, 30.0, unit="degrees"), "0",
-            "[-30, 30] degrees", "calibration offset subtracted from every pitch target"),
+    REALIGNMENT_THRESHOLD_KEY,
+    KeySpec("xOffsetToHeadYaw", "yaw_offset_rad", number(-30.0, 30.0, unit="degrees"), "0",
+            "[-30, 30] degrees", "calibration offset subtracted from every yaw target", to_core=radians),
+    KeySpec("yOffsetToHeadPitch", "pitch_offset_rad", number(-30.0, 30.0, unit="degrees"), "0",
+            "[-30, 30] degrees", "calibration offset subtracted from every pitch target", to_core=radians),
     KeySpec("robotTopics", "robot_topics", file_name, None, "a file name",
             "topic file for the physical robot"),
     KeySpec("simulatorTopics", "simulator_topics", file_name, None, "a file name",
             "topic file for the simulator"),
-    KeySpec("socialAttentionMode", "social_attention_mode", choice(("saliency", "random")), "saliency",
-            "saliency, random", "how social mode picks a face"),
+    STRATEGY_KEY,
     KeySpec("verboseMode", "verbose", boolean, "false", "true, false",
             "log every decision and the per-shift motion metrics"),
     KeySpec("cameraProjection", "camera_projection", choice(PROJECTIONS), "pinhole",
@@ -41,15 +46,13 @@ KEYS: Tuple[KeySpec, ...] = (
     KeySpec("faceImageSize", "face_image_size", image_size, "camera", "camera, or WxH in pixels",
             "size of the images the face detector's centroids refer to: the received camera images, "
             "or a fixed size when the face node uses another resolution"),
-    KeySpec("faceDetectionLatency", None, number(0.0, 2.0, unit="s"), "0.1", "[0, 2] s",
+    KeySpec("faceDetectionLatency", "face_detection_latency_s", number(0.0, 2.0, unit="s"), "0.1", "[0, 2] s",
             "time from a camera frame's capture to its face message (the message has no time stamp): "
             "faces are converted with the head pose that long before their arrival; measure it on the robot"),
-    KeySpec("soundDetectionLatency", None, number(0.0, 2.0, unit="s"), "0.05", "[0, 2] s",
+    KeySpec("soundDetectionLatency", "sound_detection_latency_s", number(0.0, 2.0, unit="s"), "0.05", "[0, 2] s",
             "time from a voice's capture to its direction message (no time stamp either); measure it on the robot"),
-    KeySpec("baseInterface", "base_interface", choice(("moveto", "velocity")), "moveto",
-            "moveto, velocity",
-            "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)"),
-    KeySpec("headGoalStart", None, choice(("planned", "arrival")), "planned", "planned, arrival",
+    BASE_INTERFACE_KEY,
+    KeySpec("headGoalStart", "head_goal_start", choice(("planned", "arrival")), "planned", "planned, arrival",
             "when a head goal starts: at the time it was planned (its header stamp, as a joint trajectory "
             "controller on the node's clock honours it) or on its arrival (stamp zero, for a controller "
             "whose clock is not the node's)"),

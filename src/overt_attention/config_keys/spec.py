@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Optional, Sequence, Tuple
+from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Type, TypeVar
 
 # -- value parsers: each returns the value or raises ValueError with the accepted values ----------
 
@@ -55,22 +55,83 @@ def file_name(value: str) -> str:
     return value
 
 
+def same(value: object) -> object:
+    """The parsed value is already in the core's units."""
+    return value
+
+
+def radians(value: object) -> float:
+    """Degrees (the file's unit) to radians (the core's)."""
+    return math.radians(float(value))  # type: ignore[arg-type]
+
+
+def radians_each(values: object) -> Tuple[float, ...]:
+    """A sequence of degrees to a tuple of radians."""
+    return tuple(math.radians(float(v)) for v in values)  # type: ignore[union-attr]
+
+
+def zero_is_none(value: object) -> Optional[float]:
+    """A duration where 0 means "none" (no limit, or count frames instead)."""
+    return float(value) if float(value) > 0.0 else None  # type: ignore[arg-type]
+
+
 @dataclass(frozen=True)
 class KeySpec:
     """One configuration key: its parser, default (``None``: required), accepted values and effect.
 
-    ``field`` names the typed attribute of :class:`~overt_attention.config.Config` for core keys;
-    other groups leave it ``None`` and read their values with ``Config.value(key)``.
+    ``field`` names the typed attribute the value lands in: a field of the settings record of one
+    group (:class:`~overt_attention.config.Config` itself for the core keys), converted by
+    ``to_core`` from the file's units (degrees, 0 for "none") into the core's (radians, None).
     """
 
     key: str
-    field: Optional[str]
+    field: str
     parse: Callable[[str], object]
     default: Optional[str]
     accepted: str
     description: str
+    to_core: Callable[[object], object] = same
+
+    def core_value(self, parsed: object) -> object:
+        """A parsed value in the core's units (what the typed field holds)."""
+        return self.to_core(parsed)
+
+    def default_value(self) -> object:
+        """The default in the core's units; a required key has none."""
+        if self.default is None:
+            raise ValueError(f"key '{self.key}' is required and has no default")
+        return self.to_core(self.parse(self.default))
 
 
+SettingsT = TypeVar("SettingsT")
+
+
+def typed_settings(specs: Sequence[KeySpec]) -> Callable[[Type[SettingsT]], Type[SettingsT]]:
+    """Class decorator, applied under ``@dataclass(frozen=True)``: the record of ``specs``' values.
+
+    Each key's field must be annotated on the class; its default becomes the key's default (parsed,
+    in core units), so a record built in code and one read from a file agree. The ranges live in
+    the parsers only: the record checks nothing itself, the file is checked once at load.
+    """
+
+    def decorate(cls: Type[SettingsT]) -> Type[SettingsT]:
+        annotations = cls.__dict__.get("__annotations__", {})
+        for spec in specs:
+            if spec.field not in annotations:
+                raise TypeError(f"{cls.__name__} has no field {spec.field!r} for key '{spec.key}'")
+            if spec.default is not None:
+                setattr(cls, spec.field, spec.default_value())
+        cls.KEY_SPECS = tuple(specs)  # type: ignore[attr-defined]
+        return cls
+
+    return decorate
+
+
+def build_settings(cls: Type[SettingsT], parsed: Mapping[str, object], **extra: object) -> SettingsT:
+    """The record ``cls`` (made by :func:`typed_settings`) of parsed values by key name."""
+    values: Dict[str, object] = {spec.field: spec.core_value(parsed[spec.key]) for spec in cls.KEY_SPECS}  # type: ignore[attr-defined]
+    values.update(extra)
+    return cls(**values)
 
 
 def number_list(low: float, high: float, *, unit: str = "", min_count: int = 1) -> Callable[[str], Tuple[float, ...]]:

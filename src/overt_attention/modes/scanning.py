@@ -41,6 +41,7 @@ from ..object_attention import (
     select_winner,
 )
 from ..proto_objects import ProtoObjectSettings
+from ..config_keys.scanning import ScanningSettings
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
 from ..resolve import FACE_WIDTH_M, FAR_TARGET_DEPTH_M, Resolved, ResolvedFace, ResolvedImage
 from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus
@@ -65,48 +66,6 @@ FACE_STAMP_TOLERANCE_S = 0.01
 #: Inhibition of return of a person's face (seconds): people are looked at again sooner than
 #: objects, about as the design's 50 frames did at the original's camera rate.
 FACE_IOR_S = 2.0
-
-
-@dataclass(frozen=True)
-class ScanConfig:
-    """The scanning keys, typed; angles in radians."""
-
-    saliency_model: str = "spectralResidual"
-    motion_weight: float = 1.0
-    face_boost: float = 1.0
-    dwell_s: float = 0.8
-    yaw_range_rad: Tuple[float, float] = (-0.58353, 0.58353)
-    pitch_range_rad: Tuple[float, float] = (-0.3, 0.0)
-    engagement_radius_m: float = 2.0
-    percept_max_age_s: float = 0.5
-    face_wait_s: float = 0.25
-
-    @classmethod
-    def from_config(cls, config) -> "ScanConfig":
-        yaw = config.value("scanYawRange")
-        pitch = config.value("scanPitchRange")
-        return cls(
-            saliency_model=str(config.value("saliencyModel")),
-            motion_weight=float(config.value("motionSaliencyWeight")),
-            face_boost=float(config.value("faceSaliencyBoost")),
-            dwell_s=float(config.value("scanDwell")),
-            yaw_range_rad=(math.radians(yaw[0]), math.radians(yaw[1])),
-            pitch_range_rad=(math.radians(pitch[0]), math.radians(pitch[1])),
-            engagement_radius_m=float(config.value("engagementRadius")),
-            percept_max_age_s=float(config.value("perceptMaxAge")),
-            face_wait_s=float(config.value("scanFaceWait")),
-        )
-
-    def clamp(self, pose: HeadPose) -> HeadPose:
-        """The pose brought into the scan range."""
-        return HeadPose(
-            pitch_rad=min(max(pose.pitch_rad, self.pitch_range_rad[0]), self.pitch_range_rad[1]),
-            yaw_rad=min(max(pose.yaw_rad, self.yaw_range_rad[0]), self.yaw_range_rad[1]),
-        )
-
-    def contains(self, pose: HeadPose, tolerance_rad: float = 1e-9) -> bool:
-        return (self.yaw_range_rad[0] - tolerance_rad <= pose.yaw_rad <= self.yaw_range_rad[1] + tolerance_rad
-                and self.pitch_range_rad[0] - tolerance_rad <= pose.pitch_rad <= self.pitch_range_rad[1] + tolerance_rad)
 
 
 @dataclass(frozen=True)
@@ -159,7 +118,7 @@ class ScanFocus:
     map_px: Tuple[int, int]
 
 
-def make_scan_saliency(settings: ScanConfig) -> SaliencyModel:
+def make_scan_saliency(settings: ScanningSettings) -> SaliencyModel:
     """The configured static model, combined with the motion channel unless its weight is 0."""
     static = make_saliency_model(settings.saliency_model)
     if settings.motion_weight <= 0.0:
@@ -198,9 +157,11 @@ class ScanningMode(Mode):
 
     def __init__(self, context, *, saliency_model: Optional[SaliencyModel] = None) -> None:
         super().__init__(context)
-        self.settings = ScanConfig.from_config(context.config)
-        self.memory = AttentionMemory(MemoryConfig.from_config(context.config))
-        patch_deg = float(context.config.value("attentionPatchRadius"))
+        self.settings = context.config.scanning
+        people = context.config.social  # the percept age and engagement radius are shared with social
+        self._percept_max_age_s, self._engagement_radius_m = people.percept_max_age_s, people.engagement_radius_m
+        self.memory = AttentionMemory(MemoryConfig.from_settings(self.settings))
+        patch_deg = self.settings.patch_radius_deg
         self.object_settings = ObjectAttentionSettings(ProtoObjectSettings(
             min_radius_deg=patch_deg, max_radius_deg=max(patch_deg, ProtoObjectSettings().max_radius_deg)))
         self.candidates = SeenCandidates()
@@ -265,10 +226,10 @@ class ScanningMode(Mode):
         frame = seen.faces
         if self.visitor_found_s is not None or frame is None:
             return
-        if now_s - frame.stamp_s > self.settings.percept_max_age_s:
+        if now_s - frame.stamp_s > self._percept_max_age_s:
             return
         for person in frame.faces:
-            if person.engaged(self.settings.engagement_radius_m):
+            if person.engaged(self._engagement_radius_m):
                 self.visitor_found_s = now_s
                 self.visitor_label = person.face.label
                 LOGGER.info("scanning: visitor found: face %s with mutual gaze at %.2f m", person.face.label,
@@ -321,7 +282,7 @@ class ScanningMode(Mode):
         # The detector sends no message for an image without faces: wait only when it may still come,
         # i.e. before the first shift and while faces were seen recently.
         faces_around = not self.shifts or (
-            faces is not None and frame.stamp_s - faces.stamp_s <= self.settings.percept_max_age_s)
+            faces is not None and frame.stamp_s - faces.stamp_s <= self._percept_max_age_s)
         if not faces_in and faces_around:
             if self._faces_wait_since_s is None:
                 self._faces_wait_since_s = now_s
@@ -352,7 +313,7 @@ class ScanningMode(Mode):
         for box in boxes:
             label = box.face.label
             last = self._faces_seen_s.get(label)
-            if last is None or stamp_s - last > self.settings.percept_max_age_s:
+            if last is None or stamp_s - last > self._percept_max_age_s:
                 while True:
                     entry_id = self.memory.entry_at(box.direction_world)
                     if entry_id is None or not self.memory.forget_entry(entry_id):
@@ -460,7 +421,7 @@ class ScanningMode(Mode):
     def _face_boxes(self, seen: Resolved, image: "_Frame") -> List[FaceBox]:
         """The faces of the current frame, moved to where they fall in this image, as map boxes."""
         frame = seen.faces
-        if frame is None or not frame.faces or abs(image.stamp_s - frame.stamp_s) > self.settings.percept_max_age_s:
+        if frame is None or not frame.faces or abs(image.stamp_s - frame.stamp_s) > self._percept_max_age_s:
             return []
         model, map_shape = image.model, image.saliency.shape
         to_camera_now = image.image.to_world.T

@@ -23,7 +23,6 @@ import enum
 import logging
 import math
 from collections import deque
-from dataclasses import dataclass
 from typing import Deque, Dict, Optional, Tuple
 
 
@@ -61,36 +60,6 @@ class SeekState(str, enum.Enum):
     """FAILURE, final until the next request."""
 
 
-@dataclass(frozen=True)
-class SeekSettings:
-    """The seeking keys, parsed once (radians, seconds, metres)."""
-
-    yaws_rad: Tuple[float, ...]
-    pitch_rad: float
-    fixation_s: float
-    rotation_rad: float
-    rotations: int
-    confirmation_s: float
-    timeout_s: Optional[float]
-    engagement_radius_m: float
-    base_interface: str
-
-    @classmethod
-    def from_config(cls, config) -> "SeekSettings":
-        timeout = float(config.value("seekTimeout"))
-        return cls(
-            yaws_rad=tuple(math.radians(v) for v in config.value("seekYawAngles")),
-            pitch_rad=math.radians(float(config.value("seekPitch"))),
-            fixation_s=float(config.value("seekFixation")),
-            rotation_rad=math.radians(float(config.value("seekRotation"))),
-            rotations=int(config.value("seekRotations")),
-            confirmation_s=float(config.value("seekConfirmation")),
-            timeout_s=timeout if timeout > 0.0 else None,
-            engagement_radius_m=float(config.value("engagementRadius")),
-            base_interface=config.base_interface,
-        )
-
-
 class SeekingMode(Mode):
     """Searches the circle for mutual gaze; reports WORKING, then SUCCESS or FAILURE once.
 
@@ -116,7 +85,8 @@ class SeekingMode(Mode):
 
     def __init__(self, context: ModeContext) -> None:
         super().__init__(context)
-        self.settings = SeekSettings.from_config(context.config)
+        self.settings = context.config.seeking
+        self._engagement_radius_m = context.config.social.engagement_radius_m  # shared with social
         self._state = SeekState.START
         self._start_s = 0.0
         self._start_heading_rad: Optional[float] = None
@@ -275,7 +245,7 @@ class SeekingMode(Mode):
         if frame is None or frame.stamp_s == self._last_face_stamp_s:
             return False
         self._last_face_stamp_s = frame.stamp_s
-        qualifying = {seen.face.label for seen in frame.faces if seen.engaged(self.settings.engagement_radius_m)}
+        qualifying = {seen.face.label for seen in frame.faces if seen.engaged(self._engagement_radius_m)}
         runs: Dict[str, Tuple[float, float]] = {}
         for label in qualifying:
             first, last = self._runs.get(label, (frame.stamp_s, frame.stamp_s))

@@ -28,6 +28,7 @@ from typing import Deque, Dict, List, Optional, Tuple
 
 import numpy as np
 
+from ..config_keys.social import SocialStrategy
 from ..geometry import wrap_angle_rad
 from ..social_saliency import (
     VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all,
@@ -35,7 +36,7 @@ from ..social_saliency import (
 from ..resolve import Resolved, ResolvedFaces, ResolvedSound
 from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
-from .social_aversion import AversionAction, AversionSettings, GazeAversion
+from .social_aversion import AversionAction, GazeAversion
 from .social_choice import SocialExplanation
 from .social_people import Candidate, Hypothesis, Target, TargetKind, Voice, Win, describe, mirror_yaw
 from .social_voice import VoiceOnsets, back_search_request, face_toward
@@ -61,7 +62,6 @@ PERSON_MEMORY_S = 10.0
 PERSON_MEMORY_MAX = 64
 #: Duration of the calm return to the neutral pose.
 NEUTRAL_MOVE_S = 1.5
-STRATEGIES = ("saliency", "random")
 
 
 class SocialMode(SocialExplanation, Mode):
@@ -77,34 +77,15 @@ class SocialMode(SocialExplanation, Mode):
         if rng is not None and not isinstance(rng, np.random.Generator):
             raise TypeError(f"`rng` must be a numpy.random.Generator or None; got {type(rng).__name__}")
         self._rng = rng if rng is not None else np.random.default_rng()
-        self._read_config()
+        self.settings = context.config.social
         self.enter(0.0, ModeRequest(ModeName.SOCIAL))
-
-    def _read_config(self) -> None:
-        value = self.context.config.value
-        self.strategy = str(value("socialAttentionMode"))
-        if self.strategy not in STRATEGIES:
-            raise ValueError(f"`socialAttentionMode` must be one of {', '.join(STRATEGIES)}; got {self.strategy!r}")
-        self.max_age_s = float(value("perceptMaxAge"))
-        self.neutral_timeout_s = float(value("neutralPoseTimeout"))
-        self.habituation_decisions = int(value("habituationDecisions"))
-        self.habituation_factor = float(value("habituationFactor"))
-        self.voice_tolerance_rad = math.radians(float(value("voiceFaceTolerance")))
-        self.min_fixation_s = float(value("minFixationTime"))
-        self.lost_timeout_s = float(value("lostTargetTimeout"))
-        self.random_voice_period = int(value("randomVoicePeriod"))
-        self.back_search = bool(value("voiceBackSearch"))
-        low_deg, high_deg = value("comfortPitchRange")
-        self.pitch_range_rad = (math.radians(low_deg), math.radians(high_deg))
-        self.engagement_radius_m = float(value("engagementRadius"))
-        self.aversion_settings = AversionSettings.from_config(self.context.config)
 
     # -- lifecycle -----------------------------------------------------------------------------
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self.target: Optional[Target] = None
         self.fixation_until_s = -math.inf
         self.decisions = 0
-        self.winners: Deque[Win] = deque(maxlen=max(self.habituation_decisions, 1))
+        self.winners: Deque[Win] = deque(maxlen=max(self.settings.habituation_decisions, 1))
         self._last_random_label: Optional[str] = None
         self._last_face_stamp: Optional[float] = None
         self._last_sound_stamp: Optional[float] = None
@@ -116,7 +97,7 @@ class SocialMode(SocialExplanation, Mode):
         self._last_stimulus_s = now_s
         self._neutral_sent = False
         self._heading_now_rad: Optional[float] = None
-        self._averter = GazeAversion(self.aversion_settings)
+        self._averter = GazeAversion(self.settings)
         self.waiting_for = ()
 
     def exit(self, now_s: float) -> None:
@@ -164,18 +145,18 @@ class SocialMode(SocialExplanation, Mode):
 
     # -- inputs --------------------------------------------------------------------------------
     def _fresh_faces(self, frame: Optional[ResolvedFaces], now_s: float) -> Optional[ResolvedFaces]:
-        if frame is None or not frame.faces or now_s - frame.stamp_s > self.max_age_s:
+        if frame is None or not frame.faces or now_s - frame.stamp_s > self.settings.percept_max_age_s:
             return None
         return frame
 
     def _fresh_voice(self, seen: Resolved, now_s: float) -> Tuple[Optional[Voice], bool]:
         """The latest voice if fresh, and whether it starts speech (after a silence longer than the age)."""
         heard = seen.sound
-        if heard is None or not math.isfinite(heard.sound.azimuth_rad) or now_s - heard.stamp_s > self.max_age_s:
+        if heard is None or not math.isfinite(heard.sound.azimuth_rad) or now_s - heard.stamp_s > self.settings.percept_max_age_s:
             return None, False
         onset = False
         if heard.stamp_s != self._last_sound_stamp:
-            onset = self._last_sound_stamp is None or heard.stamp_s - self._last_sound_stamp > self.max_age_s
+            onset = self._last_sound_stamp is None or heard.stamp_s - self._last_sound_stamp > self.settings.percept_max_age_s
             self._last_sound_stamp = heard.stamp_s
         return self._voice(heard, seen), onset
 
@@ -225,7 +206,7 @@ class SocialMode(SocialExplanation, Mode):
                 continue
             yaw_now = wrap_angle_rad(pose.yaw_rad + seen_heading - heading)
             miss = abs(wrap_angle_rad(yaw_now - voice.yaw_rad))
-            if miss <= 2.0 * self.voice_tolerance_rad and (best is None or miss < best[2]):
+            if miss <= 2.0 * self.settings.voice_face_tolerance_rad and (best is None or miss < best[2]):
                 best = (label, HeadPose(pose.pitch_rad, yaw_now), miss, now_s - seen_s)
         return None if best is None else (best[0], best[1], best[3])
 
@@ -260,38 +241,38 @@ class SocialMode(SocialExplanation, Mode):
                 target.seen_fresh = False
             elif not self._view:
                 target.seen_fresh = False
-            if now_s - target.last_seen_s > self.lost_timeout_s:
+            if now_s - target.last_seen_s > self.settings.lost_target_timeout_s:
                 LOGGER.debug("social: lost face %s after %.2f s", target.label, now_s - target.last_seen_s)
                 self.target = None
                 self.fixation_until_s = -math.inf
-                return None, f"lost face {target.label or '?'} for more than {self.lost_timeout_s:g} s"
+                return None, f"lost face {target.label or '?'} for more than {self.settings.lost_target_timeout_s:g} s"
             return None, ""
         # A voice that won stands for its speaker: a face in view toward it is the speaker, engaged
         # at once (the minimum fixation is about moving on to another person, not about finding this
         # one). A voice searched for ends in a decision instead (_decision_due).
         if new_faces and not target.searching:
-            speaker = face_toward(self._view, target.pose.yaw_rad, 2 * self.voice_tolerance_rad)
+            speaker = face_toward(self._view, target.pose.yaw_rad, 2 * self.settings.voice_face_tolerance_rad)
             if speaker is not None:
                 return self._engage_face(speaker, now_s, why=(
                     f"the speaker's face found toward the voice (yaw {math.degrees(target.pose.yaw_rad):.1f} deg)"))
         # A voice direction: follow new messages of it while it is the front hypothesis.
-        if voice is not None and target.hypothesis is Hypothesis.FRONT and abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.voice_tolerance_rad \
+        if voice is not None and target.hypothesis is Hypothesis.FRONT and abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) <= 2 * self.settings.voice_face_tolerance_rad \
                 and voice.stamp_s != target.last_seen_s:
             target.last_seen_s, target.back_yaw_rad = voice.stamp_s, mirror_yaw(voice)
-            if abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) > self.voice_tolerance_rad:  # else: already there
+            if abs(wrap_angle_rad(voice.yaw_rad - target.pose.yaw_rad)) > self.settings.voice_face_tolerance_rad:  # else: already there
                 target.pose = HeadPose(target.pose.pitch_rad, voice.yaw_rad)
                 return self._gaze(target.pose), f"voice at yaw {math.degrees(voice.yaw_rad):.1f} deg"
         motion = self.context.motion
         if motion is not None and motion.active(now_s):
-            self.fixation_until_s = max(self.fixation_until_s, now_s + self.min_fixation_s)
+            self.fixation_until_s = max(self.fixation_until_s, now_s + self.settings.min_fixation_s)
         if target.searching and now_s >= self.fixation_until_s and not self._view:
-            if (self.back_search and target.hypothesis is Hypothesis.FRONT and target.back_yaw_rad is not None
+            if (self.settings.voice_back_search and target.hypothesis is Hypothesis.FRONT and target.back_yaw_rad is not None
                     and self._voice_onsets.persists(target.pose.yaw_rad + (self._heading_now_rad or 0.0),
-                                                    voice is not None, 2 * self.voice_tolerance_rad, now_s)):
+                                                    voice is not None, 2 * self.settings.voice_face_tolerance_rad, now_s)):
                 gaze, duration_s = back_search_request(target.pose, target.back_yaw_rad,
                                                        self._comfort_pitch(target.pose.pitch_rad))
                 target.hypothesis, target.pose = Hypothesis.BACK, gaze.pose
-                self.fixation_until_s = now_s + duration_s + self.min_fixation_s
+                self.fixation_until_s = now_s + duration_s + self.settings.min_fixation_s
                 return gaze, (f"no face toward a persisting voice; looking behind (yaw "
                               f"{math.degrees(target.back_yaw_rad):.1f} deg, over {duration_s:.1f} s)")
             self.target = None
@@ -318,7 +299,7 @@ class SocialMode(SocialExplanation, Mode):
             return bool(self._view) or voice is not None
         if target.kind is TargetKind.VOICE and target.searching:
             return bool(self._view)  # faces found toward the voice: engage; none: _follow ends the search
-        if onset and self.strategy == "saliency":
+        if onset and self.settings.strategy is SocialStrategy.SALIENCY:
             return True  # a voice onset ends the minimum fixation (and the hold of a lost person)
         if target.kind is TargetKind.FACE and not target.seen_fresh:
             return False  # a lost person is held for the grace period before the next choice
@@ -330,12 +311,12 @@ class SocialMode(SocialExplanation, Mode):
                 return None
             return self._engage_voice(voice, now_s, searching=True, why="voice only (no face in view)")
         self.decisions += 1
-        if self.strategy == "random":
+        if self.settings.strategy is SocialStrategy.RANDOM:
             return self._decide_random(voice, now_s)
         return self._decide_saliency(voice, now_s)
 
     def _decide_random(self, voice: Optional[Voice], now_s: float) -> Tuple[GazeRequest, str]:
-        if voice is not None and self.random_voice_period > 0 and self.decisions % self.random_voice_period == 0:
+        if voice is not None and self.settings.random_voice_period > 0 and self.decisions % self.settings.random_voice_period == 0:
             return self._engage_voice(voice, now_s, searching=False,
                                       why=f"random: decision {self.decisions}, a glance at the voice")
         choices = list(range(len(self._view)))
@@ -348,17 +329,17 @@ class SocialMode(SocialExplanation, Mode):
         return self._engage_face(chosen, now_s, why=f"random: face {chosen.label or '?'} of {len(self._view)}")
 
     def _habituation(self, label: str, yaw_rad: float, voice: bool) -> Tuple[float, int]:
-        if self.habituation_decisions == 0:
+        if self.settings.habituation_decisions == 0:
             return 1.0, 0
         count = 0
         for win in self.winners:
             if voice:
-                count += win.voice and abs(wrap_angle_rad(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
+                count += win.voice and abs(wrap_angle_rad(win.yaw_rad - yaw_rad)) <= self.settings.voice_face_tolerance_rad
             elif label and win.label:
                 count += win.label == label
             else:
-                count += (not win.voice) and abs(wrap_angle_rad(win.yaw_rad - yaw_rad)) <= self.voice_tolerance_rad
-        return self.habituation_factor ** count, count
+                count += (not win.voice) and abs(wrap_angle_rad(win.yaw_rad - yaw_rad)) <= self.settings.voice_face_tolerance_rad
+        return self.settings.habituation_factor ** count, count
 
     def _decide_saliency(self, voice: Optional[Voice], now_s: float) -> Tuple[GazeRequest, str]:
         model = self._view_model
@@ -375,8 +356,8 @@ class SocialMode(SocialExplanation, Mode):
         if voice is not None and head_now is not None:
             dyaw = voice.yaw_rad - head_now
             if abs(dyaw) < model.hfov_rad / 2.0:
-                left, _ = model.angles_to_pixel(dyaw + self.voice_tolerance_rad, 0.0)
-                right, _ = model.angles_to_pixel(dyaw - self.voice_tolerance_rad, 0.0)
+                left, _ = model.angles_to_pixel(dyaw + self.settings.voice_face_tolerance_rad, 0.0)
+                right, _ = model.angles_to_pixel(dyaw - self.settings.voice_face_tolerance_rad, 0.0)
                 columns = (float(left), float(right))
                 voice_factor, _ = self._habituation("", voice.yaw_rad, True)
         salience, owner, band = social_saliency_map((model.height_px, model.width_px), map_faces,
@@ -393,7 +374,7 @@ class SocialMode(SocialExplanation, Mode):
                 self.target = Target(TargetKind.FACE, label, pose, since_s=now_s, last_seen_s=now_s, seen_fresh=False)
                 self._averter.reset_mutual()
                 self.winners.append(Win(label, pose.yaw_rad, True))
-                self.fixation_until_s = now_s + self.min_fixation_s
+                self.fixation_until_s = now_s + self.settings.min_fixation_s
                 return self._gaze(pose), (
                     f"saliency: voice outside the view from face {label}, seen {age_s:.1f} s ago there: turning to them"
                     f" (yaw {math.degrees(pose.yaw_rad):.1f} deg)")
@@ -425,7 +406,7 @@ class SocialMode(SocialExplanation, Mode):
         if chosen.mutual_gaze:
             self.target.last_mutual_s = now_s
         self.target.seen_fresh = True
-        self.fixation_until_s = now_s + self.min_fixation_s
+        self.fixation_until_s = now_s + self.settings.min_fixation_s
         return self._gaze(self.target.pose), f"{why} ({describe(chosen)}){'; stays' if same else ''}"
 
     def _engage_voice(self, voice: Voice, now_s: float, *, searching: bool, why: str) -> Tuple[GazeRequest, str]:
@@ -433,20 +414,20 @@ class SocialMode(SocialExplanation, Mode):
         self.target = Target(TargetKind.VOICE, "", HeadPose(pitch, voice.yaw_rad), since_s=now_s, last_seen_s=voice.stamp_s,
                              searching=searching, back_yaw_rad=mirror_yaw(voice))
         self._averter.reset_mutual()
-        if self.strategy == "saliency" and not searching:
+        if self.settings.strategy is SocialStrategy.SALIENCY and not searching:
             self.winners.append(Win("", voice.yaw_rad, True))
-        self.fixation_until_s = now_s + self.min_fixation_s
+        self.fixation_until_s = now_s + self.settings.min_fixation_s
         return self._gaze(self.target.pose), f"{why}: yaw {math.degrees(voice.yaw_rad):.1f} deg"
 
     # -- idle, aversion, status ----------------------------------------------------------------
     def _idle(self, now_s: float) -> Tuple[Optional[GazeRequest], str]:
-        if self._neutral_sent or self.neutral_timeout_s <= 0.0:
+        if self._neutral_sent or self.settings.neutral_pose_timeout_s <= 0.0:
             return None, ""
-        if now_s - self._last_stimulus_s < self.neutral_timeout_s:
+        if now_s - self._last_stimulus_s < self.settings.neutral_pose_timeout_s:
             return None, ""
         self._neutral_sent = True
         return (GazeRequest(CENTRE_POSE, allow_base=False, duration_s=NEUTRAL_MOVE_S),
-                f"no face or voice for {self.neutral_timeout_s:g} s: neutral pose")
+                f"no face or voice for {self.settings.neutral_pose_timeout_s:g} s: neutral pose")
 
     def _aversion(self, gaze: Optional[GazeRequest], now_s: float) -> Tuple[Optional[GazeRequest], str]:
         """Optional culturally-motivated gaze aversion: after long mutual gaze, look briefly away."""
@@ -463,9 +444,9 @@ class SocialMode(SocialExplanation, Mode):
         # Never let the fixation end during the aversion (it belongs to the same engagement).
         self.fixation_until_s = max(self.fixation_until_s, step.until_s + 0.1)
         away = HeadPose(self._comfort_pitch(step.away.pitch_rad), step.away.yaw_rad)
-        settings = self.aversion_settings
-        return (GazeRequest(away, allow_base=False),
-                f"gaze aversion after {settings.after_s:g} s of mutual gaze, for {settings.duration_s:g} s")
+        settings = self.settings
+        return (GazeRequest(away, allow_base=False), f"gaze aversion after {settings.gaze_aversion_after_s:g} s of "
+                f"mutual gaze, for {settings.gaze_aversion_duration_s:g} s")
 
     def _status(self, now_s: float) -> ModeStatus:
         """SUCCESS while the engaged person was seen, with mutual gaze, within ``perceptMaxAge``.
@@ -476,13 +457,13 @@ class SocialMode(SocialExplanation, Mode):
         """
         target = self.target
         engaged = (target is not None and target.kind is TargetKind.FACE and target.last_mutual_s is not None
-                   and now_s - target.last_mutual_s <= self.max_age_s
-                   and now_s - target.last_seen_s <= self.max_age_s and target.distance_m <= self.engagement_radius_m)
+                   and now_s - target.last_mutual_s <= self.settings.percept_max_age_s
+                   and now_s - target.last_seen_s <= self.settings.percept_max_age_s and target.distance_m <= self.settings.engagement_radius_m)
         return ModeStatus.SUCCESS if engaged else ModeStatus.DEFAULT
 
     # -- helpers -------------------------------------------------------------------------------
     def _comfort_pitch(self, pitch_rad: float) -> float:
-        low, high = self.pitch_range_rad
+        low, high = self.settings.comfort_pitch_range_rad
         return min(max(pitch_rad, low), high)
 
     def _gaze(self, pose: HeadPose) -> GazeRequest:

@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional
 
+from ..config_keys.social import SocialSettings
 from ..types import HeadPose
 
 
@@ -39,22 +40,6 @@ class AversionAction(enum.Enum):
 
 
 @dataclass(frozen=True)
-class AversionSettings:
-    """The ``gazeAversion*`` keys, parsed once."""
-
-    enabled: bool
-    after_s: float
-    duration_s: float
-    angle_rad: float
-
-    @classmethod
-    def from_config(cls, config) -> "AversionSettings":
-        value = config.value
-        return cls(bool(value("gazeAversion")), float(value("gazeAversionAfter")),
-                   float(value("gazeAversionDuration")), math.radians(float(value("gazeAversionAngle"))))
-
-
-@dataclass(frozen=True)
 class AversionStep:
     """The aversion's answer for one tick; ``away`` and ``until_s`` are set with ``LOOK_AWAY``."""
 
@@ -69,8 +54,10 @@ KEEP = AversionStep(AversionAction.KEEP)
 class GazeAversion:
     """Counts mutual gaze and schedules the look away, alternating sides."""
 
-    def __init__(self, settings: AversionSettings) -> None:
-        self.settings = settings
+    def __init__(self, settings: SocialSettings) -> None:
+        self._enabled = settings.gaze_aversion
+        self._after_s, self._duration_s = settings.gaze_aversion_after_s, settings.gaze_aversion_duration_s
+        self._angle_rad = settings.gaze_aversion_angle_rad
         self.phase = AversionPhase.WATCHING
         self._mutual_since_s: Optional[float] = None
         self._until_s = -math.inf
@@ -82,7 +69,7 @@ class GazeAversion:
 
     def step(self, person: Optional[HeadPose], mutual: bool, now_s: float) -> AversionStep:
         """``person``: the engaged face's pose (None without a face target); ``mutual``: fresh mutual gaze."""
-        if not self.settings.enabled or person is None:
+        if not self._enabled or person is None:
             self._mutual_since_s = None
             return KEEP
         if self.phase is AversionPhase.AVERTED:
@@ -97,11 +84,11 @@ class GazeAversion:
         if self._mutual_since_s is None:
             self._mutual_since_s = now_s
             return KEEP
-        if now_s - self._mutual_since_s < self.settings.after_s:
+        if now_s - self._mutual_since_s < self._after_s:
             return KEEP
         self.phase = AversionPhase.AVERTED
-        self._until_s = now_s + self.settings.duration_s
+        self._until_s = now_s + self._duration_s
         self._side = -self._side
-        angle = self.settings.angle_rad
+        angle = self._angle_rad
         away = HeadPose(person.pitch_rad + angle / 2.0, person.yaw_rad + self._side * angle)
         return AversionStep(AversionAction.LOOK_AWAY, away, self._until_s)

@@ -21,7 +21,6 @@ Public API:
 * :class:`BaseTurnPlan` — a trapezoidal base turn, as one displacement or as a velocity stream.
 * :class:`MotionConfig`, :class:`GazeMotionPlanner` — the online planner (its state: a ``TrajectoryPoint``).
 * :func:`plan_head_move` — a one-shot rest-to-rest move (the node's shutdown centring).
-* :func:`motion_config_from` — the :class:`MotionConfig` of a loaded configuration.
 * :class:`MotionView` — the read-only view the modes get.
 """
 
@@ -30,7 +29,7 @@ from __future__ import annotations
 from .base_turn import BaseTurnPlan
 from .duration import clamp_head_states, plan_head_move, sample_head_trajectory, shift_duration_s, speed_caps_rad_s
 from .planner import TURN_STARTS_KEPT, BaseState, GazeMotionPlanner, HeadSource, MotionView
-from .settings import BASE_INTERFACES, BASE_PROFILES, MotionConfig, motion_config_from
+from .settings import BASE_INTERFACES, BASE_PROFILES, MotionConfig
 from .trajectory import (
     MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, MinJerkTrajectory, evaluate_quintic, quintic_coefficients,
 )
@@ -38,6 +37,6 @@ from .trajectory import (
 __all__ = [
     "BASE_INTERFACES", "BASE_PROFILES", "MIN_JERK_PEAK_SPEED_FACTOR", "PITCH", "TURN_STARTS_KEPT", "YAW",
     "BaseState", "BaseTurnPlan", "GazeMotionPlanner", "HeadSource", "MinJerkTrajectory", "MotionConfig", "MotionView",
-    "clamp_head_states", "evaluate_quintic", "motion_config_from", "plan_head_move", "quintic_coefficients",
+    "clamp_head_states", "evaluate_quintic", "plan_head_move", "quintic_coefficients",
     "sample_head_trajectory", "shift_duration_s", "speed_caps_rad_s",
 ]

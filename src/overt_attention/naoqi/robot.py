@@ -48,8 +48,6 @@ class NaoqiSettings:
     stream_speed_fraction: float = 1.0
     min_sound_confidence: float = 0.3
     extractor_period_ms: int = 100
-    fallback_face_latency_s: float = 0.1
-    fallback_sound_latency_s: float = 0.05
 
     def problems(self) -> List[str]:
         found = []
@@ -114,8 +112,12 @@ class NaoqiRobot:
     """Reads the robot into the latest percepts and sends the core's decisions to ALMotion."""
 
     def __init__(self, session, settings: NaoqiSettings, *, camera: str, projection: str, inputs: InputStore,
-                 clock: Callable[[], float] = time.monotonic, on_percept: Optional[Callable[[], None]] = None) -> None:
+                 latencies_s: Tuple[float, float], clock: Callable[[], float] = time.monotonic,
+                 on_percept: Optional[Callable[[], None]] = None) -> None:
+        """``latencies_s``: (face, sound) capture-to-message time used when a stamp cannot be trusted
+        (``faceDetectionLatency``, ``soundDetectionLatency``)."""
         self.settings = settings
+        self._face_latency_s, self._sound_latency_s = latencies_s
         self.inputs = inputs
         self.clock = clock
         self.model = CameraModel.for_camera(CAMERAS[camera], settings.width_px, settings.height_px, projection=projection)
@@ -250,14 +252,14 @@ class NaoqiRobot:
         faces = conv.faces_from_face_detected(faces_value, self.model, offset_s=self._offset(), people=people)
         if faces is None:
             return None
-        return FaceFrame(self._trusted(faces.stamp_s, arrival_s, self.settings.fallback_face_latency_s), faces.faces)
+        return FaceFrame(self._trusted(faces.stamp_s, arrival_s, self._face_latency_s), faces.faces)
 
     def _sound(self, sound_value, arrival_s: float) -> Optional[SoundDirection]:
         sound = conv.sound_from_sound_located(sound_value, offset_s=self._offset(),
                                               min_confidence=self.settings.min_sound_confidence)
         if sound is None:
             return None
-        return SoundDirection(self._trusted(sound.stamp_s, arrival_s, self.settings.fallback_sound_latency_s),
+        return SoundDirection(self._trusted(sound.stamp_s, arrival_s, self._sound_latency_s),
                               sound.azimuth_rad)
 
     def _read_keys(self, keys: List[str]) -> list:

@@ -72,7 +72,8 @@ class NaoqiShell:
         self.inputs = InputStore(SOURCES, self.health, validator, threading.Lock(), clock=time.monotonic, log=LOGGER)
         self.loop = ControlLoop(self, LOGGER)
         self.robot = NaoqiRobot(session, settings, camera=config.camera, projection=config.camera_projection,
-                                inputs=self.inputs, on_percept=self.percept_arrived.set)
+                                inputs=self.inputs, on_percept=self.percept_arrived.set,
+                                latencies_s=(config.face_detection_latency_s, config.sound_detection_latency_s))
         self.reporter = Reporter(self, LOGGER)
         self.service = make_service(self._set_mode, self._get_mode)
         self._session = session

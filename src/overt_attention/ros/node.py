@@ -76,7 +76,7 @@ class OvertAttentionNode:
         self.exit_request: Optional[tuple] = None
         self._status_lock = threading.Lock()
         self._last_published: Optional[tuple] = None
-        self._stamp_goals = config.value("headGoalStart") == "planned"
+        self._stamp_goals = config.head_goal_start == "planned"
         self.stopping = False
         self.base_moving_since_wall: Optional[float] = None
         self.base_last_command_wall = 0.0
@@ -93,8 +93,8 @@ class OvertAttentionNode:
                                  log=LOG)
         #: Set by the face and sound callbacks to wake the loop; made before the first subscription.
         self.percept_arrived = threading.Event()
-        self._face_latency_s = float(config.value("faceDetectionLatency"))
-        self._sound_latency_s = float(config.value("soundDetectionLatency"))
+        self._face_latency_s = config.face_detection_latency_s
+        self._sound_latency_s = config.sound_detection_latency_s
 
         rospy.loginfo("%s: startup", rospy.get_name())
         for line in config.describe():
@@ -104,7 +104,7 @@ class OvertAttentionNode:
         rospy.loginfo("%s: head goals go to the action server %s", rospy.get_name(), topics.head)
         self._wheels = rospy.Publisher(topics.wheels, Twist, queue_size=1)  # not latched: no old turn replayed
         rospy.loginfo("%s: base commands go to %s (%s interface)", rospy.get_name(), topics.wheels,
-                      config.base_interface)
+                      config.motion.base_interface)
         self._status = rospy.Publisher(STATUS_TOPIC, Status, queue_size=1, latch=True)
         self._diagnostics = rospy.Publisher(DIAGNOSTICS_TOPIC, DiagnosticArray, queue_size=10)
         self.reporter = Reporter(self)  # before the service: a request hands its log line to it
@@ -179,7 +179,7 @@ class OvertAttentionNode:
             self.percept_arrived.set()
 
     def _on_sound(self, msg: Float32) -> None:
-        sign = self.config.value("soundAngleSign")
+        sign = self.config.social.sound_angle_sign
         if self.inputs.accept("SoundLocalization",
                               lambda t_s: conv.sound_from_msg(msg, t_s - self._sound_latency_s, sign=sign),
                               self.inputs.validator.sound, checksum=lambda: message_checksum(msg)):

@@ -67,9 +67,9 @@ class Converter:
 
     def __init__(self, config: Config) -> None:
         topics = config.topics
-        self._face_latency_s = float(config.value("faceDetectionLatency"))
-        self._sound_latency_s = float(config.value("soundDetectionLatency"))
-        self._sound_sign = config.value("soundAngleSign")
+        self._face_latency_s = config.face_detection_latency_s
+        self._sound_latency_s = config.sound_detection_latency_s
+        self._sound_sign = config.social.sound_angle_sign
         self.roles = {
             topics.joint_states: "JointStates", topics.face_detection: "FaceDetection",
             topics.sound_localization: "SoundLocalization", topics.robot_pose: "RobotPose",

@@ -94,7 +94,7 @@ def ground_truth_to_dict(truth: GroundTruth) -> dict:
 def node_sound_sign(config: Config, world: SimWorld) -> int:
     """The wire sign the node reads (``soundAngleSign``), so that both agree; else the scenario's."""
     try:
-        return int(config.value("soundAngleSign"))
+        return int(config.social.sound_angle_sign)
     except KeyError:
         return int(world.scenario.sound.sign)
 

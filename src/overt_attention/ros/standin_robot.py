@@ -134,7 +134,7 @@ def subscribe_base_commands(config: Config, apply: Callable[[BaseRotation], None
     ``apply`` receives each command as a :class:`BaseRotation`; it must be thread-safe.
     """
     wheels = config.topics.wheels
-    interface = "moveto" if config.base_interface == "moveto" else "velocity"
+    interface = "moveto" if config.motion.base_interface == "moveto" else "velocity"
 
     def on_twist(twist: Twist, kind: str) -> None:
         apply(conv.twist_to_base(twist, interface=kind))

@@ -322,7 +322,7 @@ class Reporter:
     def _watch_base(self, now: float) -> None:
         shell = self.shell
         moving_since = shell.base_moving_since_wall
-        if moving_since is not None and shell.config.base_interface == "velocity" \
+        if moving_since is not None and shell.config.motion.base_interface == "velocity" \
                 and now - shell.base_last_command_wall > BASE_COMMAND_TIMEOUT_S:
             self.log.warning("no base command for %.1f s while the base moved: stopped",
                              now - shell.base_last_command_wall)

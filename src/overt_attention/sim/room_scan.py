@@ -24,7 +24,6 @@ import numpy as np
 from ..config import DEFAULT_CONFIG_PATH, load_config
 from ..controller import AttentionController
 from ..coverage import CoverageReport, SceneObject, SceneRanges, coverage_report
-from ..modes.scanning import ScanConfig
 from ..types import Percepts
 from .scenario import parse_scenario
 from .scenario_spec import POSTER_IMAGES, Scenario
@@ -149,7 +148,7 @@ def run_room_trial(scenario: Scenario, *, seed: int = 0, n_fixations: Optional[i
     try:
         controller = AttentionController(config)
         eye = world.camera_pose().position_m
-        scan = ScanConfig.from_config(config)
+        scan = config.scanning
         yaw_range = tuple(math.degrees(v) for v in scan.yaw_range_rad)
         pitch_range = tuple(math.degrees(v) for v in scan.pitch_range_rad)
         objects = tuple(o for o in room_objects(scenario, eye) if in_scan_range(o, yaw_range, pitch_range))

@@ -184,7 +184,7 @@ class TestApplication:
         head, _, _, faces, voices = self.recorder.snapshot()
         width = float(self.image_width_px or self.camera.nominal_width_px)
         stimuli = stimuli_from(faces, voices, start, start + SOCIAL_S - checks.SOCIAL_RESPONSE_S, width,
-                               float(self.config.value("soundAngleSign")))
+                               self.config.social.sound_angle_sign)
         return checks.check_social(head, stimuli)
 
     def run_scanning(self) -> ModeResult:
@@ -192,8 +192,8 @@ class TestApplication:
         if failed:
             return failed
         head, *_ = self.recorder.snapshot()
-        yaw_range = tuple(float(v) for v in self.config.value("scanYawRange"))
-        pitch_range = tuple(float(v) for v in self.config.value("scanPitchRange"))
+        yaw_range = tuple(math.degrees(v) for v in self.config.scanning.yaw_range_rad)
+        pitch_range = tuple(math.degrees(v) for v in self.config.scanning.pitch_range_rad)
         return checks.check_scanning(head, yaw_range, pitch_range, start, start + SCANNING_S)
 
     def run_seeking(self) -> ModeResult:
@@ -212,8 +212,8 @@ class TestApplication:
             time.sleep(0.05)
         _, _, _, faces, _ = self.recorder.snapshot()
         sightings = [(t, mutual, depth) for t, _, mutual, depth in faces]
-        return checks.check_seeking(final[0], final[1], sightings, float(self.config.value("engagementRadius")),
-                                    float(self.config.value("seekConfirmation")), start)
+        return checks.check_seeking(final[0], final[1], sightings, self.config.social.engagement_radius_m,
+                                    self.config.seeking.confirmation_s, start)
 
 
 def _watch_image_width(rospy, app: TestApplication) -> None:
@@ -247,7 +247,7 @@ def run(argv: Optional[List[str]] = None) -> int:
     rospy.init_node("overtAttentionTestApplication")
     report = start_report(args.report, [f"platform: {test_config.platform}",
                                         "modes: " + ", ".join(f"{m}={'true' if on else 'false'}" for m, on in test_config.modes)])
-    app = TestApplication(rospy, config, messages, CAMERAS[str(config.value("camera"))], args.seek_timeout_s)
+    app = TestApplication(rospy, config, messages, CAMERAS[config.camera], args.seek_timeout_s)
     _watch_image_width(rospy, app)
     results: List[ModeResult] = []
     try:

@@ -121,8 +121,8 @@ def run(argv: Optional[List[str]] = None) -> int:
     from ..messages import Status, face_detection_msg_file
 
     config = load_config(args.config) if args.config else load_config()
-    sign = float(config.value("soundAngleSign"))
-    camera = CAMERAS[str(config.value("camera"))]
+    sign = config.social.sound_angle_sign
+    camera = CAMERAS[config.camera]
     rospy.init_node("overtAttentionTestDriver")
     size = {"w": camera.nominal_width_px, "h": camera.nominal_height_px}
 
