@@ -15,7 +15,9 @@ from overt_attention.controller import AttentionController
 from overt_attention.geometry import CAMERAS, camera_pose_in_base
 from overt_attention.modes.base import CENTRE_POSE, ModeRequest
 from overt_attention.modes.disabled import DisabledMode
-from overt_attention.modes.social import TRACK_LEAD_S, TRACK_MAX_RATE_CHANGE_RAD_S2, TRACK_VELOCITY_GAIN, SocialMode
+from overt_attention.modes.social import SocialMode, SocialState
+from overt_attention.modes.social_strategy import RandomStrategy, SaliencyStrategy
+from overt_attention.modes.social_engagement import TRACK_LEAD_S, TRACK_MAX_RATE_CHANGE_RAD_S2, TRACK_VELOCITY_GAIN
 from overt_attention.social_saliency import proximity_weight
 from overt_attention.types import Face, FaceFrame, HeadPose, JointStateSample, ModeName, ModeStatus, Percepts, SoundDirection
 
@@ -630,3 +632,30 @@ def test_status_holds_through_a_flicker_of_mutual_gaze():
     assert all(decision.status is ModeStatus.SUCCESS for decision in d.run(0.2))
     d.faces = (face("engaged", 0.0, 1.0, mutual=False),)  # ... and really looks away
     assert d.run(0.6)[-1].status is ModeStatus.DEFAULT
+
+
+# -- the mode's parts ------------------------------------------------------------------------------
+
+def test_the_state_follows_the_engagement_idle_face_holding_idle():
+    d = Driver(lostTargetTimeout=1.0, neutralPoseTimeout=0)
+    assert d.mode.state is SocialState.IDLE
+    d.faces = (face("a", 5.0, 1.5),)
+    d.run(0.2)
+    assert d.mode.state is SocialState.FACE and d.engaged == ("face", "a")
+    d.faces, d.frame = (), None  # the person is gone: held for the lost-target timeout
+    d.run(0.5)
+    assert d.mode.state is SocialState.HOLDING and d.engaged == ("face", "a")
+    d.run(0.7)
+    assert d.mode.state is SocialState.IDLE and d.mode.target is None
+
+
+def test_a_voice_alone_is_the_voice_state():
+    d = Driver()
+    d.sound_az_deg = 30.0
+    d.tick()
+    assert d.mode.state is SocialState.VOICE and d.engaged == ("voice", "")
+
+
+@pytest.mark.parametrize("strategy, kind", [("saliency", SaliencyStrategy), ("random", RandomStrategy)])
+def test_the_strategy_key_picks_its_class(strategy, kind):
+    assert type(Driver(socialAttentionMode=strategy).mode.strategy) is kind

@@ -2,7 +2,8 @@
 
 A :class:`Candidate` is a face of the latest fresh message as a gaze target, a :class:`Voice` a
 sound direction as a gaze yaw, the :class:`Target` whom the head attends and since when, a
-:class:`Win` one past decision's winner (for habituation).
+:class:`Win` one past decision's winner (for habituation); :class:`PeopleMemory` remembers the
+people seen recently, so that a voice from outside the view can be matched to one of them.
 """
 
 from __future__ import annotations
@@ -10,10 +11,15 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import AbstractSet, Dict, Optional, Tuple
 
 from ..geometry import wrap_angle_rad
 from ..types import HeadPose
+
+#: How long a face seen is remembered, so a voice outside the view can be matched to that person.
+PERSON_MEMORY_S = 10.0
+#: Most people remembered at once (the oldest forgotten first): memory stays bounded however many pass.
+PERSON_MEMORY_MAX = 64
 
 
 class TargetKind(str, enum.Enum):
@@ -107,3 +113,40 @@ def describe(candidate: Candidate) -> str:
     depth = f"depth {candidate.depth_m:.2f} m{' (from box size)' if candidate.depth_estimated else ''}"
     gaze = ", mutual gaze" if candidate.mutual_gaze else ""
     return f"yaw {math.degrees(candidate.pose.yaw_rad):.1f} deg, {depth}{gaze}"
+
+
+class PeopleMemory:
+    """The labelled faces seen in the last :data:`PERSON_MEMORY_S`, in order of sighting, at most
+    :data:`PERSON_MEMORY_MAX`: each with its pose (relative to the base) and the base heading then."""
+
+    def __init__(self) -> None:
+        self._seen: Dict[str, Tuple[HeadPose, float, float]] = {}  # label -> (pose, heading, seen_s)
+
+    def clear(self) -> None:
+        self._seen.clear()
+
+    def saw(self, label: str, pose: HeadPose, heading_rad: float, now_s: float) -> None:
+        self._seen.pop(label, None)  # re-inserted last: the dict stays in order of sighting
+        self._seen[label] = (pose, heading_rad, now_s)
+
+    def forget(self, now_s: float) -> None:
+        """Drop people not seen for ``PERSON_MEMORY_S`` and the oldest beyond ``PERSON_MEMORY_MAX``."""
+        stale = [label for label, (_, _, seen_s) in self._seen.items()
+                 if now_s - seen_s > PERSON_MEMORY_S or seen_s > now_s]
+        for label in stale:
+            del self._seen[label]
+        while len(self._seen) > PERSON_MEMORY_MAX:
+            del self._seen[next(iter(self._seen))]
+
+    def speaker_toward(self, voice: Voice, in_view: AbstractSet[str], heading_rad: float, band_rad: float,
+                       now_s: float) -> Optional[Tuple[str, HeadPose, float]]:
+        """A person seen recently (not in view now) within ``band_rad`` of a voice: label, pose now, age."""
+        best = None
+        for label, (pose, seen_heading, seen_s) in self._seen.items():
+            if label in in_view or now_s - seen_s > PERSON_MEMORY_S:
+                continue
+            yaw_now = wrap_angle_rad(pose.yaw_rad + seen_heading - heading_rad)
+            miss = abs(wrap_angle_rad(yaw_now - voice.yaw_rad))
+            if miss <= band_rad and (best is None or miss < best[2]):
+                best = (label, HeadPose(pose.pitch_rad, yaw_now), miss, now_s - seen_s)
+        return None if best is None else (best[0], best[1], best[3])
