@@ -105,13 +105,7 @@ class Engagement:
             if found is not None:
                 target.label = found.label or target.label
                 target.pose = self.predict(target, found, now_s)
-                target.depth_m = found.depth_m
-                target.distance_m = found.distance_m
-                target.mutual_gaze = found.mutual_gaze
-                if found.mutual_gaze:
-                    target.last_mutual_s = now_s
-                target.last_seen_s = now_s
-                target.seen_fresh = True
+                target.saw(found, now_s)
                 return self._gaze(target.pose), f"following face {target.label or '?'} ({describe(found)})"
             target.seen_fresh = False
         elif not self.view:
@@ -187,18 +181,12 @@ class Engagement:
             # The same person again: keep aiming ahead of them as the following does (a re-decision
             # that aimed at the raw face would pull the head back behind a walker every fixation).
             self.target.pose = self.predict(self.target, chosen, now_s)
-            self.target.last_seen_s = now_s
         else:
             self._new_target(Target(TargetKind.FACE, chosen.label, chosen.pose, since_s=now_s, last_seen_s=now_s,
                                     depth_m=chosen.depth_m, mutual_gaze=chosen.mutual_gaze))
         target = self.target
         assert target is not None
-        target.depth_m = chosen.depth_m
-        target.distance_m = chosen.distance_m
-        target.mutual_gaze = chosen.mutual_gaze
-        if chosen.mutual_gaze:
-            target.last_mutual_s = now_s
-        target.seen_fresh = True
+        target.saw(chosen, now_s)
         self.fixation_until_s = now_s + self.settings.min_fixation_s
         return self._gaze(target.pose), f"{why} ({describe(chosen)}){'; stays' if same else ''}"
 

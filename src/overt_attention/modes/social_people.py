@@ -92,6 +92,16 @@ class Target:
     world_stamp_s: Optional[float] = None
     yaw_rate_rad_s: float = 0.0
 
+    def saw(self, face: Candidate, now_s: float) -> None:
+        """The person seen again now, as ``face`` of the view: their depth, distance and mutual gaze."""
+        self.depth_m = face.depth_m
+        self.distance_m = face.distance_m
+        self.mutual_gaze = face.mutual_gaze
+        if face.mutual_gaze:
+            self.last_mutual_s = now_s
+        self.last_seen_s = now_s
+        self.seen_fresh = True
+
 
 @dataclass(frozen=True)
 class Win:
