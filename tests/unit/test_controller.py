@@ -15,6 +15,7 @@ from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.controller import MODE_TABLE, AttentionController, validate_mode_table
 from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, point_to_head_angles, world_to_base
 from overt_attention.modes.base import CENTRE_POSE, Mode
+from overt_attention.modes.location import LocationState
 from overt_attention.sim.plants import BasePlant, HeadPlant, apply_action
 from overt_attention.types import (
     Action,
@@ -185,8 +186,10 @@ def test_location_waits_for_the_pose_and_says_so():
     decision = controller.step(Percepts(joints=JOINTS), 1.0)
     assert decision.head is None and decision.cancel_head  # entering pre-empts the old goal
     assert controller.active_mode.waiting_for == ("RobotPose",)
+    assert controller.active_mode.state is LocationState.WAIT_POSE
     assert controller.step(Percepts(joints=JOINTS, pose=ORIGIN), 1.1).head is not None
     assert controller.active_mode.waiting_for == ()
+    assert controller.active_mode.state is LocationState.AIMING
 
 
 def test_pitch_beyond_range_saturates_instead_of_zeroing():

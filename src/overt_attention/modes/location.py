@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 import logging
 import math
 from typing import Optional
@@ -23,6 +24,17 @@ UNCHANGED_RAD = math.radians(0.05)
 POSE_SETTLE_S = 0.2
 
 
+class LocationState(str, enum.Enum):
+    """The states of :class:`LocationMode` (the value is the name used in logs and tests)."""
+
+    WAIT_POSE = "wait_pose"
+    """No robot pose yet."""
+    AIMING = "aiming"
+    """The point sent as a gaze request every tick."""
+    FAILED = "failed"
+    """The point cannot be aimed at (e.g. it is the camera's own position); final until the next request."""
+
+
 class LocationMode(Mode):
     """Points the configured camera's optical axis at a world point, until another request.
 
@@ -42,7 +54,7 @@ class LocationMode(Mode):
     def __init__(self, context) -> None:
         super().__init__(context)
         self._target_world_m = np.zeros(3)
-        self._state = "wait_pose"
+        self.state = LocationState.WAIT_POSE
         self._last_request: Optional[HeadPose] = None
         self._unchanged = False
         self._turn_end_s = -math.inf
@@ -51,7 +63,7 @@ class LocationMode(Mode):
 
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._target_world_m = np.asarray(request.location_m, dtype=float)
-        self._state = "wait_pose"
+        self.state = LocationState.WAIT_POSE
         self._last_request = None
         self._unchanged = False
         self._turn_end_s = -math.inf
@@ -64,22 +76,22 @@ class LocationMode(Mode):
 
     @property
     def idle(self) -> bool:
-        return self._state == "failed" or (self._state == "aiming" and self._unchanged)
+        return self.state is LocationState.FAILED or (self.state is LocationState.AIMING and self._unchanged)
 
     def step(self, seen: Resolved, now_s: float) -> Decision:
         percepts = seen.percepts
-        if self._state == "failed":
+        if self.state is LocationState.FAILED:
             return Decision(ModeStatus.DEFAULT)
         if percepts.pose is None:
             self.waiting_for = ("RobotPose",)
             return Decision(ModeStatus.DEFAULT, reason="location: waiting for the robot pose")
         self.waiting_for = ()
-        self._state = "aiming"
+        self.state = LocationState.AIMING
         try:
             goal = self._request(percepts.pose, now_s, seen.turn_start_heading_rad)
         except ValueError as error:
             LOGGER.error("location: %s; nothing to do", error)
-            self._state = "failed"
+            self.state = LocationState.FAILED
             return Decision(ModeStatus.DEFAULT, reason=f"location: {error}")
         previous, self._last_request = self._last_request, goal
         self._unchanged = previous is not None and max(
