@@ -109,6 +109,7 @@ class SocialMode(SocialExplanation, Mode):
 
     @property
     def state(self) -> SocialState:
+        """Where the mode is, read from its parts (the engaged target and the aversion's phase)."""
         target = self.engagement.target
         if target is None:
             return SocialState.IDLE
