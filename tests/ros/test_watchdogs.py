@@ -12,7 +12,7 @@ from overt_attention.runtime.health import HealthMonitor
 
 class FakeNode:
     def __init__(self, interface: str) -> None:
-        self.config = SimpleNamespace(status_rate_hz=10.0, base_interface=interface)
+        self.config = SimpleNamespace(status_rate_hz=10.0, motion=SimpleNamespace(base_interface=interface))
         self.health = HealthMonitor("n", 50.0, {})
         self.base_moving_since_wall = None
         self.base_last_command_wall = 0.0
