@@ -18,10 +18,12 @@ import cv2
 import numpy as np
 
 from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
-from overt_attention.saliency import CombinedSaliency, MotionSaliency, make_saliency_model  # noqa: E402
+from overt_attention.saliency import DEFAULT_MODEL, CombinedSaliency, MotionSaliency, make_saliency_model  # noqa: E402
 
 SIZES = ((320, 240), (640, 480))
 CAMERA_RATE_HZ = 30.0
+#: The default model may cost at most this many times the grey spectral residual per frame.
+COST_RATIO_MAX = 3.0
 
 
 def _natural_like(width: int, height: int, seed: int) -> np.ndarray:
@@ -58,16 +60,16 @@ def run(quick: bool) -> List[Row]:
     models: Dict[str, Callable[[np.ndarray], object]] = {
         "opencv SR (baseline)": lambda img: ocv_sr.computeSaliency(img),
     }
-    for name in ("spectralResidual", "fineGrained", "ittiKoch", "aim"):
+    for name in ("spectralResidual", "colourSpectralResidual", "fineGrained", "ittiKoch", "aim"):
         models[name] = make_saliency_model(name).compute
-    combined = CombinedSaliency(make_saliency_model("spectralResidual"), MotionSaliency())
+    combined = CombinedSaliency(make_saliency_model(DEFAULT_MODEL), MotionSaliency())
     stamp = [0.0]
 
     def _combined(img: np.ndarray) -> object:
         stamp[0] += 1.0 / CAMERA_RATE_HZ
         return combined.compute(img, stamp_s=stamp[0])
 
-    models["spectralResidual+motion"] = _combined
+    models[f"{DEFAULT_MODEL}+motion"] = _combined
 
     results: Dict[str, Dict[tuple, float]] = {name: {} for name in models}
     for size in SIZES:
@@ -76,18 +78,23 @@ def run(quick: bool) -> List[Row]:
             slow = name in ("fineGrained", "aim", "ittiKoch")
             results[name][size] = _time_ms(fn, frames, max(2 if quick else 20, frames_per_model // (4 if slow else 1)))
 
-    header = f"{'model':28s}" + "".join(f"{f'{w}x{h} ms':>14s}{'ratio':>8s}" for w, h in SIZES)
+    header = f"{'model':32s}" + "".join(f"{f'{w}x{h} ms':>14s}{'ratio':>8s}" for w, h in SIZES)
     print(header)
     print("-" * len(header))
     base = results["opencv SR (baseline)"]
     for name, per in results.items():
-        row = f"{name:28s}" + "".join(f"{per[s]:14.3f}{per[s] / base[s]:8.2f}" for s in SIZES)
+        row = f"{name:32s}" + "".join(f"{per[s]:14.3f}{per[s] / base[s]:8.2f}" for s in SIZES)
         print(row)
     rows = []
-    for name in ("spectralResidual", "spectralResidual+motion"):
+    for name in dict.fromkeys(("spectralResidual", DEFAULT_MODEL, f"{DEFAULT_MODEL}+motion")):
         for s in SIZES:
             rows.append(Row("saliency", f"{name} {s[0]}x{s[1]}", results[name][s], "ms",
                             base[s], "OpenCV spectral residual"))
+    if DEFAULT_MODEL != "spectralResidual":
+        # The default's cost against the grey spectral residual it replaced (scanning's CPU budget).
+        for s in SIZES:
+            rows.append(Row("saliency", f"{DEFAULT_MODEL} vs spectralResidual {s[0]}x{s[1]}", results[DEFAULT_MODEL][s], "ms",
+                            results["spectralResidual"][s], "spectralResidual", target_max=COST_RATIO_MAX, target_on="ratio"))
     return rows
 
 

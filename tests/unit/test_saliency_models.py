@@ -15,7 +15,7 @@ from overt_attention.saliency import (
     register_saliency_model,
 )
 
-STATIC_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
+STATIC_MODELS = ("spectralResidual", "colourSpectralResidual", "fineGrained", "ittiKoch", "aim")
 
 
 def _scene(rng: np.random.Generator, shape=(120, 160)) -> np.ndarray:
@@ -101,7 +101,7 @@ def test_factory_default_is_spectral_residual():
 
 
 def test_unknown_model_lists_valid_names():
-    with pytest.raises(ValueError, match="unknown saliency model 'spectral'; expected one of: spectralResidual, fineGrained, ittiKoch, aim"):
+    with pytest.raises(ValueError, match="unknown saliency model 'spectral'; expected one of: spectralResidual, colourSpectralResidual, fineGrained, ittiKoch, aim"):
         make_saliency_model("spectral")
 
 

@@ -14,7 +14,7 @@ from typing import Tuple
 from .spec import KeySpec, choice, number, ordered_range, whole_number
 
 #: Saliency models the key accepts (``onnx`` needs a model file and is used from code only).
-SCAN_SALIENCY_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
+SCAN_SALIENCY_MODELS = ("spectralResidual", "colourSpectralResidual", "fineGrained", "ittiKoch", "aim")
 
 #: The original node's scan range (``MIN/MAX_HEAD_YAW_SCANNING`` ±0.58353 rad,
 #: ``MIN/MAX_HEAD_PITCH_SCANNING`` −0.3…0 rad), in degrees, rounded so the range never grows.

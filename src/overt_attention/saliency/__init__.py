@@ -8,6 +8,7 @@ modified) and returns a float32 map of shape ``(h, w)`` in [0, 1] at the working
 Models by name (the ``saliencyModel`` configuration key), via :func:`make_saliency_model`:
 
 * ``spectralResidual`` (default): Hou & Zhang 2007.
+* ``colourSpectralResidual``: the same on a luminance and two colour-opponent channels.
 * ``fineGrained``: OpenCV contrib's fine-grained model (the original node's choice).
 * ``ittiKoch``: Itti, Koch & Niebur 1998.
 * ``aim``: Bruce & Tsotsos' information maximisation, with a basis learned offline.
@@ -25,6 +26,7 @@ from typing import Optional, Tuple, Union
 
 from ._aim import Aim, load_aim_basis
 from ._base import DEFAULT_MAP_WIDTH_PX, SaliencyModel, check_image
+from ._colour_spectral import ColourSpectralResidual
 from ._data import data_path as _data_path_impl
 from ._fine_grained import FineGrained
 from ._itti import IttiKoch, normalise_n
@@ -36,7 +38,7 @@ from ._spectral import OPENCV_COMPATIBLE, SpectralResidual, spectral_residual
 REGISTRY = SaliencyRegistry()
 """The registry :func:`make_saliency_model` reads; built-in models first, plug-ins after."""
 
-for _cls in (SpectralResidual, FineGrained, IttiKoch, Aim, OnnxSaliency, MotionSaliency):
+for _cls in (SpectralResidual, ColourSpectralResidual, FineGrained, IttiKoch, Aim, OnnxSaliency, MotionSaliency):
     REGISTRY.register(_cls.name, _cls)
 del _cls
 
@@ -68,6 +70,7 @@ def _data_path(filename: Optional[str] = None, *, data_dir: Union[str, Path, Non
 
 __all__ = [
     "Aim",
+    "ColourSpectralResidual",
     "CombinedSaliency",
     "DEFAULT_MAP_WIDTH_PX",
     "DEFAULT_MODEL",

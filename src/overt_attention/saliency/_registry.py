@@ -10,7 +10,7 @@ from ._base import SaliencyModel
 ModelFactory = Callable[..., SaliencyModel]
 
 DEFAULT_MODEL = "spectralResidual"
-"""The model used when the configuration names none (the design's choice)."""
+"""The model used when the configuration names none: spectral residual (the design's choice) on colour channels."""
 
 
 class SaliencyRegistry:

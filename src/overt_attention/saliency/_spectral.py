@@ -41,12 +41,13 @@ def spectral_residual(
     square_before_blur: bool = True,
     blur_border: str = "zero",
 ) -> np.ndarray:
-    """Spectral residual of an already down-sampled grey image.
+    """Spectral residual of an already down-sampled grey image (or of each channel of a stack).
 
     S = g * |F^-1[exp(R + i P)]|^2 with R = log|F[I]| - h_n * log|F[I]| (paper, eq. 5-6).
 
     Args:
-        grey: ndarray of shape (h, w), float32; not modified.
+        grey: ndarray of shape (h, w), float32, or (h, w, c) for c channels at once (one FFT
+            size, each channel transformed on its own); not modified.
         mean_filter_px: side n of the n x n mean filter h_n on the log amplitude (paper: 3).
         blur_sigma_px: sigma of the final Gaussian g, in working pixels (authors' code: 2.5).
         blur_ksize_px: Gaussian kernel side; 0 derives it from sigma (2 * ceil(2 sigma) + 1).
@@ -57,9 +58,9 @@ def spectral_residual(
             image edges), ``"replicate"`` or ``"reflect"`` (OpenCV's default).
 
     Returns:
-        ndarray of shape (h, w), float32, non-negative, not normalised.
+        ndarray of the input's shape, float32, non-negative, not normalised.
     """
-    spectrum = np.fft.fft2(grey)
+    spectrum = np.fft.fft2(grey, axes=(0, 1))
     amplitude = np.abs(spectrum)
     log_amplitude = np.log(amplitude + _LOG_FLOOR).astype(np.float32)
     # Replicated border as in the authors' code (imfilter(..., 'replicate')).
@@ -67,7 +68,7 @@ def spectral_residual(
     residual = log_amplitude - local_mean
     # exp(R + iP) = exp(R) * F / |F|: keeps the phase without computing an angle.
     scaled = spectrum * (np.exp(residual) / (amplitude + _LOG_FLOOR))
-    magnitude = np.abs(np.fft.ifft2(scaled)).astype(np.float32)
+    magnitude = np.abs(np.fft.ifft2(scaled, axes=(0, 1))).astype(np.float32)
     ksize = blur_ksize_px if blur_ksize_px > 0 else 2 * int(np.ceil(2.0 * blur_sigma_px)) + 1
     border = _BORDERS[blur_border]
     if square_before_blur:
