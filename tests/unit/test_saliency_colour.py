@@ -49,15 +49,19 @@ def test_an_object_of_the_walls_luminance_is_salient_to_it_and_not_to_the_grey_m
 
 
 def test_sensor_noise_in_a_grey_scene_adds_no_colour_peaks():
-    # Colour noise of +-4 grey levels on a grey scene: the opponent channels' range at 64 px is far
-    # below `min_range`, so the map stays the grey model's.
+    # Colour noise of +-4 grey levels on a grey scene: the opponent channels' range at 64 px (about
+    # 0.02) is a fifth of `min_range`, so their noise reaches at most a fifth of the map, below the
+    # scan's "something new" level (a quarter of the strongest salience).
     rng = np.random.default_rng(1)
     img = np.full((240, 320, 3), 110.0)
     img[60:120, 80:140] = 190.0
     img += rng.integers(-4, 5, img.shape)
     img = np.clip(img, 0, 255).astype(np.uint8)
     colour, grey = ColourSpectralResidual().compute(img), SpectralResidual().compute(img)
-    assert np.corrcoef(colour.ravel(), grey.ravel())[0, 1] >= 0.95
+    away = np.ones(colour.shape, bool)
+    away[6:34, 10:38] = False  # the bright patch (map rows 12-24, cols 16-28) and its blur
+    assert float(colour[away].max()) <= 0.25
+    assert np.unravel_index(np.argmax(colour), colour.shape) == np.unravel_index(np.argmax(grey), grey.shape)
 
 
 @pytest.mark.parametrize("kind", ["luminance", "size", "orientation"])

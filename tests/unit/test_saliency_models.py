@@ -95,8 +95,8 @@ def test_bad_stamp_is_rejected():
         make_saliency_model().compute(np.zeros((20, 20), np.uint8), stamp_s=float("nan"))
 
 
-def test_factory_default_is_spectral_residual():
-    assert make_saliency_model().name == "spectralResidual"
+def test_factory_default_is_colour_spectral_residual():
+    assert make_saliency_model().name == "colourSpectralResidual"
     assert set(STATIC_MODELS) <= set(available_models())
 
 

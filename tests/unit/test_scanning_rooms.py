@@ -1,19 +1,19 @@
-"""Scanning in the simulator's rooms: the coverage measure on rooms, with the default and a colour model.
+"""Scanning in the simulator's rooms: the coverage measure on rooms, for the default model and Itti-Koch.
 
 Rooms are drawn from seeds (``overt_attention.sim.room_scan.generate_room``: a plain room with 3-8
 solids and posters, 2.2-3.6 m away, inside the scan range, at least 6 deg apart, nobody in it) and
 the shipped ``busy_room`` is scanned too, without its people (a person outranks every object, which
 the scanning simulator tests check). The real controller scans in the simulator with its rendered
-camera; a fixation is where the optical axis points once the head has settled. No setting was
-chosen on these rooms.
+camera; a fixation is where the optical axis points once the head has settled. Seeds 0-17 are the
+test seeds: no setting was chosen on them (the default model's combination was chosen on seeds
+100-129 and the synthetic scenes' seeds 1000-1011, docs/saliency.md).
 
-What rooms show (docs/saliency.md, seeds 0-17): the default model, spectral residual, is grey only,
-and an object whose luminance is close to the wall's (a yellow box on beige plaster) is not salient
-to it, so the scan cycles among the others: coverage 0.89, revisits before coverage 35 % of the
-fixations, 90 % of fixations on objects. Itti-Koch, which has colour-opponent channels, covers
-every room (1.00) with 2 % revisits (88.8 % on objects; it also looks at the room's corners). The
-issue's bounds (coverage >= 0.9, revisits <= 10 %, >= 90 % on objects) are met in rooms by neither
-model on all three counts: the default-model test below guards the measured level, not the issue's.
+What rooms show (docs/saliency.md): the grey spectral residual misses an object whose luminance is
+close to the wall's (a yellow box on beige plaster; covered 0.89, revisits 35 %, on objects 90 %
+on seeds 0-17). The default, spectral residual on opponent colour channels, sees it (seeds 0-17: covered 0.94, revisits 12 %, on objects 84 %).
+What is left is large boxes: their salience is at their corners (spectral residual keeps edges,
+not uniform insides), so the gaze lands on a corner, outside the object's disc (half its largest
+side) plus 1 deg, and goes to another corner later.
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ from overt_attention.scan_trial import summarise
 room_scan = pytest.importorskip("overt_attention.sim.room_scan", reason="the simulator needs pybullet")
 sim_world = pytest.importorskip("overt_attention.sim.world", reason="the simulator needs pybullet")
 
-ROOM_SEEDS = tuple(range(6))
+ROOM_SEEDS = tuple(range(18))
+ITTI_SEEDS = tuple(range(6))
 
 
 @functools.lru_cache(maxsize=None)
@@ -73,19 +74,21 @@ def _print(trials, label):
 
 
 def test_the_default_model_covers_rooms_at_its_measured_level(trials):
-    # Measured on these rooms: covered 0.919, revisits 28.3 %, on objects 88.6 % (seeds 0-5 and
-    # busy_room). A change that loses coverage in rooms fails here.
-    s = _print(trials, "spectralResidual")
+    # Measured on seeds 0-17 alone: covered 0.941 (worst room 0.75), revisits before coverage 12.2 %,
+    # on objects 84.1 % (the grey spectral residual: 0.89, 34.8 %, 90.0 %). The issue's bounds are
+    # coverage >= 0.9, revisits <= 10 %, on objects >= 90 %: coverage is met, the other two are not
+    # (large boxes' corners, module docstring), so this guards the measured level.
+    s = _print(trials, "colourSpectralResidual")
     assert s["covered_mean"] >= 0.9
-    assert s["revisit_fraction"] <= 0.35
-    assert s["hit_fraction"] >= 0.85
+    assert s["revisit_fraction"] <= 0.15
+    assert s["hit_fraction"] >= 0.80
 
 
 def test_a_colour_model_covers_every_room_once_before_revisiting():
     # Seeds 0-5 with Itti-Koch: covered 1.00 in every room, revisits 5.3 %, on objects 87.5 %.
     try:
         trials = [room_scan.run_room_trial(room_scan.generate_room(seed), seed=seed,
-                                           overrides={"saliencyModel": "ittiKoch"}) for seed in ROOM_SEEDS]
+                                           overrides={"saliencyModel": "ittiKoch"}) for seed in ITTI_SEEDS]
     except sim_world.SimModelMissingError as error:
         pytest.skip(str(error))
     s = _print(trials, "ittiKoch")

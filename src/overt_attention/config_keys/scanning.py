@@ -23,7 +23,7 @@ ORIGINAL_SCAN_PITCH_DEG = -math.floor(math.degrees(0.3) * 1e4) / 1e4
 
 
 KEYS: Tuple[KeySpec, ...] = (
-    KeySpec("saliencyModel", None, choice(SCAN_SALIENCY_MODELS), "spectralResidual", ", ".join(SCAN_SALIENCY_MODELS),
+    KeySpec("saliencyModel", None, choice(SCAN_SALIENCY_MODELS), "colourSpectralResidual", ", ".join(SCAN_SALIENCY_MODELS),
             "bottom-up saliency model of scanning mode (spectralResidual: Hou & Zhang 2007; fineGrained: the original's)"),
     KeySpec("motionSaliencyWeight", None, number(0.0, 10.0), "1", "[0, 10]",
             "weight w of the motion channel: map = (static + w * motion) / (1 + w); 0 turns it off; silent while the camera moves"),

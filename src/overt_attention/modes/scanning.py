@@ -71,7 +71,7 @@ FACE_IOR_S = 2.0
 class ScanConfig:
     """The scanning keys, typed; angles in radians."""
 
-    saliency_model: str = "spectralResidual"
+    saliency_model: str = "colourSpectralResidual"
     motion_weight: float = 1.0
     face_boost: float = 1.0
     dwell_s: float = 0.8

@@ -7,8 +7,8 @@ modified) and returns a float32 map of shape ``(h, w)`` in [0, 1] at the working
 
 Models by name (the ``saliencyModel`` configuration key), via :func:`make_saliency_model`:
 
-* ``spectralResidual`` (default): Hou & Zhang 2007.
-* ``colourSpectralResidual``: the same on a luminance and two colour-opponent channels.
+* ``spectralResidual``: Hou & Zhang 2007.
+* ``colourSpectralResidual`` (default): the same on a luminance and two colour-opponent channels.
 * ``fineGrained``: OpenCV contrib's fine-grained model (the original node's choice).
 * ``ittiKoch``: Itti, Koch & Niebur 1998.
 * ``aim``: Bruce & Tsotsos' information maximisation, with a basis learned offline.

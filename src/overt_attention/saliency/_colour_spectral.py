@@ -3,8 +3,11 @@
 Why: spectral residual works on grey only, so in a room an object of the wall's luminance (a yellow
 box on beige plaster) is not salient to it and a scan never looks at it. The same residual taken on
 a luminance and two colour-opponent channels (red-green, blue-yellow, the opponent axes of Itti,
-Koch & Niebur 1998), each scaled to its own peak and averaged, keeps spectral residual's cost
-(the same 64-px image, one FFT size, three channels at once) and finds such objects.
+Koch & Niebur 1998), each scaled to its own peak, keeps spectral residual's cost (the same 64-px
+image, one FFT size, three channels at once) and finds such objects. The channels are combined by
+their maximum: an object is as salient as its most distinct feature (Li 2002). Their mean was
+measured and not taken: an object salient in luminance only then counts a third, and the scan of
+seeded scenes takes it for "nothing new" (``docs/saliency.md``).
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ from typing import Optional, Tuple
 import cv2
 import numpy as np
 
-from ._base import DEFAULT_MAP_WIDTH_PX, SaliencyModel, check_non_negative, resize, resize_map, to_float
+from ._base import DEFAULT_MAP_WIDTH_PX, SaliencyModel, check_non_negative, resize, to_float
 from ._itti import normalise_n
 from ._spectral import _INTERPOLATIONS, SpectralResidual, spectral_residual
 
@@ -53,7 +56,7 @@ class ColourSpectralResidual(SaliencyModel):
         width_px, mean_filter_px, blur_sigma_px, blur_border, interpolation: as
             :class:`SpectralResidual` (the paper's and the authors' code's values).
         colour_space: one of :data:`COLOUR_SPACES`.
-        combine: one of :data:`COMBINATIONS`.
+        combine: one of :data:`COMBINATIONS` (``max``: the choice measured in ``docs/saliency.md``).
         channel_weights: weights of (luminance, red-green, blue-yellow).
         min_range: value range below which a channel is damped (0.1: Itti-Koch's
             ``min_contrast``, a tenth of a channel's full scale).
@@ -71,10 +74,9 @@ class ColourSpectralResidual(SaliencyModel):
         blur_border: str = "zero",
         interpolation: str = "area",
         colour_space: str = "opponent",
-        combine: str = "mean",
+        combine: str = "max",
         channel_weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
         min_range: float = 0.1,
-        extra_widths_px: Tuple[int, ...] = (),
         map_width_px: int = DEFAULT_MAP_WIDTH_PX,
     ) -> None:
         super().__init__(map_width_px=map_width_px)
@@ -91,29 +93,25 @@ class ColourSpectralResidual(SaliencyModel):
         self.colour_space, self.combine = colour_space, combine
         self.channel_weights = np.array(weights, np.float32)
         self.min_range = check_non_negative(min_range, name="min_range")
-        self.extra_widths_px = tuple(int(v) for v in extra_widths_px)
 
     def _saliency(self, image: np.ndarray, *, stamp_s: Optional[float], head_moving: bool) -> np.ndarray:
         if image.ndim == 2 or image.shape[2] == 1:
             return self._grey._saliency(image, stamp_s=stamp_s, head_moving=head_moving)
         g = self._grey
         h, w = image.shape[:2]
-        out = None
-        for width in (g.width_px,) + self.extra_widths_px:
-            work_h = max(8, int(round(h * width / float(w))))
-            small = to_float(resize(image, (width, work_h), _INTERPOLATIONS[g.interpolation]))
-            channels = opponent_channels(small, self.colour_space)
-            flat = channels.reshape(-1, 3)
-            ranges = flat.max(axis=0) - flat.min(axis=0)
-            gains = self.channel_weights * np.minimum(1.0, ranges / max(self.min_range, 1e-6))
-            gains[ranges < 1.0 / 1024.0] = 0.0  # a flat channel has no saliency (as the grey model)
-            if not gains.any():
-                return np.zeros((work_h, width), np.float32)
-            sigma = g.blur_sigma_px * width / float(g.width_px)
-            maps = spectral_residual(channels, mean_filter_px=g.mean_filter_px, blur_sigma_px=sigma, blur_border=g.blur_border)
-            part = self._combine(maps, gains)
-            out = part if out is None else out + resize_map(part, out.shape)
-        return out
+        work_h = max(8, int(round(h * g.width_px / float(w))))
+        # The grey model's resize of the camera image (shared with it and the motion channel in a frame).
+        small = to_float(resize(image, (g.width_px, work_h), _INTERPOLATIONS[g.interpolation]))
+        channels = opponent_channels(small, self.colour_space)
+        flat = channels.reshape(-1, 3)
+        ranges = flat.max(axis=0) - flat.min(axis=0)
+        gains = self.channel_weights * np.minimum(1.0, ranges / max(self.min_range, 1e-6))
+        gains[ranges < 1.0 / 1024.0] = 0.0  # a flat channel has no saliency (as the grey model)
+        if not gains.any():
+            return np.zeros((work_h, g.width_px), np.float32)
+        maps = spectral_residual(channels, mean_filter_px=g.mean_filter_px, blur_sigma_px=g.blur_sigma_px,
+                                 blur_border=g.blur_border)
+        return self._combine(maps, gains)
 
     def _combine(self, maps: np.ndarray, gains: np.ndarray) -> np.ndarray:
         """One map from the (h, w, 3) channel maps, each scaled to its peak and weighted by its gain."""

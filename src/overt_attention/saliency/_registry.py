@@ -9,7 +9,7 @@ from ._base import SaliencyModel
 
 ModelFactory = Callable[..., SaliencyModel]
 
-DEFAULT_MODEL = "spectralResidual"
+DEFAULT_MODEL = "colourSpectralResidual"
 """The model used when the configuration names none: spectral residual (the design's choice) on colour channels."""
 
 
