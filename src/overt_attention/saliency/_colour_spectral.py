@@ -48,8 +48,8 @@ class ColourSpectralResidual(SaliencyModel):
     """Hou & Zhang's spectral residual on luminance, red-green and blue-yellow, combined.
 
     The luminance channel is the grey image :class:`SpectralResidual` uses, so on a grey image the
-    two models give the same map. A channel whose value range at the working size is below
-    ``min_range`` counts in proportion to its range (spectral residual is blind to scale: it
+    two models give the same map. A channel whose value range at the working size, smoothed as the
+    map is, is below ``min_range`` counts in proportion to its range (spectral residual is blind to scale: it
     would stretch a grey scene's colour noise into full-scale peaks).
 
     Parameters:
@@ -103,8 +103,10 @@ class ColourSpectralResidual(SaliencyModel):
         # The grey model's resize of the camera image (shared with it and the motion channel in a frame).
         small = to_float(resize(image, (g.width_px, work_h), _INTERPOLATIONS[g.interpolation]))
         channels = opponent_channels(small, self.colour_space)
-        flat = channels.reshape(-1, 3)
-        ranges = flat.max(axis=0) - flat.min(axis=0)
+        # Each channel's contrast at the map's own scale (blurred as the map is): sensor noise,
+        # whose range grows with the pixel count, is not taken for colour.
+        smooth = cv2.GaussianBlur(channels, (0, 0), g.blur_sigma_px, borderType=cv2.BORDER_REPLICATE).reshape(-1, 3)
+        ranges = smooth.max(axis=0) - smooth.min(axis=0)
         gains = self.channel_weights * np.minimum(1.0, ranges / max(self.min_range, 1e-6))
         gains[ranges < 1.0 / 1024.0] = 0.0  # a flat channel has no saliency (as the grey model)
         if not gains.any():
