@@ -35,7 +35,7 @@ from overt_attention.saliency.fixations import (  # noqa: E402
 )
 
 SAMPLE_DIR = Path(__file__).resolve().parent.parent / "data" / "osie-sample"
-DEFAULT_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
+DEFAULT_MODELS = ("spectralResidual", "colourSpectralResidual", "fineGrained", "ittiKoch", "aim")
 HEADERS = {"auc_judd": "AUC-Judd ↑", "sauc": "sAUC ↑", "nss": "NSS ↑", "cc": "CC ↑", "sim": "SIM ↑", "kl": "KL ↓"}
 
 
