@@ -75,7 +75,8 @@ def _print(trials, label):
 
 def test_the_default_model_covers_rooms_at_its_measured_level(trials):
     # Measured on seeds 0-17 alone: covered 0.941 (worst room 0.75), revisits before coverage 12.2 %,
-    # on objects 84.1 % (the grey spectral residual: 0.89, 34.8 %, 90.0 %). The issue's bounds are
+    # on objects 84.1 % (the grey spectral residual: 0.89, 34.8 %, 90.0 %); with busy_room 0.944,
+    # 11.9 %, 83.0 % (busy_room: its three objects each visited once in the first three fixations). The issue's bounds are
     # coverage >= 0.9, revisits <= 10 %, on objects >= 90 %: coverage is met, the other two are not
     # (large boxes' corners, module docstring), so this guards the measured level.
     s = _print(trials, "colourSpectralResidual")
