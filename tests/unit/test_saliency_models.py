@@ -15,7 +15,7 @@ from overt_attention.saliency import (
     register_saliency_model,
 )
 
-STATIC_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
+STATIC_MODELS = ("spectralResidual", "colourSpectralResidual", "fineGrained", "ittiKoch", "aim")
 
 
 def _scene(rng: np.random.Generator, shape=(120, 160)) -> np.ndarray:
@@ -95,13 +95,13 @@ def test_bad_stamp_is_rejected():
         make_saliency_model().compute(np.zeros((20, 20), np.uint8), stamp_s=float("nan"))
 
 
-def test_factory_default_is_spectral_residual():
-    assert make_saliency_model().name == "spectralResidual"
+def test_factory_default_is_colour_spectral_residual():
+    assert make_saliency_model().name == "colourSpectralResidual"
     assert set(STATIC_MODELS) <= set(available_models())
 
 
 def test_unknown_model_lists_valid_names():
-    with pytest.raises(ValueError, match="unknown saliency model 'spectral'; expected one of: spectralResidual, fineGrained, ittiKoch, aim"):
+    with pytest.raises(ValueError, match="unknown saliency model 'spectral'; expected one of: spectralResidual, colourSpectralResidual, fineGrained, ittiKoch, aim"):
         make_saliency_model("spectral")
 
 

@@ -16,7 +16,7 @@ from ..types import HeadPose
 from .spec import KeySpec, choice, number, ordered_range, radians_each, typed_settings, whole_number, zero_is_none
 
 #: Saliency models the key accepts (``onnx`` needs a model file and is used from code only).
-SCAN_SALIENCY_MODELS = ("spectralResidual", "fineGrained", "ittiKoch", "aim")
+SCAN_SALIENCY_MODELS = ("spectralResidual", "colourSpectralResidual", "fineGrained", "ittiKoch", "aim")
 
 #: The original node's scan range (``MIN/MAX_HEAD_YAW_SCANNING`` ±0.58353 rad,
 #: ``MIN/MAX_HEAD_PITCH_SCANNING`` −0.3…0 rad), in degrees, rounded so the range never grows.
@@ -25,7 +25,7 @@ ORIGINAL_SCAN_PITCH_DEG = -math.floor(math.degrees(0.3) * 1e4) / 1e4
 
 
 KEYS: Tuple[KeySpec, ...] = (
-    KeySpec("saliencyModel", "saliency_model", choice(SCAN_SALIENCY_MODELS), "spectralResidual", ", ".join(SCAN_SALIENCY_MODELS),
+    KeySpec("saliencyModel", "saliency_model", choice(SCAN_SALIENCY_MODELS), "colourSpectralResidual", ", ".join(SCAN_SALIENCY_MODELS),
             "bottom-up saliency model of scanning mode (spectralResidual: Hou & Zhang 2007; fineGrained: the original's)"),
     KeySpec("motionSaliencyWeight", "motion_weight", number(0.0, 10.0), "1", "[0, 10]",
             "weight w of the motion channel: map = (static + w * motion) / (1 + w); 0 turns it off; silent while the camera moves"),
