@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -172,18 +172,45 @@ class _Entry:
     entry_id: int = 0
     ior_time_s: Optional[float] = None
     """This place's own inhibition-of-return time (seconds), instead of the configuration's."""
+    _members_t32: Optional[Tuple[np.ndarray, np.ndarray]] = field(default=None, repr=False, compare=False)
+    _masks: dict = field(default_factory=dict, repr=False, compare=False)
 
-    def inside(self, rays: np.ndarray, *, shrink_deg: float = 0.0) -> np.ndarray:
+    def inside(self, rays: np.ndarray, *, shrink_deg: float = 0.0, flat32: Optional[np.ndarray] = None) -> np.ndarray:
         """Bool mask of the rays (..., 3) that fall in this place (its cones narrowed by ``shrink_deg``,
-        at least to a tenth of a degree)."""
+        at least to a tenth of a degree). ``flat32``: the same rays as float32 rows, when the caller
+        has them (a region's test is made in float32).
+
+        A map of rays that cannot change (a read-only (h, w, 3) array, a scanning frame's) gets the same mask back
+        while the members stay the same: the head is still for most frames.
+        """
+        cacheable = isinstance(rays, np.ndarray) and rays.ndim == 3 and not rays.flags.writeable
+        if cacheable:
+            key_rays, key_members, mask = self._masks.get(shrink_deg, (None, None, None))
+            if key_rays is rays and key_members is self.members:
+                return mask
+        mask = self._inside(rays, shrink_deg, flat32)
+        if cacheable:
+            mask.flags.writeable = False
+            self._masks[shrink_deg] = (rays, self.members, mask)
+        return mask
+
+    def _inside(self, rays: np.ndarray, shrink_deg: float, flat32: Optional[np.ndarray]) -> np.ndarray:
         cos_tol = self.cos_tolerance
         if shrink_deg > 0.0:
             cos_tol = math.cos(max(math.acos(min(1.0, cos_tol)) - math.radians(shrink_deg), math.radians(0.1)))
         if self.members.shape[0] == 1:
             return np.asarray(rays) @ self.members[0] >= cos_tol
-        flat = np.asarray(rays, dtype=np.float32).reshape(-1, 3)
-        hit = (flat @ self.members.T.astype(np.float32)).max(axis=-1) >= np.float32(cos_tol)
+        if flat32 is None:
+            flat32 = np.asarray(rays, dtype=np.float32).reshape(-1, 3)
+        if self._members_t32 is None or self._members_t32[0] is not self.members:
+            self._members_t32 = (self.members, np.ascontiguousarray(self.members.T, dtype=np.float32))
+        hit = (flat32 @ self._members_t32[1]).max(axis=-1) >= np.float32(cos_tol)
         return hit.reshape(np.shape(rays)[:-1])
+
+
+def _flat32(rays: np.ndarray) -> np.ndarray:
+    """The rays (..., 3) as float32 rows, converted once for all entries."""
+    return np.asarray(rays, dtype=np.float32).reshape(-1, 3)
 
 
 class AttentionMemory:
@@ -288,8 +315,9 @@ class AttentionMemory:
         e.g. to leave out the margin around a remembered object)."""
         rays = np.asarray(rays_world, dtype=float)
         out = np.zeros(rays.shape[:-1], bool)
+        flat32 = _flat32(rays) if self._entries else None
         for entry in self._entries:
-            out |= entry.inside(rays, shrink_deg=shrink_deg)
+            out |= entry.inside(rays, shrink_deg=shrink_deg, flat32=flat32)
         return out
 
     def entry_at(self, direction: np.ndarray) -> Optional[int]:
@@ -367,8 +395,9 @@ class AttentionMemory:
             raise ValueError(f"`rays_world` must have shape (h, w, 3); got {rays.shape}")
         penalty = np.zeros(rays.shape[:2], np.float32)
         blocked = np.zeros(rays.shape[:2], bool)
+        flat32 = _flat32(rays) if self._entries else None
         for entry in self._entries:
-            inside = entry.inside(rays)
+            inside = entry.inside(rays, flat32=flat32)
             if entry.blocked_frame is not None:
                 blocked |= inside
             else:

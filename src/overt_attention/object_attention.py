@@ -236,31 +236,58 @@ class SeenCandidates:
         reference level); forget stale, attended or vanished ones."""
         strongest = float(saliency[reachable].max()) if reachable.any() else 0.0
         level = settings.min_relative_salience * strongest
-        peaks = (final_map >= cv2.dilate(final_map, np.ones((3, 3), np.uint8))) & reachable & (final_map >= level)
-        peaks &= final_map > 0.0
         any_peak = (final_map >= cv2.dilate(final_map, np.ones((3, 3), np.uint8))) & reachable & (final_map > 0.0)
-        peak_rays = rays_world[any_peak]
-        kept = []
-        for item in self._items:
-            if stamp_s - item.seen_s > self.keep_s or memory.contains(*angles_from_direction(item.direction)):
-                continue
-            cosines = peak_rays @ item.direction
-            if cosines.size and float(cosines.max()) >= self._cos_merge:  # in view again: follow its peak
-                nearest = peak_rays[int(np.argmax(cosines))]
-                item.direction = nearest / np.linalg.norm(nearest)
-            kept.append(item)
+        peaks = any_peak & (final_map >= level)
+        kept = self._follow_peaks(rays_world[any_peak], memory, stamp_s)
         covered = memory.covered(rays_world, shrink_deg=settings.proto.margin_deg)
+        covered_rays = rays_world[covered]
+        covered_rays = covered_rays / np.linalg.norm(covered_rays, axis=-1, keepdims=True)
+        # A proto-object lies within max_radius_deg of its peak: one that far from every covered
+        # pixel cannot overlap them (a little slack for the angles' rounding).
+        cos_reach = math.cos(math.radians(settings.proto.max_radius_deg + 0.01))
+        directions = np.empty((len(kept) + int(peaks.sum()), 3))
+        for k, item in enumerate(kept):
+            directions[k] = item.direction
         for r, c in zip(*np.nonzero(peaks)):
-            if (extract_proto_object(saliency, (int(r), int(c)), rays_world, settings.proto).mask & covered).any():
-                continue  # part of an object already attended
             direction = rays_world[r, c] / np.linalg.norm(rays_world[r, c])
+            if covered_rays.shape[0] and float((covered_rays @ direction).max()) >= cos_reach and (
+                    extract_proto_object(saliency, (int(r), int(c)), rays_world, settings.proto).mask & covered).any():
+                continue  # part of an object already attended
             value = float(final_map[r, c])
-            near = next((k for k in kept if float(k.direction @ direction) >= self._cos_merge), None)
-            if near is None:
+            matches = np.nonzero(directions[:len(kept)] @ direction >= self._cos_merge)[0]
+            if not matches.size:
+                directions[len(kept)] = direction
                 kept.append(_Pending(direction, value, stamp_s))
-            elif value >= near.salience:
+            elif value >= kept[matches[0]].salience:
+                near = kept[matches[0]]
                 near.direction, near.salience, near.seen_s = direction, value, stamp_s
+                directions[matches[0]] = direction
         self._items = kept
+
+    def _follow_peaks(self, peak_rays: np.ndarray, memory: AttentionMemory, stamp_s: float) -> list:
+        """The places still pending (not stale, not attended), each moved onto the nearest peak of
+        this image within ``merge_deg`` (in view again)."""
+        fresh = [item for item in self._items if stamp_s - item.seen_s <= self.keep_s]
+        if not fresh:
+            return []
+        directions = np.array([item.direction for item in fresh])
+        attended = memory.covered(directions)
+        if peak_rays.shape[0]:
+            cosines = directions @ peak_rays.T
+            nearest_k = np.argmax(cosines, axis=1)
+            follows = cosines[np.arange(len(fresh)), nearest_k] >= self._cos_merge  # in view again: follow its peak
+            nearest = peak_rays[nearest_k]
+            nearest = nearest / np.linalg.norm(nearest, axis=-1, keepdims=True)
+        else:
+            follows = np.zeros(len(fresh), bool)
+        kept = []
+        for k, item in enumerate(fresh):
+            if attended[k]:
+                continue
+            if follows[k]:
+                item.direction = nearest[k]
+            kept.append(item)
+        return kept
 
     def best(self) -> Optional[Tuple[np.ndarray, float]]:
         """The remembered place with the highest salience it was seen with, and that salience, or None."""

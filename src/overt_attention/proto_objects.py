@@ -108,10 +108,25 @@ def _check_inputs(saliency: np.ndarray, winner_rc: Tuple[int, int], rays: np.nda
     return sal
 
 
+#: The norms of the last read-only rays (a scanning frame's, asked for every peak): (rays, norms).
+_NORMS_OF: tuple = (None, None)
+
+
+def _ray_norms(rays: np.ndarray) -> np.ndarray:
+    global _NORMS_OF
+    known_rays, norms = _NORMS_OF
+    if known_rays is rays:
+        return norms
+    norms = np.linalg.norm(rays, axis=2)
+    if not rays.flags.writeable:
+        _NORMS_OF = (rays, norms)
+    return norms
+
+
 def _angles_from_winner_deg(rays: np.ndarray, winner_rc: Tuple[int, int]) -> np.ndarray:
     rays = np.asarray(rays, dtype=np.float64)
     winner_ray = rays[winner_rc[0], winner_rc[1]]
-    cosines = np.clip(rays @ winner_ray / (np.linalg.norm(rays, axis=2) * np.linalg.norm(winner_ray)), -1.0, 1.0)
+    cosines = np.clip(rays @ winner_ray / (_ray_norms(rays) * np.linalg.norm(winner_ray)), -1.0, 1.0)
     return np.degrees(np.arccos(cosines))
 
 

@@ -206,6 +206,7 @@ class ScanningMode(Mode):
         self.candidates = SeenCandidates()
         self.saliency = saliency_model if saliency_model is not None else make_scan_saliency(self.settings)
         self._rays_cache: dict = {}
+        self._frame_rays_cache: Optional[tuple] = None
         self._reset()
 
     # -- lifecycle -----------------------------------------------------------------------------
@@ -284,11 +285,26 @@ class ScanningMode(Mode):
         self.last_head_moving = moving
         saliency = self.saliency.compute(image.frame.pixels, stamp_s=image.stamp_s, head_moving=moving)
         model = image.model
-        rays_base = self._rays_camera(model, saliency.shape) @ head_rotation(head).T
-        rays_world = rays_base @ base_to_world_rotation(heading).T
+        rays_world, reachable = self._frame_rays(model, saliency.shape, head, heading, seen.offsets_rad)
         self.memory.observe_frame(image.stamp_s)
         return _Frame(image.stamp_s, image.frame.width_px, image.frame.height_px, head, heading, model, moving, saliency,
-                      rays_world, self._reachable(rays_base, seen.offsets_rad), image)
+                      rays_world, reachable, image)
+
+    def _frame_rays(self, model: CameraModel, map_shape: Tuple[int, int], head: HeadPose, heading_rad: float,
+                    offsets_rad: Tuple[float, float]) -> Tuple[np.ndarray, np.ndarray]:
+        """The map's world rays and reachable mask for this pose, read-only; the same arrays as the
+        previous frame's when the pose is the same (the head is still for most frames), so that the
+        memory's masks of them are computed once (:meth:`AttentionMemory.render`)."""
+        key = (model, tuple(map_shape), head, heading_rad, tuple(offsets_rad))
+        if self._frame_rays_cache is not None and self._frame_rays_cache[0] == key:
+            return self._frame_rays_cache[1]
+        rays_base = self._rays_camera(model, map_shape) @ head_rotation(head).T
+        rays_world = rays_base @ base_to_world_rotation(heading_rad).T
+        reachable = self._reachable(rays_base, offsets_rad)
+        rays_world.flags.writeable = False
+        reachable.flags.writeable = False
+        self._frame_rays_cache = (key, (rays_world, reachable))
+        return rays_world, reachable
 
     def _select(self, seen: Resolved, now_s: float, status: ModeStatus) -> Decision:
         """Face boost, memory and range on the latest image's map; the winner, when a shift is due."""
