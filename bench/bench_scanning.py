@@ -6,9 +6,12 @@
 One step = ``AttentionController.step`` with a new image, two faces and the scanning mode active:
 saliency (the configured model plus the motion channel), viewing rays, memory aging and
 rendering, the face boxes, winner-take-all, and the motion layer's shift planning when a shift
-is due. Ratios are against the saliency model alone (static + motion) measured in the same run,
-so the selection's own cost is visible whatever the machine. The last lines give the CPU share
-of one core at the camera's 30 Hz (the issue's budget: under 20 %).
+is due. The mode analyses the image a shift is chosen from and otherwise at most one image
+every ``ANALYSIS_PERIOD_S``: the step row is the median over the images analysed, the CPU row
+the mean over every camera frame (what the node pays at 30 Hz). Ratios are against the saliency
+model alone (static + motion) on every frame, measured in the same run, so the selection's own
+cost is visible whatever the machine. The last column gives the CPU share of one core at the
+camera's 30 Hz.
 """
 
 from __future__ import annotations
@@ -48,13 +51,14 @@ def time_saliency(images: List[np.ndarray], settings: ScanConfig, frames: int) -
 
 
 def time_scanning(images: List[np.ndarray], overrides: dict, frames: int) -> tuple:
+    """(median step of the frames analysed, ms; mean CPU per frame over all frames, ms; shifts; frames analysed)."""
     config = load_config(DEFAULT_CONFIG_PATH, overrides)
     controller = AttentionController(config)
     h, w = images[0].shape[:2]
     faces = (Face("f001", 0.3 * w, 0.4 * h, 0.0, 0.08 * w, 0.08 * w), Face("f002", 0.7 * w, 0.35 * h, 2.5, 0.06 * w, 0.06 * w))
     controller.step(Percepts(joints=JointStateSample(0.0, -0.2, 0.0), pose=RobotPose(0.0, 0.0, 0.0, 0.0)), 0.0)
     controller.set_mode("scanning")
-    samples, cpu_start, shifts = [], time.process_time(), 0
+    samples, every, cpu_start, shifts, analysed = [], [], time.process_time(), 0, 0
     for k in range(1, frames + 4):
         now = k / CAMERA_RATE_HZ
         percepts = Percepts(
@@ -68,9 +72,12 @@ def time_scanning(images: List[np.ndarray], overrides: dict, frames: int) -> tup
         if k == 3:
             cpu_start = time.process_time()
         if k > 3:
-            samples.append(elapsed)
+            every.append(elapsed)
+            if getattr(controller.active_mode, "analysed_s", None) == now:  # the mode starts on a tick
+                samples.append(elapsed)
+                analysed += 1
     cpu_s = time.process_time() - cpu_start
-    return _median_ms(samples), cpu_s / frames * 1e3, shifts
+    return _median_ms(samples or every), cpu_s / frames * 1e3, shifts, analysed
 
 
 def run(quick: bool) -> List[Row]:
@@ -85,18 +92,20 @@ def run(quick: bool) -> List[Row]:
     settings = ScanConfig.from_config(load_config(DEFAULT_CONFIG_PATH, overrides))
     print(f"scanning step, saliencyModel={MODEL}, motion weight {settings.motion_weight:g}, {frames} frames per size")
     print(f"{'size':10s} {'saliency ms':>12s} {'step ms':>9s} {'ratio':>6s} {'cpu ms/frame':>13s} "
-          f"{'core at 30 Hz':>14s} {'shifts':>7s}")
-    print("-" * 78)
+          f"{'core at 30 Hz':>14s} {'shifts':>7s} {'analysed':>9s}")
+    print("-" * 88)
     rows = []
     for width, height in SIZES:
         images = [_natural_like(width, height, seed) for seed in range(4)]
         base_ms = time_saliency(images, settings, frames)
-        step_ms, cpu_ms, shifts = time_scanning(images, overrides, frames)
+        step_ms, cpu_ms, shifts, analysed = time_scanning(images, overrides, frames)
         share = cpu_ms * CAMERA_RATE_HZ / 1e3 * 100.0
         print(f"{width}x{height:<6d} {base_ms:12.3f} {step_ms:9.3f} {step_ms / base_ms:6.2f} {cpu_ms:13.3f} "
-              f"{share:13.1f}% {shifts:7d}")
-        rows.append(Row("scanning", f"core step {width}x{height}", step_ms, "ms", base_ms, "saliency alone",
-                        note=f"{share:.1f} % of a core at 30 Hz"))
+              f"{share:13.1f}% {shifts:7d} {analysed:9d}")
+        rows.append(Row("scanning", f"core step {width}x{height} (an image analysed)", step_ms, "ms", base_ms,
+                        "saliency alone"))
+        rows.append(Row("scanning", f"core CPU per camera frame {width}x{height}", cpu_ms, "ms", base_ms,
+                        "saliency alone", note=f"{share:.1f} % of a core at 30 Hz; {analysed} of {frames} analysed"))
     return rows
 
 

@@ -9,6 +9,11 @@ maximum wins (winner-take-all). At most one gaze shift per ``scanDwell`` seconds
 the head still moves. The gaze request goes to the motion layer (no base turns: the scan range
 is the head's).
 
+Not every image is analysed: the one a shift is chosen from and the one the attended object is
+measured on always are; between choices, at most one every ``ANALYSIS_PERIOD_S`` (the places seen
+and not yet attended, and the motion channel, need no more). Every image ages the memory, and the
+faces and the camera's motion are followed on every image.
+
 Status: ``WORKING`` (wire 1) while scanning; ``SUCCESS`` (wire 2) from the first tick a face with
 mutual gaze within ``engagementRadius`` is seen, until the mode is entered again (the original
 latched it across modes, D7).
@@ -25,13 +30,8 @@ from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import CameraModel, angles_from_direction, head_rotation, wrap_angle_rad
-from ..memory import (
-    AttentionMemory,
-    MemoryConfig,
-    base_to_world_rotation,
-    map_rays_camera,
-)
+from ..geometry import angles_from_direction, wrap_angle_rad
+from ..memory import AttentionMemory, MemoryConfig
 from ..object_attention import (
     ObjectAttentionSettings,
     SeenCandidates,
@@ -42,12 +42,13 @@ from ..object_attention import (
 )
 from ..proto_objects import ProtoObjectSettings
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
-from ..resolve import FACE_WIDTH_M, FAR_TARGET_DEPTH_M, Resolved, ResolvedFace, ResolvedImage
-from ..types import Decision, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus
+from ..resolve import Resolved, ResolvedImage
+from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus
 from ..events import TargetChoice
 from ..explain import DebugMaps
 from .base import Mode, ModeRequest
 from .scanning_choice import scan_choice
+from .scanning_frame import FaceBox, FrameRays, ScanFrame, face_boxes
 
 LOGGER = logging.getLogger(__name__)
 
@@ -62,6 +63,10 @@ STILL_TOLERANCE_RAD = math.radians(0.2)
 STILL_JOINT_SPEED_RAD_S = 0.05
 #: A face message stamped this little before an image still describes it (the same capture).
 FACE_STAMP_TOLERANCE_S = 0.01
+#: Between two new choices an image is analysed at most this often (seconds): the pending places
+#: and the motion channel need no more (a person makes about three fixations a second); the image
+#: a shift is chosen from, and the one the attended object is measured on, are always analysed.
+ANALYSIS_PERIOD_S = 0.1
 #: Inhibition of return of a person's face (seconds): people are looked at again sooner than
 #: objects, about as the design's 50 frames did at the original's camera rate.
 FACE_IOR_S = 2.0
@@ -110,42 +115,6 @@ class ScanConfig:
 
 
 @dataclass(frozen=True)
-class _Frame:
-    """What one image gives, computed once: its saliency map and the geometry at its capture time."""
-
-    stamp_s: float
-    width_px: int
-    height_px: int
-    head: HeadPose
-    heading_rad: float
-    model: CameraModel
-    moving: bool
-    saliency: np.ndarray
-    rays_world: np.ndarray
-    reachable: np.ndarray
-    image: ResolvedImage
-
-
-@dataclass(frozen=True)
-class FaceBox:
-    """A face of the current frame as it falls on the saliency map: rows r0:r1, cols c0:c1."""
-
-    person: ResolvedFace
-    stamp_s: float
-    rows: Tuple[int, int]
-    cols: Tuple[int, int]
-
-    @property
-    def face(self) -> Face:
-        return self.person.face
-
-    @property
-    def direction_world(self) -> np.ndarray:
-        """The camera ray through the face's centre at its capture (world frame)."""
-        return self.person.ray_world
-
-
-@dataclass(frozen=True)
 class ScanFocus:
     """One gaze shift: what won, where (world yaw, pitch), the head goal and the winner's salience."""
 
@@ -186,8 +155,8 @@ class ScanningMode(Mode):
     ``dwelling`` (a shift was made less than ``scanDwell`` ago, the head still moves by the joints
     or the motion layer, or the face detector's message about the latest image is still awaited,
     at most ``scanFaceWait``, before the first shift and while faces are around; images are
-    still processed, so habituation keeps counting). ``visitor_found_s`` latches the first qualifying
-    mutual gaze until the next :meth:`enter`.
+    still analysed every ``ANALYSIS_PERIOD_S`` and every image ages the memory).
+    ``visitor_found_s`` latches the first qualifying mutual gaze until the next :meth:`enter`.
     """
 
     reads_images = True
@@ -205,8 +174,7 @@ class ScanningMode(Mode):
             min_radius_deg=patch_deg, max_radius_deg=max(patch_deg, ProtoObjectSettings().max_radius_deg)))
         self.candidates = SeenCandidates()
         self.saliency = saliency_model if saliency_model is not None else make_scan_saliency(self.settings)
-        self._rays_cache: dict = {}
-        self._frame_rays_cache: Optional[tuple] = None
+        self._frame_rays = FrameRays()
         self._reset()
 
     # -- lifecycle -----------------------------------------------------------------------------
@@ -222,8 +190,9 @@ class ScanningMode(Mode):
         self.last_map: Optional[np.ndarray] = None
         """The final map of the last processed image (after boost, memory and range), for debugging."""
         self.last_head_moving = False
-        self._last_image_s: Optional[float] = None
-        self._frame: Optional[_Frame] = None
+        self._last_capture: Optional[tuple] = None  # (stamp, head, heading) of the latest image
+        self._moved_since_analysis = False
+        self._frame: Optional[ScanFrame] = None
         self._faces_used: Optional[FaceFrame] = None
         self._faces_wait_since_s: Optional[float] = None
         self._next_shift_s = -math.inf
@@ -255,8 +224,15 @@ class ScanningMode(Mode):
             self.state = ScanState.WAITING
             return Decision(status, reason="scanning: waiting for the head's joint states")
         self.waiting_for = ()
-        if self._last_image_s is None or image.stamp_s > self._last_image_s:
-            self._frame = self._analyse(seen, image)
+        if self._last_capture is None or image.stamp_s > self._last_capture[0]:
+            self.last_head_moving = self._camera_moving(image, seen)
+            self._moved_since_analysis = self._moved_since_analysis or self.last_head_moving
+            self._last_capture = (image.stamp_s, image.capture.head, image.capture.heading_rad)
+            if not self._analysis_wanted(image, now_s):
+                self._skip(seen, image)
+                return Decision(status)
+            self._frame = self._analyse(seen, image, self._moved_since_analysis)
+            self._moved_since_analysis = False
         elif seen.percepts.faces is self._faces_used and self._faces_wait_since_s is None:
             return Decision(status)  # nothing new: nothing to decide
         return self._select(seen, now_s, status)
@@ -277,41 +253,40 @@ class ScanningMode(Mode):
                 return
 
     # -- one image -----------------------------------------------------------------------------
-    def _analyse(self, seen: Resolved, image: ResolvedImage) -> "_Frame":
-        """Saliency and viewing rays of a new image; ages the memory by one frame."""
-        previous_s, self._last_image_s = self._last_image_s, image.stamp_s
+    def _analysis_wanted(self, image: ResolvedImage, now_s: float) -> bool:
+        """Whether this new image is analysed: when a shift may be chosen from it or the attended
+        object is to be measured on it, and otherwise at most every ``ANALYSIS_PERIOD_S`` (the
+        pending places and the motion channel need no more)."""
+        if self._frame is None or now_s >= self._next_shift_s or self._to_measure is not None:
+            return True
+        return image.stamp_s - self._frame.stamp_s >= ANALYSIS_PERIOD_S - 1e-6
+
+    def _analyse(self, seen: Resolved, image: ResolvedImage, moving: bool) -> "ScanFrame":
+        """Saliency and viewing rays of a new image (``moving``: the camera moved since the last one
+        analysed); ages the memory by one frame."""
         head, heading = image.capture.head, image.capture.heading_rad
-        moving = self._camera_moving(previous_s, image, seen)
-        self.last_head_moving = moving
         saliency = self.saliency.compute(image.frame.pixels, stamp_s=image.stamp_s, head_moving=moving)
         model = image.model
-        rays_world, reachable = self._frame_rays(model, saliency.shape, head, heading, seen.offsets_rad)
+        rays_world, reachable = self._frame_rays.of(model, saliency.shape, head, heading, seen.offsets_rad,
+                                                    (self.settings.yaw_range_rad, self.settings.pitch_range_rad))
         self.memory.observe_frame(image.stamp_s)
-        return _Frame(image.stamp_s, image.frame.width_px, image.frame.height_px, head, heading, model, moving, saliency,
-                      rays_world, reachable, image)
+        return ScanFrame(image.stamp_s, image.frame.width_px, image.frame.height_px, head, heading, model, moving,
+                         saliency, rays_world, reachable, image)
 
-    def _frame_rays(self, model: CameraModel, map_shape: Tuple[int, int], head: HeadPose, heading_rad: float,
-                    offsets_rad: Tuple[float, float]) -> Tuple[np.ndarray, np.ndarray]:
-        """The map's world rays and reachable mask for this pose, read-only; the same arrays as the
-        previous frame's when the pose is the same (the head is still for most frames), so that the
-        memory's masks of them are computed once (:meth:`AttentionMemory.render`)."""
-        key = (model, tuple(map_shape), head, heading_rad, tuple(offsets_rad))
-        if self._frame_rays_cache is not None and self._frame_rays_cache[0] == key:
-            return self._frame_rays_cache[1]
-        rays_base = self._rays_camera(model, map_shape) @ head_rotation(head).T
-        rays_world = rays_base @ base_to_world_rotation(heading_rad).T
-        reachable = self._reachable(rays_base, offsets_rad)
-        rays_world.flags.writeable = False
-        reachable.flags.writeable = False
-        self._frame_rays_cache = (key, (rays_world, reachable))
-        return rays_world, reachable
+    def _skip(self, seen: Resolved, image: ResolvedImage) -> None:
+        """A new image not analysed: it ages the memory all the same (frame-counted memory), and its
+        faces are followed, so that one in view all along never "comes into view"."""
+        self.memory.observe_frame(image.stamp_s)
+        boxes = face_boxes(seen, image, self._frame.saliency.shape, self.settings.percept_max_age_s)
+        self._release_returning_faces(boxes, image.stamp_s)
+        self.state = ScanState.DWELLING
 
     def _select(self, seen: Resolved, now_s: float, status: ModeStatus) -> Decision:
         """Face boost, memory and range on the latest image's map; the winner, when a shift is due."""
         frame = self._frame
         percepts = seen.percepts
         self._faces_used = percepts.faces
-        boxes = self._face_boxes(seen, frame)
+        boxes = face_boxes(seen, frame.image, frame.saliency.shape, self.settings.percept_max_age_s)
         self._release_returning_faces(boxes, frame.stamp_s)
         boosted = frame.saliency.copy()
         for box in boxes:
@@ -375,7 +350,7 @@ class ScanningMode(Mode):
                         break
             self._faces_seen_s[label] = stamp_s
 
-    def _shift_back(self, seen: Resolved, frame: "_Frame", direction: np.ndarray, salience: float,
+    def _shift_back(self, seen: Resolved, frame: "ScanFrame", direction: np.ndarray, salience: float,
                     now_s: float, status: ModeStatus) -> Decision:
         """A gaze shift to a salient place seen earlier and not attended yet (a far target)."""
         goal = self.settings.clamp(seen.head_pose(seen.visual_gaze(direction)))
@@ -394,7 +369,7 @@ class ScanningMode(Mode):
                   f"pitch {math.degrees(goal.pitch_rad):.1f} deg")
         return Decision(status, gaze=GazeRequest(goal, allow_base=False), reason=reason)
 
-    def _shift(self, seen: Resolved, frame: "_Frame", winner: Tuple[int, int], salience: float,
+    def _shift(self, seen: Resolved, frame: "ScanFrame", winner: Tuple[int, int], salience: float,
                boxes: List[FaceBox], now_s: float, status: ModeStatus) -> Decision:
         row, col = winner
         map_shape = frame.saliency.shape
@@ -421,6 +396,11 @@ class ScanningMode(Mode):
                                   now_s, status)
 
     @property
+    def analysed_s(self) -> Optional[float]:
+        """The capture time of the last image analysed (None: none since entry)."""
+        return None if self._frame is None else self._frame.stamp_s
+
+    @property
     def debug_maps(self) -> Optional[DebugMaps]:
         """The latest image's saliency, the map the winner is taken from, habituation and inhibition."""
         frame = self._frame
@@ -433,77 +413,23 @@ class ScanningMode(Mode):
                          winner_px=winner)
 
     # -- helpers -------------------------------------------------------------------------------
-    def _rays_camera(self, model: CameraModel, map_shape: Tuple[int, int]) -> np.ndarray:
-        key = (model, tuple(map_shape))
-        rays = self._rays_cache.get(key)
-        if rays is None:
-            rays = map_rays_camera(model, map_shape)
-            self._rays_cache = {key: rays}  # one camera at a time: keep only the latest
-        return rays
-
-    def _camera_moving(self, previous_s: Optional[float], image: ResolvedImage, seen: Resolved) -> bool:
-        """Whether the camera moved while the image was taken (joint speed) or since the previous one.
+    def _camera_moving(self, image: ResolvedImage, seen: Resolved) -> bool:
+        """Whether the camera moved while the image was taken (joint speed) or since the previous image.
 
         The previous image's pose is the pose history's answer now (the resolve stage's), else the
-        one kept from its analysis.
+        one kept when it came.
         """
         joints = seen.percepts.joints
         if joints is not None and abs(joints.stamp_s - image.stamp_s) <= IMAGE_MAX_AGE_S:
             if max(abs(joints.pitch_vel_rad_s), abs(joints.yaw_vel_rad_s)) > STILL_JOINT_SPEED_RAD_S:
                 return True
-        if previous_s is None:
+        if self._last_capture is None:
             return False
+        previous_s, before, heading_before = self._last_capture
         if image.previous is not None and image.previous.stamp_s == previous_s:
             before, heading_before = image.previous.head, image.previous.heading_rad
-        elif self._frame is not None and self._frame.stamp_s == previous_s:
-            before, heading_before = self._frame.head, self._frame.heading_rad
-        else:
-            return False
         head, heading = image.capture.head, image.capture.heading_rad
         if before is not None and max(abs(before.pitch_rad - head.pitch_rad),
                                       abs(before.yaw_rad - head.yaw_rad)) > STILL_TOLERANCE_RAD:
             return True
         return heading_before is not None and abs(wrap_angle_rad(heading - heading_before)) > STILL_TOLERANCE_RAD
-
-    def _reachable(self, rays_base: np.ndarray, offsets_rad: Tuple[float, float]) -> np.ndarray:
-        """Map pixels whose far-target head pose (offsets applied) lies in the scan range."""
-        yaw, pitch = angles_from_direction(rays_base)
-        pitch_offset, yaw_offset = offsets_rad
-        yaw, pitch = yaw - yaw_offset, pitch - pitch_offset
-        (y0, y1), (p0, p1) = self.settings.yaw_range_rad, self.settings.pitch_range_rad
-        return (yaw >= y0) & (yaw <= y1) & (pitch >= p0) & (pitch <= p1)
-
-    def _face_boxes(self, seen: Resolved, image: "_Frame") -> List[FaceBox]:
-        """The faces of the current frame, moved to where they fall in this image, as map boxes."""
-        frame = seen.faces
-        if frame is None or not frame.faces or abs(image.stamp_s - frame.stamp_s) > self.settings.percept_max_age_s:
-            return []
-        model, map_shape = image.model, image.saliency.shape
-        to_camera_now = image.image.to_world.T
-        h, w = map_shape
-        sx, sy = w / float(image.width_px), h / float(image.height_px)
-        boxes = []
-        for person in frame.faces:
-            face = person.face
-            if person.ray_world is None:
-                continue
-            ray = to_camera_now @ person.ray_world
-            if ray[0] <= 1e-6:
-                continue  # behind the camera now
-            x_px, y_px = model.angles_to_pixel(*angles_from_direction(ray))
-            width_px, height_px = face.width_px, face.height_px
-            if width_px <= 0.0:  # neither size: the box of a face at the depth every mode assumes
-                depth = face.depth_m if face.depth_m > 0.0 else FAR_TARGET_DEPTH_M
-                width_px = model.fx_px * FACE_WIDTH_M / depth
-            if height_px <= 0.0:
-                height_px = width_px
-            c0 = int(math.floor((x_px - width_px / 2.0) * sx))
-            c1 = int(math.ceil((x_px + width_px / 2.0) * sx))
-            r0 = int(math.floor((y_px - height_px / 2.0) * sy))
-            r1 = int(math.ceil((y_px + height_px / 2.0) * sy))
-            c0, c1 = max(c0, 0), min(max(c1, c0 + 1), w)
-            r0, r1 = max(r0, 0), min(max(r1, r0 + 1), h)
-            if c0 >= c1 or r0 >= r1:
-                continue  # outside this image
-            boxes.append(FaceBox(person, frame.stamp_s, (r0, r1), (c0, c1)))
-        return boxes

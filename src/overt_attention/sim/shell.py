@@ -73,6 +73,14 @@ def make_shell_quad(body_id: int, texture: np.ndarray, centre_m: Sequence[float]
     return ShellQuad(body_id, shade(texture, light_intensity(rotation[:, 0])), corners)
 
 
+def _copy_masked(source: np.ndarray, mask: np.ndarray, target: np.ndarray) -> None:
+    """``target[mask] = source[mask]`` in place (OpenCV's masked copy: 50x numpy's ``copyto`` with
+    a broadcast mask); a copy OpenCV had to make of the view is written back."""
+    result = cv2.copyTo(source, mask, target)
+    if result.__array_interface__["data"][0] != target.__array_interface__["data"][0]:
+        target[...] = result
+
+
 class ShellPainter:
     """Draws the shell quads for one image size and pinhole (focal lengths from the fields of view)."""
 
@@ -118,6 +126,7 @@ class ShellPainter:
               segmentation: Optional[np.ndarray] = None) -> None:
         """Draw the shell into the pixels of ``out_rgb`` marked ``empty`` (and their body ids)."""
         world_to_camera = np.asarray(rotation, dtype=float).T
+        empty = np.asarray(empty, dtype=bool)
         eye = np.asarray(position_m, dtype=float)
         drawn: List[Tuple[float, ShellQuad, np.ndarray, np.ndarray]] = []
         for quad in self.quads:
@@ -138,13 +147,13 @@ class ShellPainter:
             mask = np.zeros((y1 - y0, x1 - x0), np.uint8)
             corners = np.round((pixels - (x0, y0)) * (1 << _SUBPIXEL_BITS)).astype(np.int32)
             cv2.fillPoly(mask, [corners], 1, lineType=cv2.LINE_8, shift=_SUBPIXEL_BITS)
-            select = mask.view(bool) & empty[y0:y1, x0:x1]
+            np.bitwise_and(mask, empty[y0:y1, x0:x1].view(np.uint8), out=mask)
             shift = np.array([[1.0, 0.0, -x0], [0.0, 1.0, -y0], [0.0, 0.0, 1.0]])
             warped = cv2.warpPerspective(quad.texture, shift @ self._homography(quad, camera), (x1 - x0, y1 - y0),
                                          flags=cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE)
-            np.copyto(out_rgb[y0:y1, x0:x1], warped, where=select[:, :, None])
+            _copy_masked(warped, mask, out_rgb[y0:y1, x0:x1])
             if segmentation is not None:
-                segmentation[y0:y1, x0:x1][select] = quad.body_id
+                segmentation[y0:y1, x0:x1][mask.view(bool)] = quad.body_id
 
     def _homography(self, quad: ShellQuad, camera: np.ndarray) -> np.ndarray:
         """Texture pixel (OpenCV's convention: texel k centred at k) -> output pixel."""
