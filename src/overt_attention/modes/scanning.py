@@ -233,9 +233,11 @@ class ScanningMode(Mode):
                 return Decision(status)
             self._frame = self._analyse(seen, image, self._moved_since_analysis)
             self._moved_since_analysis = False
-        elif seen.percepts.faces is self._faces_used and self._faces_wait_since_s is None:
-            return Decision(status)  # nothing new: nothing to decide
-        return self._select(seen, now_s, status)
+            return self._select(seen, now_s, status, fresh=True)
+        if seen.percepts.faces is self._faces_used and (
+                self._faces_wait_since_s is None or now_s - self._faces_wait_since_s < self.settings.face_wait_s):
+            return Decision(status)  # nothing new, and no wait for the face detector ends: nothing to decide
+        return self._select(seen, now_s, status, fresh=False)
 
     # -- visitor -------------------------------------------------------------------------------
     def _check_visitor(self, seen: Resolved, now_s: float) -> None:
@@ -281,8 +283,9 @@ class ScanningMode(Mode):
         self._release_returning_faces(boxes, image.stamp_s)
         self.state = ScanState.DWELLING
 
-    def _select(self, seen: Resolved, now_s: float, status: ModeStatus) -> Decision:
-        """Face boost, memory and range on the latest image's map; the winner, when a shift is due."""
+    def _select(self, seen: Resolved, now_s: float, status: ModeStatus, fresh: bool) -> Decision:
+        """Face boost, memory and range on the latest image's map; the winner, when a shift is due.
+        ``fresh``: the image was analysed on this tick (else new faces came for the last one)."""
         frame = self._frame
         percepts = seen.percepts
         self._faces_used = percepts.faces
@@ -297,14 +300,18 @@ class ScanningMode(Mode):
             entry_id, aim, _ = self._to_measure
             measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto)
             self._to_measure = None
+        dwelling = now_s < self._next_shift_s or head_busy
+        if dwelling and not fresh:
+            self.state = ScanState.DWELLING  # new faces on an image already analysed: nothing to choose yet
+            return Decision(status)
         final = self.memory.suppress(boosted, frame.rays_world)
         final[~frame.reachable] = 0.0
         self.last_map = final
-        if not head_busy:
+        if fresh and not head_busy:
             self.candidates.update(final, frame.saliency, frame.rays_world, frame.reachable, self.memory,
                                    self.object_settings, frame.stamp_s)
 
-        if now_s < self._next_shift_s or head_busy:
+        if dwelling:
             self.state = ScanState.DWELLING
             return Decision(status)
         faces = percepts.faces
