@@ -78,3 +78,29 @@ def test_region_inputs_are_checked():
         memory.attend_region(region_rays(0, 0, 1, 1), direction_from_angles(0, 0), tolerance_deg=0.0)
     with pytest.raises(ValueError, match="zero"):
         memory.attend_region(np.zeros((2, 3)), direction_from_angles(0, 0), tolerance_deg=1.0)
+
+
+def test_masks_kept_for_read_only_rays_equal_fresh_ones_and_follow_a_region_that_grows():
+    # A scanning frame's rays are read-only and reused while the head is still; the memory keeps
+    # each entry's mask of them. The maps must be those of writable copies at every step.
+    rng = np.random.default_rng(7)
+    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0, habituation_time_s=2.0, ior_time_s=12.0))
+    shared = map_rays_world(map_rays_camera(MODEL, MAP), HeadPose(pitch_rad=-0.1, yaw_rad=0.2), 0.3)
+    shared.flags.writeable = False
+    saliency = rng.random(MAP).astype(np.float32)
+    memory.observe_frame(0.0)
+    first = memory.attend_region(region_rays(15.0, 3.0, 4.0, 2.0), direction_from_angles(math.radians(15.0),
+                                 math.radians(3.0)), tolerance_deg=1.0, label="a")
+    memory.attend(math.radians(5.0), math.radians(8.0), label="disc")
+    for step in range(1, 40):
+        memory.observe_frame(step * 0.1)
+        if step == 10:  # the region grows: its cached masks must not be used again
+            assert memory.extend_region(first, region_rays(22.0, 3.0, 3.0, 2.0))
+        for shrink in (0.0, 2.5):
+            assert np.array_equal(memory.covered(shared, shrink_deg=shrink),
+                                  memory.covered(np.array(shared), shrink_deg=shrink))
+        assert np.array_equal(memory.suppress(saliency, shared), memory.suppress(saliency, np.array(shared)))
+    assert memory.covered(shared).sum() > memory.covered(shared, shrink_deg=2.5).sum() > 0
+    penalty, blocked = memory.render(shared)
+    assert blocked.any()
+    assert penalty.flags.writeable and blocked.flags.writeable  # the caller's maps are its own

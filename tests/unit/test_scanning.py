@@ -350,3 +350,29 @@ def test_bad_scanning_keys_are_reported(key, value):
 
     with pytest.raises(ConfigError, match=key):
         config(**{key: value})
+
+
+def test_images_are_analysed_for_each_choice_and_otherwise_at_most_every_analysis_period():
+    from overt_attention.modes.scanning import ANALYSIS_PERIOD_S
+
+    rig = Rig(FIVE_PLUS)
+    analysed: List[float] = []
+    for _ in range(int(round(6.0 * CAMERA_RATE_HZ))):
+        rig.step()
+        if rig.mode.analysed_s is not None and (not analysed or rig.mode.analysed_s > analysed[-1]):
+            analysed.append(rig.mode.analysed_s)
+    shifts = list(rig.mode.shifts)
+    assert len(shifts) >= 5
+    assert all(s.stamp_s in analysed for s in shifts)  # every shift was chosen from an analysed image
+    # Within a dwell (no shift due; a shift back to a place seen earlier measures it on arrival,
+    # which is analysed at once) consecutive analysed images are at least a period apart.
+    dwell_s = rig.mode.settings.dwell_s
+    inside = []
+    for t in analysed:
+        last = [s for s in shifts if s.decided_s < t]
+        if last and t < last[-1].decided_s + dwell_s - 1e-6 and last[-1].label != "seen earlier":
+            inside.append((last[-1].decided_s, t))
+    gaps = [b[1] - a[1] for a, b in zip(inside, inside[1:]) if a[0] == b[0]]
+    assert len(gaps) >= 10
+    assert min(gaps) >= ANALYSIS_PERIOD_S - 1e-6
+    assert len(analysed) < 0.6 * int(round(6.0 * CAMERA_RATE_HZ))  # far fewer than every image
