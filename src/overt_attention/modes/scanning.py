@@ -26,7 +26,7 @@ import logging
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import Deque, List, Optional, Tuple
+from typing import Deque, List, Optional, Set, Tuple
 
 import numpy as np
 
@@ -71,6 +71,8 @@ ANALYSIS_PERIOD_S = 0.1
 #: Inhibition of return of a person's face (seconds): people are looked at again sooner than
 #: objects, about as the design's 50 frames did at the original's camera rate.
 FACE_IOR_S = 2.0
+#: Face labels remembered (when each was last seen, whether it is owed a look): the newest this many.
+FACES_KEPT = 256
 
 
 @dataclass(frozen=True)
@@ -162,6 +164,9 @@ class ScanningMode(Mode):
         """The last shift's winner and runner-up with their salience, for the events."""
         self._to_measure: Optional[Tuple[int, np.ndarray, float]] = None  # (entry id, aim, decided at)
         self._faces_seen_s: dict = {}  # face label -> when it was last in a face message
+        #: Faces that came into view and have not been looked at since: no remembered place may
+        #: suppress them (a region that grows over a person after they came back would otherwise).
+        self._faces_owed: Set[str] = set()
 
     def enter(self, now_s: float, request: ModeRequest) -> None:
         self._reset()
@@ -306,17 +311,24 @@ class ScanningMode(Mode):
 
     def _release_returning_faces(self, boxes: List["FaceBox"], stamp_s: float) -> None:
         """A face that comes into view (not in any face message for longer than ``perceptMaxAge``)
-        is a new sight: remembered places where it is are released, so people are looked at again
-        before objects each time they come into view."""
+        is a new sight, owed a look: remembered places where it is are released, then and on every
+        image until it is looked at, so people are looked at again before objects each time they
+        come into view."""
         for box in boxes:
             label = box.face.label
             last = self._faces_seen_s.get(label)
             if last is None or stamp_s - last > self._percept_max_age_s:
+                self._faces_owed.add(label)
+            if label in self._faces_owed:
                 while True:
                     entry_id = self.memory.entry_at(box.direction_world)
                     if entry_id is None or not self.memory.forget_entry(entry_id):
                         break
             self._faces_seen_s[label] = stamp_s
+        if len(self._faces_seen_s) > FACES_KEPT:  # bounded: the labels seen longest ago are dropped
+            for label in sorted(self._faces_seen_s, key=self._faces_seen_s.get)[:len(self._faces_seen_s) - FACES_KEPT]:
+                del self._faces_seen_s[label]
+                self._faces_owed.discard(label)
 
     def _shift_back(self, seen: Resolved, frame: "ScanFrame", direction: np.ndarray, salience: float,
                     now_s: float, status: ModeStatus) -> Decision:
@@ -346,6 +358,7 @@ class ScanningMode(Mode):
                                  label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
                                  ior_time_s=FACE_IOR_S if box is not None else None)
         if box is not None:
+            self._faces_owed.discard(box.face.label)
             gaze = box.person.gaze
             direction = box.direction_world
             label = f"face {box.face.label}"
