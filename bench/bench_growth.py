@@ -87,7 +87,8 @@ def social_per_message_ms(count: int, repeats: int) -> float:
 
 
 def memory_render_ms(entries: int, repeats: int) -> float:
-    memory = AttentionMemory(MemoryConfig(habituation_frames=10**6, ior_frames=10**6))
+    memory = AttentionMemory(MemoryConfig(habituation_frames=10**6, ior_frames=10**6, habituation_time_s=None,
+                                          ior_time_s=None, patch_radius_deg=5.0))
     rng = np.random.default_rng(entries)
     for k in range(entries):
         memory.observe_frame(k / 30.0)

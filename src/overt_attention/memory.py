@@ -30,6 +30,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
+from .config_keys.scanning import ScanningSettings
 from .geometry import CameraModel, direction_from_angles, head_rotation
 from .types import HeadPose
 
@@ -37,6 +38,11 @@ LOGGER = logging.getLogger(__name__)
 
 #: Entries rendered per matrix product (a temporary of map pixels x this many booleans).
 _RENDER_CHUNK = 64
+
+
+def _key_default(name: str):
+    """The default of the scanning key whose typed field is ``name`` (the key table is the one definition)."""
+    return ScanningSettings.__dataclass_fields__[name].default
 
 
 @dataclass(frozen=True)
@@ -54,12 +60,14 @@ class MemoryConfig:
         patch_radius_deg: angular radius of a remembered place.
     """
 
-    habituation_rate: float = 0.1
-    habituation_frames: int = 50
-    ior_frames: int = 50
-    habituation_time_s: Optional[float] = None
-    ior_time_s: Optional[float] = None
-    patch_radius_deg: float = 5.0
+    # The defaults are the scanning keys' (``habituationRate`` ... ``attentionPatchRadius``): one
+    # definition; code may build a memory with other values, such as frame-counted periods.
+    habituation_rate: float = _key_default("habituation_rate")
+    habituation_frames: int = _key_default("habituation_frames")
+    ior_frames: int = _key_default("ior_frames")
+    habituation_time_s: Optional[float] = _key_default("habituation_time_s")
+    ior_time_s: Optional[float] = _key_default("ior_time_s")
+    patch_radius_deg: float = _key_default("patch_radius_deg")
 
     def __post_init__(self) -> None:
         problems = []

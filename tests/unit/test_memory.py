@@ -31,7 +31,8 @@ def test_defaults_habituate_like_the_design_and_inhibit_for_a_whole_pass():
 
 
 def test_habituation_in_frames_then_ior_then_forgotten():
-    memory = AttentionMemory(MemoryConfig(habituation_rate=0.1, habituation_frames=50, ior_frames=50))
+    memory = AttentionMemory(MemoryConfig(habituation_rate=0.1, habituation_frames=50, ior_frames=50,
+                                          habituation_time_s=None, ior_time_s=None, patch_radius_deg=5.0))
     memory.observe_frame(0.0)
     memory.attend(YAW, PITCH)
     # Expect per frame after the focus was chosen: penalty 0.1 * age for ages 1..50,
@@ -49,7 +50,7 @@ def test_habituation_in_frames_then_ior_then_forgotten():
 
 def test_habituation_in_seconds_does_not_depend_on_the_frame_rate():
     config = MemoryConfig(habituation_rate=0.1, habituation_frames=50, ior_frames=50,
-                          habituation_time_s=2.0, ior_time_s=1.5)
+                          habituation_time_s=2.0, ior_time_s=1.5, patch_radius_deg=5.0)
     for rate_hz in (10.0, 15.0, 30.0, 60.0):
         memory = AttentionMemory(config)
         memory.observe_frame(0.0)
@@ -66,7 +67,7 @@ def test_habituation_in_seconds_does_not_depend_on_the_frame_rate():
 
 
 def test_overlapping_places_take_the_largest_penalty_not_the_sum():
-    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0))
+    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0, habituation_time_s=None, ior_time_s=None))
     memory.observe_frame(0.0)
     memory.attend(YAW, PITCH)
     for k in range(1, 11):
@@ -78,7 +79,7 @@ def test_overlapping_places_take_the_largest_penalty_not_the_sum():
 
 
 def test_the_patch_is_sized_in_degrees():
-    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0))
+    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0, habituation_time_s=None, ior_time_s=None))
     memory.observe_frame(0.0)
     memory.attend(YAW, PITCH)
     memory.observe_frame(0.1)
@@ -94,7 +95,8 @@ def _render_at(memory: AttentionMemory, head: HeadPose, heading_rad: float):
 
 
 def test_memory_is_world_fixed_through_head_and_base_motion():
-    memory = AttentionMemory(MemoryConfig(ior_frames=50, habituation_frames=1))
+    memory = AttentionMemory(MemoryConfig(ior_frames=50, habituation_frames=1, habituation_time_s=None,
+                                          ior_time_s=None, patch_radius_deg=5.0))
     memory.observe_frame(0.0)
     memory.attend(YAW, PITCH)
     memory.observe_frame(0.1)
@@ -117,7 +119,8 @@ def test_memory_is_world_fixed_through_head_and_base_motion():
 
 
 def test_suppress_subtracts_and_zeroes():
-    memory = AttentionMemory(MemoryConfig(habituation_rate=0.25, habituation_frames=2, ior_frames=5))
+    memory = AttentionMemory(MemoryConfig(habituation_rate=0.25, habituation_frames=2, ior_frames=5,
+                                          habituation_time_s=None, ior_time_s=None, patch_radius_deg=5.0))
     rays = map_rays_world(map_rays_camera(MODEL, (48, 64)), HeadPose(0.0, 0.0), 0.0)
     saliency = np.full((48, 64), 0.6, np.float32)
     memory.observe_frame(0.0)

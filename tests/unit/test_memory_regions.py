@@ -28,7 +28,7 @@ def region_rays(yaw_deg, pitch_deg, half_width_deg, half_height_deg, step_deg=0.
 
 
 def test_a_region_is_inhibited_over_its_extent_not_a_disc():
-    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0))
+    memory = AttentionMemory(MemoryConfig(patch_radius_deg=5.0, habituation_time_s=None, ior_time_s=None))
     memory.observe_frame(0.0)
     centre = direction_from_angles(math.radians(10.0), math.radians(-5.0))
     memory.attend_region(region_rays(10.0, -5.0, 9.0, 2.0), centre, tolerance_deg=1.0, label="bar")
@@ -41,7 +41,7 @@ def test_a_region_is_inhibited_over_its_extent_not_a_disc():
 
 
 def test_region_stays_in_the_world_through_a_base_turn():
-    memory = AttentionMemory(MemoryConfig())
+    memory = AttentionMemory(MemoryConfig(habituation_time_s=None, ior_time_s=None, patch_radius_deg=5.0))
     memory.observe_frame(0.0)
     centre = direction_from_angles(0.0, math.radians(-5.0))
     memory.attend_region(region_rays(0.0, -5.0, 6.0, 2.0), centre, tolerance_deg=1.0)
@@ -54,7 +54,7 @@ def test_region_stays_in_the_world_through_a_base_turn():
 
 
 def test_extend_region_adds_directions_and_forget_oldest_drops_the_first():
-    memory = AttentionMemory(MemoryConfig())
+    memory = AttentionMemory(MemoryConfig(habituation_time_s=None, ior_time_s=None, patch_radius_deg=5.0))
     memory.observe_frame(0.0)
     k = memory.attend_region(region_rays(0.0, 0.0, 2.0, 2.0), direction_from_angles(0.0, 0.0), tolerance_deg=1.0)
     assert not memory.contains(math.radians(6.0), 0.0)
@@ -68,7 +68,7 @@ def test_extend_region_adds_directions_and_forget_oldest_drops_the_first():
 
 
 def test_region_inputs_are_checked():
-    memory = AttentionMemory(MemoryConfig())
+    memory = AttentionMemory(MemoryConfig(habituation_time_s=None, ior_time_s=None, patch_radius_deg=5.0))
     with pytest.raises(RuntimeError):
         memory.attend_region(region_rays(0, 0, 1, 1), direction_from_angles(0, 0), tolerance_deg=1.0)
     memory.observe_frame(0.0)
