@@ -96,7 +96,7 @@ def test_bad_stamp_is_rejected():
 
 
 def test_factory_default_is_colour_spectral_residual():
-    assert make_saliency_model().name == "spectralResidual"
+    assert make_saliency_model().name == "colourSpectralResidual"
     assert set(STATIC_MODELS) <= set(available_models())
 
 

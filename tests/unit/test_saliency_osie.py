@@ -22,7 +22,7 @@ def dataset():
 
 @pytest.fixture(scope="module")
 def scores(dataset):
-    models = {"centre": centre_bias_model(), "sr": make_saliency_model("spectralResidual"), "colour": make_saliency_model("colourSpectralResidual")}
+    models = {"centre": centre_bias_model(), "sr": make_saliency_model("spectralResidual"), "default": make_saliency_model()}
     return score_models(models, dataset[:15], negatives_from=dataset)
 
 
@@ -38,14 +38,14 @@ def test_spectral_residual_beats_centre_bias_on_sauc_and_nss(scores):
     assert scores["sr"]["nss"] > scores["centre"]["nss"]
 
 
-def test_the_colour_model_scores_at_least_as_the_grey_one(scores):
-    # colourSpectralResidual adds two opponent colour channels to spectral residual; on these 15
+def test_the_default_colour_model_scores_at_least_as_the_grey_one(scores):
+    # The default (colourSpectralResidual) replaced spectral residual for scanning; on these 15
     # photographs it must not lose sAUC or NSS (the 350-image split: docs/saliency.md).
     print({k: (round(v["sauc"], 3), round(v["nss"], 3)) for k, v in scores.items()})
-    assert scores["colour"]["sauc"] >= scores["sr"]["sauc"]
-    assert scores["colour"]["nss"] >= scores["sr"]["nss"]
-    assert scores["colour"]["sauc"] > scores["centre"]["sauc"] + 0.1
-    assert scores["colour"]["nss"] > scores["centre"]["nss"]
+    assert scores["default"]["sauc"] >= scores["sr"]["sauc"]
+    assert scores["default"]["nss"] >= scores["sr"]["nss"]
+    assert scores["default"]["sauc"] > scores["centre"]["sauc"] + 0.1
+    assert scores["default"]["nss"] > scores["centre"]["nss"]
 
 
 def test_centre_bias_is_at_chance_on_shuffled_auc(scores):

@@ -1,16 +1,16 @@
-"""Scanning in the simulator's rooms: the coverage measure on rooms, for the colour spectral residual and Itti-Koch.
+"""Scanning in the simulator's rooms: the coverage measure on rooms, for the default model and Itti-Koch.
 
 Rooms are drawn from seeds (``overt_attention.sim.room_scan.generate_room``: a plain room with 3-8
 solids and posters, 2.2-3.6 m away, inside the scan range, at least 6 deg apart, nobody in it) and
 the shipped ``busy_room`` is scanned too, without its people (a person outranks every object, which
 the scanning simulator tests check). The real controller scans in the simulator with its rendered
 camera; a fixation is where the optical axis points once the head has settled. Seeds 0-17 are the
-test seeds: no setting was chosen on them (the colour model's combination was chosen on seeds
+test seeds: no setting was chosen on them (the default model's combination was chosen on seeds
 100-129 and the synthetic scenes' seeds 1000-1011, docs/saliency.md).
 
 What rooms show (docs/saliency.md): the grey spectral residual misses an object whose luminance is
 close to the wall's (a yellow box on beige plaster; covered 0.89, revisits 35 %, on objects 90 %
-on seeds 0-17). Spectral residual on opponent colour channels (colourSpectralResidual) sees it (seeds 0-17: covered 0.94, revisits 12 %, on objects 84 %).
+on seeds 0-17). The default, spectral residual on opponent colour channels, sees it (seeds 0-17: covered 0.94, revisits 12 %, on objects 84 %).
 What is left is large boxes: their salience is at their corners (spectral residual keeps edges,
 not uniform insides), so the gaze lands on a corner, outside the object's disc (half its largest
 side) plus 1 deg, and goes to another corner later.
@@ -30,13 +30,11 @@ sim_world = pytest.importorskip("overt_attention.sim.world", reason="the simulat
 
 ROOM_SEEDS = tuple(range(18))
 ITTI_SEEDS = tuple(range(6))
-#: The colour model (scanning's default is still the grey spectral residual: docs/saliency.md says why).
-COLOUR = {"saliencyModel": "colourSpectralResidual"}
 
 
 @functools.lru_cache(maxsize=None)
 def room_trial(seed: int):
-    return room_scan.run_room_trial(room_scan.generate_room(seed), seed=seed, overrides=COLOUR)
+    return room_scan.run_room_trial(room_scan.generate_room(seed), seed=seed)
 
 
 @functools.lru_cache(maxsize=None)
@@ -44,7 +42,7 @@ def shipped_trial(name: str):
     from overt_attention.sim.scenario import load_scenario
 
     scenario = dataclasses.replace(load_scenario(name), people=())
-    return room_scan.run_room_trial(scenario, overrides=COLOUR)
+    return room_scan.run_room_trial(scenario)
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +73,7 @@ def _print(trials, label):
     return s
 
 
-def test_the_colour_model_covers_rooms_at_its_measured_level(trials):
+def test_the_default_model_covers_rooms_at_its_measured_level(trials):
     # Measured on seeds 0-17 alone: covered 0.941 (worst room 0.75), revisits before coverage 12.2 %,
     # on objects 84.1 % (the grey spectral residual: 0.89, 34.8 %, 90.0 %); with busy_room 0.944,
     # 11.9 %, 83.0 % (busy_room: its three objects each visited once in the first three fixations). The issue's bounds are

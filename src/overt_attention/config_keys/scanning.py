@@ -25,7 +25,7 @@ ORIGINAL_SCAN_PITCH_DEG = -math.floor(math.degrees(0.3) * 1e4) / 1e4
 
 
 KEYS: Tuple[KeySpec, ...] = (
-    KeySpec("saliencyModel", "saliency_model", choice(SCAN_SALIENCY_MODELS), "spectralResidual", ", ".join(SCAN_SALIENCY_MODELS),
+    KeySpec("saliencyModel", "saliency_model", choice(SCAN_SALIENCY_MODELS), "colourSpectralResidual", ", ".join(SCAN_SALIENCY_MODELS),
             "bottom-up saliency model of scanning mode (spectralResidual: Hou & Zhang 2007; fineGrained: the original's)"),
     KeySpec("motionSaliencyWeight", "motion_weight", number(0.0, 10.0), "1", "[0, 10]",
             "weight w of the motion channel: map = (static + w * motion) / (1 + w); 0 turns it off; silent while the camera moves"),

@@ -9,8 +9,8 @@ from ._base import SaliencyModel
 
 ModelFactory = Callable[..., SaliencyModel]
 
-DEFAULT_MODEL = "spectralResidual"
-"""The model used when the configuration names none: spectral residual (the design's choice)."""
+DEFAULT_MODEL = "colourSpectralResidual"
+"""The model used when the configuration names none: spectral residual (the design's choice) on colour channels."""
 
 
 class SaliencyRegistry:

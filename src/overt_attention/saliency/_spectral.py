@@ -86,7 +86,7 @@ class SpectralResidual(SaliencyModel):
     """Hou & Zhang's spectral residual: what is left of the log spectrum after removing its smooth trend.
 
     Fast (one 64-px FFT pair), and strong on pop-out, which is what a scanning robot needs. Grey
-    only: isoluminant colour is invisible to it (``colourSpectralResidual`` and
+    only: isoluminant colour is invisible to it (``colourSpectralResidual``, the scanning default, and
     ``ittiKoch`` see it).
 
     Parameters (published values as defaults):
