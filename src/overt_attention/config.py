@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from .config_keys import ALL_KEYS, CORE_KEYS, GROUPS, SETTINGS
+from .config_keys.core import HeadGoalStart
 from .config_keys.motion import MotionConfig
 from .config_keys.scanning import ScanningSettings
 from .config_keys.seeking import SeekingSettings
@@ -113,7 +114,7 @@ class Config:
     """The face detector's image size (width, height) in pixels; None: the camera images' size."""
     face_detection_latency_s: float
     sound_detection_latency_s: float
-    head_goal_start: str
+    head_goal_start: HeadGoalStart
     status_rate_hz: float
     control_rate_hz: float
     topics_path: Path

@@ -254,3 +254,17 @@ def test_records_are_frozen():
             setattr(getattr(config, name), "anything", 1)
     with pytest.raises(Exception):
         config.social.min_fixation_s = 3.0  # type: ignore[misc]
+
+
+def test_keyword_keys_arrive_as_enums_that_read_as_their_words():
+    from overt_attention.config_keys.core import HeadGoalStart
+    from overt_attention.config_keys.motion import BaseInterface, BaseProfile
+
+    config = load_config(DEFAULT_CONFIG_PATH, {"baseInterface": "velocity", "baseVelocityProfile": "trapezoid",
+                                               "headGoalStart": "arrival"})
+    assert config.motion.base_interface is BaseInterface.VELOCITY
+    assert config.motion.base_velocity_profile is BaseProfile.TRAPEZOID
+    assert config.head_goal_start is HeadGoalStart.ARRIVAL
+    # Equal to the word, and written as the word (logs, the start-up description, JSON).
+    assert config.motion.base_interface == "velocity" and f"{config.motion.base_interface}" == "velocity"
+    assert str(config.head_goal_start) == "arrival" and "%s" % config.motion.base_velocity_profile == "trapezoid"

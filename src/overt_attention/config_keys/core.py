@@ -12,7 +12,7 @@ from typing import Optional, Tuple
 from ..geometry import CAMERAS, PROJECTIONS
 from .motion import BASE_INTERFACE_KEY, REALIGNMENT_THRESHOLD_KEY
 from .social import STRATEGY_KEY
-from .spec import KeySpec, boolean, choice, file_name, number, radians
+from .spec import KeySpec, KeyWord, boolean, choice, file_name, number, radians
 
 
 def image_size(value: str) -> Optional[Tuple[int, int]]:
@@ -23,6 +23,14 @@ def image_size(value: str) -> Optional[Tuple[int, int]]:
     if len(parts) == 2 and all(p.isdigit() and 0 < int(p) <= 8192 for p in parts):
         return int(parts[0]), int(parts[1])
     raise ValueError(f"'{value}' is neither 'camera' nor a size WxH in pixels (e.g. 640x480)")
+
+
+class HeadGoalStart(KeyWord):
+    """When a head goal starts (``headGoalStart``): at its plan's time (its stamp) or on arrival."""
+
+    PLANNED = "planned"
+    ARRIVAL = "arrival"
+
 
 KEYS: Tuple[KeySpec, ...] = (
     KeySpec("platform", "platform", choice(("robot", "simulator"), lower=True), "robot",
@@ -52,10 +60,10 @@ KEYS: Tuple[KeySpec, ...] = (
     KeySpec("soundDetectionLatency", "sound_detection_latency_s", number(0.0, 2.0, unit="s"), "0.05", "[0, 2] s",
             "time from a voice's capture to its direction message (no time stamp either); measure it on the robot"),
     BASE_INTERFACE_KEY,
-    KeySpec("headGoalStart", "head_goal_start", choice(("planned", "arrival")), "planned", "planned, arrival",
+    KeySpec("headGoalStart", "head_goal_start", choice(tuple(w.value for w in HeadGoalStart)), "planned", "planned, arrival",
             "when a head goal starts: at the time it was planned (its header stamp, as a joint trajectory "
             "controller on the node's clock honours it) or on its arrival (stamp zero, for a controller "
-            "whose clock is not the node's)"),
+            "whose clock is not the node's)", to_core=HeadGoalStart),
     KeySpec("statusRate", "status_rate_hz", number(1.0, 100.0, unit="Hz"), "10", "[1, 100] Hz",
             "rate of /overtAttention/mode"),
     KeySpec("controlRate", "control_rate_hz", number(5.0, 200.0, unit="Hz"), "50", "[5, 200] Hz",

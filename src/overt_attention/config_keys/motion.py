@@ -12,17 +12,31 @@ import math
 from dataclasses import dataclass
 from typing import Tuple
 
-from .spec import KeySpec, boolean, choice, number, typed_settings, whole_number
+from .spec import KeySpec, KeyWord, boolean, choice, number, typed_settings, whole_number
 
 #: The base interfaces: ``moveto`` sends one displacement (ALMotion.moveTo), ``velocity`` streams
 #: angular velocities and then a stop (``/cmd_vel``).
-BASE_INTERFACES = ("moveto", "velocity")
+class BaseInterface(KeyWord):
+    """How the Wheels topic is driven (``baseInterface``)."""
+
+    MOVETO = "moveto"
+    VELOCITY = "velocity"
+
+
+BASE_INTERFACES = tuple(interface.value for interface in BaseInterface)
 
 #: Velocity profiles of a base turn: ``trapezoid`` (constant acceleration ramps, what the robot's
 #: own ``moveTo`` and the base plant do) and ``smooth`` (minimum-jerk velocity ramps: the
 #: acceleration is continuous and peaks at MaxAccTheta, so the head's counter-rotation is C² too;
 #: ramps are 1.875 times longer).
-BASE_PROFILES = ("smooth", "trapezoid")
+class BaseProfile(KeyWord):
+    """The speed profile of a streamed base turn (``baseVelocityProfile``)."""
+
+    SMOOTH = "smooth"
+    TRAPEZOID = "trapezoid"
+
+
+BASE_PROFILES = tuple(profile.value for profile in BaseProfile)
 
 #: Listed among the core keys in the file (the original node's key); lands in :class:`MotionConfig`.
 REALIGNMENT_THRESHOLD_KEY = KeySpec(
@@ -31,7 +45,8 @@ REALIGNMENT_THRESHOLD_KEY = KeySpec(
 #: Listed among the core keys in the file; lands in :class:`MotionConfig` (the shells read it there).
 BASE_INTERFACE_KEY = KeySpec(
     "baseInterface", "base_interface", choice(BASE_INTERFACES), "moveto", ", ".join(BASE_INTERFACES),
-    "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)")
+    "how the Wheels topic is driven: relative displacements (naoqi cmd_moveto) or velocities (cmd_vel)",
+    to_core=BaseInterface)
 
 KEYS: Tuple[KeySpec, ...] = (
     KeySpec("gazeBaseDuration", "base_duration_s", number(0.05, 5.0, unit="s"), "0.35", "[0.05, 5] s",
@@ -61,7 +76,8 @@ KEYS: Tuple[KeySpec, ...] = (
     KeySpec("baseAccelerationFraction", "base_acc_fraction", number(0.0, 1.0, low_open=True), "1", "(0, 1]",
             "fraction of the base's MaxAccTheta (0.75 rad/s2) a realignment turn uses"),
     KeySpec("baseVelocityProfile", "base_velocity_profile", choice(BASE_PROFILES), "smooth", ", ".join(BASE_PROFILES),
-            "speed profile streamed when baseInterface is velocity: smooth (continuous acceleration) or trapezoid"),
+            "speed profile streamed when baseInterface is velocity: smooth (continuous acceleration) or trapezoid",
+            to_core=BaseProfile),
     KeySpec("gazeResyncTolerance", "resync_tolerance_deg", number(0.0, 90.0, unit="degrees"), "3", "[0, 90] degrees",
             "when a finished move's goal and the measured head differ by more than this, plan from the measurement"),
 )
@@ -126,8 +142,8 @@ class MotionConfig:
     realignment_cooldown_s: float
     base_vel_fraction: float
     base_acc_fraction: float
-    base_interface: str
-    base_velocity_profile: str
+    base_interface: BaseInterface
+    base_velocity_profile: BaseProfile
     resync_tolerance_deg: float
     base_command_lookahead_s: float = 0.1
     """Not a key: one control tick (``1 / controlRate``), set at load."""

@@ -7,11 +7,22 @@ collects every group.
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass
 from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple, Type, TypeVar
 
 # -- value parsers: each returns the value or raises ValueError with the accepted values ----------
+
+
+class KeyWord(str, enum.Enum):
+    """A key's word as a typed value: equal to the word, and written as the word in logs and files."""
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)
 
 
 def choice(options: Sequence[str], *, lower: bool = False) -> Callable[[str], str]:
