@@ -150,15 +150,16 @@ class SafetyEnvelope:
         if not finite.all():
             LOGGER.error("rejected a head goal with a non-finite value: %s", trajectory.points[int(np.argmin(finite))])
             return None
-        if self._already_safe(values):
+        pitch, yaw = self.head.clamp_arrays(values[:, 1], values[:, 2])  # once, for both paths
+        if self._already_safe(values, pitch, yaw):
             return trajectory  # what the planner sends: nothing to clamp or stretch
-        clamped = self._clamp_points(values)
+        clamped = self._clamp_points(values, pitch, yaw)
         timed = self._limit_speed(clamped)
         return HeadTrajectory(start_s=trajectory.start_s, points=tuple(timed))
 
-    def _already_safe(self, values: np.ndarray) -> bool:
-        """True when clamping and stretching would leave every point as it is (the same checks, at once)."""
-        pitch, yaw = self.head.clamp_arrays(values[:, 1], values[:, 2])
+    def _already_safe(self, values: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> bool:
+        """True when clamping (``pitch``, ``yaw``: the positions clamped) and stretching would leave
+        every point as it is (the same checks, at once)."""
         if not (np.array_equal(pitch, values[:, 1]) and np.array_equal(yaw, values[:, 2])):
             return False
         if np.any(np.abs(values[:, 3]) > self.pitch_vel_max_rad_s) or np.any(np.abs(values[:, 4]) > self.yaw_vel_max_rad_s):
@@ -170,9 +171,9 @@ class SafetyEnvelope:
                                      np.abs(np.diff(values[:, 2])) / self.yaw_vel_max_rad_s), MIN_POINT_STEP_S)
         return bool(np.all(np.diff(times) >= need))
 
-    def _clamp_points(self, values: np.ndarray) -> List[TrajectoryPoint]:
-        """Positions into the envelope (a saturated joint rests at the bound), speeds into the limits."""
-        pitch, yaw = self.head.clamp_arrays(values[:, 1], values[:, 2])
+    def _clamp_points(self, values: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> List[TrajectoryPoint]:
+        """Positions into the envelope (``pitch``, ``yaw``: already clamped; a saturated joint rests at
+        the bound), speeds into the limits."""
         pitch_moving, yaw_moving = pitch == values[:, 1], yaw == values[:, 2]
         pitch_vel = np.clip(np.where(pitch_moving, values[:, 3], 0.0), -self.pitch_vel_max_rad_s, self.pitch_vel_max_rad_s)
         yaw_vel = np.clip(np.where(yaw_moving, values[:, 4], 0.0), -self.yaw_vel_max_rad_s, self.yaw_vel_max_rad_s)
