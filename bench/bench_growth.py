@@ -33,10 +33,10 @@ sys.path.insert(0, str(REPO / "build" / "python"))
 from geometry_msgs.msg import Point  # noqa: E402
 from sensor_msgs.msg import Image  # noqa: E402
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
-from overt_attention.controller import AttentionController  # noqa: E402
-from overt_attention.geometry import CameraModel  # noqa: E402
-from overt_attention.memory import AttentionMemory, MemoryConfig, map_rays_camera  # noqa: E402
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
+from overt_attention.control.controller import AttentionController  # noqa: E402
+from overt_attention.perception.geometry import CameraModel  # noqa: E402
+from overt_attention.attention.memory import AttentionMemory, MemoryConfig, map_rays_camera  # noqa: E402
 from overt_attention.ros import conversions as conv  # noqa: E402
 from overt_attention.ros.messages import face_detection_msg_file  # noqa: E402
 from overt_attention.types import JointStateSample, Percepts, RobotPose  # noqa: E402

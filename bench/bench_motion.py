@@ -26,11 +26,11 @@ from typing import Callable, Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
-from overt_attention.geometry import CameraModel, wrap_angle_rad  # noqa: E402
+from overt_attention.perception.geometry import CameraModel, wrap_angle_rad  # noqa: E402
 from overt_attention.motion import GazeMotionPlanner, MotionConfig  # noqa: E402
-from overt_attention.motion_metrics import ShiftMetrics, shift_metrics_from_samples  # noqa: E402
-from overt_attention.pose_history import PoseHistory  # noqa: E402
-from overt_attention.safety import SafetyEnvelope  # noqa: E402
+from overt_attention.evaluation.motion_metrics import ShiftMetrics, shift_metrics_from_samples  # noqa: E402
+from overt_attention.perception.pose_history import PoseHistory  # noqa: E402
+from overt_attention.control.safety import SafetyEnvelope  # noqa: E402
 from overt_attention.sim.plants import BasePlant, HeadPlant  # noqa: E402
 from overt_attention.types import HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint  # noqa: E402
 

@@ -24,7 +24,7 @@ from typing import List
 import numpy as np
 import qi
 
-from overt_attention.processes import stop_process
+from overt_attention.runtime.processes import stop_process
 from _harness import Row, cli  # the bench folder is on sys.path
 
 REPO = Path(__file__).resolve().parents[1]

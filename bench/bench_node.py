@@ -125,7 +125,7 @@ def set_mode_rows(quick: bool) -> List[Row]:
 
 
 def run(quick: bool) -> List[Row]:
-    from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+    from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
 
     config = load_config(DEFAULT_CONFIG_PATH)
     topics = config.topics

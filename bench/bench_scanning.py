@@ -25,9 +25,9 @@ import numpy as np
 from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
 from bench_saliency import _natural_like  # noqa: E402
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
-from overt_attention.controller import AttentionController  # noqa: E402
-from overt_attention.config_keys.scanning import ScanningSettings  # noqa: E402
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
+from overt_attention.control.controller import AttentionController  # noqa: E402
+from overt_attention.settings.keys.scanning import ScanningSettings  # noqa: E402
 from overt_attention.modes.scanning import make_scan_saliency  # noqa: E402
 from overt_attention.types import CameraFrame, Face, FaceFrame, JointStateSample, Percepts, RobotPose  # noqa: E402
 

@@ -21,9 +21,9 @@ from typing import Dict, List, Optional
 import numpy as np
 
 from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path)
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.geometry import wrap_angle_rad
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.perception.geometry import wrap_angle_rad
 from overt_attention.sim.world import SimWorld
 from overt_attention.types import CameraFrame, ModeStatus, Percepts
 

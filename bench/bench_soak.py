@@ -19,8 +19,8 @@ import time
 from typing import List
 
 from _harness import Row, cli  # noqa: E402  (the bench folder is on sys.path; puts src first)
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
-from overt_attention.controller import AttentionController  # noqa: E402
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config  # noqa: E402
+from overt_attention.control.controller import AttentionController  # noqa: E402
 from overt_attention.sim.soak import SOAK_MODES, SoakRun, retained_size  # noqa: E402
 
 

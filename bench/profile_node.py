@@ -56,7 +56,7 @@ def main() -> int:
     parser.add_argument("--out", type=Path, default=REPO / "output" / "bench")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+    from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
 
     config = load_config(DEFAULT_CONFIG_PATH)
     with RosStack("profile-node") as stack:

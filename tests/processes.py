@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Callable, List, Mapping, Optional
 
-from overt_attention.processes import stop_process
+from overt_attention.runtime.processes import stop_process
 
 
 class LoggedProcess:

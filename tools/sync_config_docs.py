@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Regenerate the shipped configuration file and the README's configuration table from the keys.
 
-The key definitions (src/overt_attention/config_keys/) are the single source: run this after
+The key definitions (src/overt_attention/settings/keys/) are the single source: run this after
 adding or changing a key; a unit test fails while the two files are out of date.
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, PACKAGE_ROOT, key_reference_markdown, shipped_configuration_text
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, PACKAGE_ROOT, key_reference_markdown, shipped_configuration_text
 
 README = PACKAGE_ROOT / "README.md"
 START, END = "<!-- config-table:start -->", "<!-- config-table:end -->"

@@ -10,7 +10,7 @@ from typing import List, Optional
 
 
 def _check_config(args: argparse.Namespace) -> int:
-    from .config import ConfigError, load_config
+    from .settings.config import ConfigError, load_config
 
     try:
         config = load_config(args.file)
@@ -48,7 +48,7 @@ def _node(args: argparse.Namespace, ros_args: List[str]) -> int:
 
 
 def _standin_robot(args: argparse.Namespace, rest: List[str]) -> int:
-    from .config import load_config_for_command
+    from .settings.config import load_config_for_command
 
     config = load_config_for_command(args.config)
     if config is None:

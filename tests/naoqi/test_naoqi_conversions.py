@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from overt_attention.geometry import CAMERAS, CameraModel
+from overt_attention.perception.geometry import CAMERAS, CameraModel
 from overt_attention.naoqi import conversions as conv
 from overt_attention.types import (
     BaseRotation, CameraFrame, Face, FaceFrame, HeadPose, HeadTrajectory, RobotPose, SoundDirection, TrajectoryPoint,

@@ -22,7 +22,7 @@ from geometry_msgs.msg import Point, Pose2D
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.ros.messages import face_detection_msg_file, setMode
 
 TOPICS = load_config(DEFAULT_CONFIG_PATH).topics

@@ -116,7 +116,7 @@ def test_events_in_order_and_every_head_goal_bracketed(system):
 
 
 def _green_centre(pixels: np.ndarray):
-    from overt_attention.debug_images import FOCUS_RGB
+    from overt_attention.explanation.debug_images import FOCUS_RGB
 
     rows, cols = np.nonzero(np.all(pixels == FOCUS_RGB, axis=2))
     if rows.size < 20:
@@ -132,8 +132,8 @@ def test_debug_camera_only_with_a_subscriber_at_its_rate_with_the_focus_where_th
     rospy = ros_client
     from sensor_msgs.msg import Image
 
-    from overt_attention.explain import camera_angles_of
-    from overt_attention.geometry import CAMERAS, CameraModel
+    from overt_attention.explanation.explain import camera_angles_of
+    from overt_attention.perception.geometry import CAMERAS, CameraModel
     from overt_attention.ros import conversions as conv
     from overt_attention.ros.debug_topics import CAMERA_IMAGE_TOPIC
     from overt_attention.types import HeadPose
@@ -185,7 +185,7 @@ def test_scanning_publishes_its_maps_with_attended_places_marked(system, ros_cli
     rospy = ros_client
     from sensor_msgs.msg import Image
 
-    from overt_attention.debug_images import HABITUATION_RGB, INHIBITED_RGB
+    from overt_attention.explanation.debug_images import HABITUATION_RGB, INHIBITED_RGB
     from overt_attention.ros import conversions as conv
     from overt_attention.ros.debug_topics import ATTENTION_IMAGE_TOPIC, SALIENCY_IMAGE_TOPIC
 

@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
 
 from conftest import Process, overt_attention, wait_until
 

@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
 from overt_attention.ros import conversions as conv
 from overt_attention.types import HeadTrajectory, TrajectoryPoint
 

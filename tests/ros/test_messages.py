@@ -86,7 +86,7 @@ def test_setup_bash_gives_the_cli_the_package(tmp_path):
 
 
 def test_a_tick_trace_goes_through_its_message_unchanged():
-    from overt_attention.offline import TracedTick
+    from overt_attention.runtime.offline import TracedTick
     from overt_attention.ros.tick_trace import message_checksum, trace_from_msg, trace_to_msg
 
     tick = TracedTick(12.345678901234, 3, "location", (3.0, -1.0, 1.2), True,

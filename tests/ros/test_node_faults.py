@@ -16,7 +16,7 @@ import xmlrpc.client
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
 
 from conftest import (
     REPO, VENV_BIN, Process, TopicWatcher, child_env, free_port, overt_attention, start_master, wait_until,

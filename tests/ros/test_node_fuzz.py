@@ -21,8 +21,8 @@ import time
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.safety import SafetyEnvelope
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.safety import SafetyEnvelope
 
 from conftest import REPO, VENV_BIN, Process, TopicWatcher, overt_attention, wait_until
 from test_node_standin import miss_deg, wait_settled

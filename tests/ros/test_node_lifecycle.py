@@ -164,8 +164,8 @@ def test_location_from_a_robot_pose_away_from_the_origin(ros_client):
     from geometry_msgs.msg import Pose2D
     from sensor_msgs.msg import JointState
 
-    from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-    from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
+    from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+    from overt_attention.perception.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
     from overt_attention.types import HeadPose, RobotPose
 
     robot = Process("standin-robot-offset", overt_attention("standin-robot", "--x", "2.0", "--y", "6.6",

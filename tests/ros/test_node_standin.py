@@ -9,8 +9,8 @@ import time
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.perception.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
 from overt_attention.types import HeadPose, RobotPose
 
 from conftest import Process, TopicWatcher, child_env, head_of, overt_attention, settled, wait_until

@@ -86,7 +86,7 @@ def test_the_recording_holds_inputs_and_outputs(recording):
 def test_replay_gives_the_same_decisions_faster_than_real_time(recording):
     import rosbag
 
-    from overt_attention.offline import compare_targets
+    from overt_attention.runtime.offline import compare_targets
     from overt_attention.ros.replay import (
         compare_head_goals, recorded_config, recorded_head_goals, recorded_target_changes, replay,
         replayed_target_changes,
@@ -154,7 +154,7 @@ def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, 
     import numpy as np
     import rosbag
 
-    from overt_attention.debug_images import FOCUS_RGB
+    from overt_attention.explanation.debug_images import FOCUS_RGB
 
     bag_path, _ = recording
     video = tmp_path / "replay.mp4"
@@ -182,8 +182,7 @@ def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, 
 
 def test_the_replay_ticks_with_the_node_s_constants():
     """The offline runner mirrors the shells' loop and inputs."""
-    from overt_attention import offline
-    from overt_attention.runtime import inputs, loop
+    from overt_attention.runtime import inputs, loop, offline
 
     assert offline.MIN_WOKEN_INTERVAL_S == loop.MIN_WOKEN_INTERVAL_S
     assert offline.IDLE_RATE_HZ == loop.IDLE_RATE_HZ

@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 import pytest
 
-from overt_attention.geometry import CameraModel, CAMERAS
+from overt_attention.perception.geometry import CameraModel, CAMERAS
 from overt_attention.sim.people import FACE_SIZE_M
 from overt_attention.sim.render import face_image
 from overt_attention.sim.scenario import load_scenario

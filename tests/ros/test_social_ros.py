@@ -28,8 +28,8 @@ from typing import List, Optional, Tuple
 
 import pytest
 
-from overt_attention.config import load_config
-from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
+from overt_attention.settings.config import load_config
+from overt_attention.perception.geometry import CAMERAS, axis_miss_angle_rad, world_to_base
 from overt_attention.sim.scenario import load_scenario
 from overt_attention.types import HeadPose, RobotPose
 

@@ -12,8 +12,8 @@ import conftest  # noqa: F401  (the generated message types on the path)
 import rospy
 from sensor_msgs.msg import JointState
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.offline import TracedTick
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.runtime.offline import TracedTick
 from overt_attention.ros.replay import Converter
 from overt_attention.ros.tick_trace import TICKS_TOPIC, trace_to_msg
 from overt_attention.ros.traced_inputs import MatchReport, traced_ticks

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from overt_attention.config import (
+from overt_attention.settings.config import (
     DEFAULT_CONFIG_PATH,
     KEYS,
     Config,
@@ -13,8 +13,8 @@ from overt_attention.config import (
     load_config,
     parse_key_values,
 )
-from overt_attention.config_keys import CORE_KEYS, SETTINGS
-from overt_attention.config_keys.social import SocialStrategy
+from overt_attention.settings.keys import CORE_KEYS, SETTINGS
+from overt_attention.settings.keys.social import SocialStrategy
 
 GOOD = """\
 # a comment
@@ -177,7 +177,7 @@ def test_shipped_file_and_readme_table_are_generated_from_the_keys():
     import subprocess
     import sys
 
-    from overt_attention.config import PACKAGE_ROOT
+    from overt_attention.settings.config import PACKAGE_ROOT
 
     result = subprocess.run([sys.executable, str(PACKAGE_ROOT / "tools" / "sync_config_docs.py"), "--check"],
                             capture_output=True, text=True)
@@ -185,7 +185,7 @@ def test_shipped_file_and_readme_table_are_generated_from_the_keys():
 
 
 def test_every_key_is_in_the_shipped_file():
-    from overt_attention.config import parse_key_values
+    from overt_attention.settings.config import parse_key_values
 
     entries, problems = parse_key_values(DEFAULT_CONFIG_PATH.read_text(), str(DEFAULT_CONFIG_PATH))
     assert problems == []
@@ -257,8 +257,8 @@ def test_records_are_frozen():
 
 
 def test_keyword_keys_arrive_as_enums_that_read_as_their_words():
-    from overt_attention.config_keys.core import HeadGoalStart
-    from overt_attention.config_keys.motion import BaseInterface, BaseProfile
+    from overt_attention.settings.keys.core import HeadGoalStart
+    from overt_attention.settings.keys.motion import BaseInterface, BaseProfile
 
     config = load_config(DEFAULT_CONFIG_PATH, {"baseInterface": "velocity", "baseVelocityProfile": "trapezoid",
                                                "headGoalStart": "arrival"})

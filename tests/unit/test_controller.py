@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import MODE_TABLE, AttentionController, validate_mode_table
-from overt_attention.geometry import CAMERAS, axis_miss_angle_rad, point_to_head_angles, world_to_base
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import MODE_TABLE, AttentionController, validate_mode_table
+from overt_attention.perception.geometry import CAMERAS, axis_miss_angle_rad, point_to_head_angles, world_to_base
 from overt_attention.modes.base import CENTRE_POSE, Mode
 from overt_attention.modes.location import LocationState
 from overt_attention.sim.plants import BasePlant, HeadPlant, apply_action
@@ -345,7 +345,7 @@ def test_motion_keys_reach_the_planner():
 def test_verbose_logs_one_metrics_line_per_shift(caplog):
     controller = make(verboseMode="true")
     loop = Loop(controller)
-    with caplog.at_level(logging.INFO, logger="overt_attention.controller"):
+    with caplog.at_level(logging.INFO, logger="overt_attention.control.controller"):
         loop.tick()
         loop.run(1.5)
         assert controller.set_mode("location", (3, 2, 1.2)).success

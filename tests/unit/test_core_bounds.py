@@ -3,7 +3,7 @@
 A measured head yaw of 2e5 rad (finite, far outside the joint range) once made the core plan a
 head move of about 10^5 s and sample it at 50 Hz: gigabytes of trajectory points from one joint
 state (a property run of 60 examples grew to 5 GB). The controller now leaves a percept outside
-:mod:`overt_attention.percept_limits` out of the tick. The property run here gives raw wild values
+:mod:`overt_attention.perception.limits` out of the tick. The property run here gives raw wild values
 straight to :meth:`AttentionController.step` in a child process whose address space is limited,
 so that a regression fails at once with a MemoryError instead of filling the machine.
 """
@@ -22,8 +22,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
 from overt_attention.types import (
     CameraFrame, Face, FaceFrame, JointStateSample, Percepts, RobotPose, SoundDirection,
 )

@@ -6,7 +6,6 @@ import subprocess
 import sys
 
 import overt_attention
-import overt_attention.config
 
 BLOCKED = ("rospy", "actionlib", "genpy", "rosgraph", "std_msgs", "sensor_msgs", "geometry_msgs")
 
@@ -14,7 +13,7 @@ BLOCKED = ("rospy", "actionlib", "genpy", "rosgraph", "std_msgs", "sensor_msgs",
 def core_modules():
     names = []
     # Walk the source tree only: the generated message classes (overt_attention.msg, .srv) are ROS.
-    source_dir = os.path.dirname(overt_attention.config.__file__)
+    source_dir = os.path.dirname(overt_attention.__file__)
     for info in pkgutil.walk_packages([source_dir], "overt_attention."):
         if info.name.startswith("overt_attention.ros"):
             continue
@@ -24,7 +23,7 @@ def core_modules():
 
 def test_core_modules_import_without_ros():
     modules = core_modules()
-    assert "overt_attention.controller" in modules and "overt_attention.geometry" in modules
+    assert "overt_attention.control.controller" in modules and "overt_attention.perception.geometry" in modules
     program = (
         "import sys\n"
         f"for name in {BLOCKED!r}:\n"
@@ -52,7 +51,7 @@ def _imported_names(path):
 
 def test_no_core_module_imports_ros_even_lazily():
     # An import inside a function runs only when called, so importing the module cannot catch it.
-    source_dir = os.path.dirname(overt_attention.config.__file__)
+    source_dir = os.path.dirname(overt_attention.__file__)
     checked = 0
     problems = []
     for root, dirs, files in os.walk(source_dir):

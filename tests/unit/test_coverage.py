@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.coverage import (
+from overt_attention.evaluation.coverage import (
     SceneObject,
     SceneRanges,
     coverage_report,
@@ -15,7 +15,7 @@ from overt_attention.coverage import (
     generate_scene,
     render_scene,
 )
-from overt_attention.geometry import CameraModel
+from overt_attention.perception.geometry import CameraModel
 from overt_attention.types import HeadPose
 
 CAMERA = CameraModel.from_fov(160, 120, 56.3, 43.7)

@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.debug_images import (
+from overt_attention.explanation.debug_images import (
     CHOSEN_FACE_RGB, FOCUS_RADIUS_PX, FOCUS_RGB, VOICE_RGB,
     CameraOverlay, FaceMark, focus_in_image, render_attention, render_camera, render_saliency,
 )
-from overt_attention.geometry import CameraModel
+from overt_attention.perception.geometry import CameraModel
 
 
 def _scene(seed: int, height: int = 240, width: int = 320) -> np.ndarray:

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from overt_attention.debug_windows import DebugWindows, display_available, opencv_has_gui
+from overt_attention.explanation.debug_windows import DebugWindows, display_available, opencv_has_gui
 
 
 def test_no_display_gives_one_note_and_show_does_nothing():

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.events import (
+from overt_attention.explanation.events import (
     EventKind, EventTracker, ScoredTarget, TargetChoice, TickRecord, gaze_direction_world,
 )
 from overt_attention.types import (

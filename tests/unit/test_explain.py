@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.debug_images import FOCUS_RGB, render_camera
-from overt_attention.events import EventKind, ScoredTarget, TargetChoice, TickRecord, gaze_direction_world
-from overt_attention.explain import AttentionObserver, camera_angles_of, target_point_world
-from overt_attention.geometry import CAMERAS, CameraModel
+from overt_attention.explanation.debug_images import FOCUS_RGB, render_camera
+from overt_attention.explanation.events import EventKind, ScoredTarget, TargetChoice, TickRecord, gaze_direction_world
+from overt_attention.explanation.explain import AttentionObserver, camera_angles_of, target_point_world
+from overt_attention.perception.geometry import CAMERAS, CameraModel
 from overt_attention.types import (
     Action, CameraFrame, Face, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus, SoundDirection,
 )
@@ -92,7 +92,7 @@ def test_a_mode_change_forgets_the_focus_and_the_target_point_is_along_it():
 
 
 def test_the_decision_line_says_candidates_winner_motion_and_ages():
-    from overt_attention.explain import decision_line
+    from overt_attention.explanation.explain import decision_line
     from overt_attention.types import BaseRotation, HeadTrajectory, TrajectoryPoint
 
     choice = TargetChoice.ranked([ScoredTarget("bob", 0.42), ScoredTarget("alice", 0.91), ScoredTarget("x", math.nan)],

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from overt_attention.geometry import (
+from overt_attention.perception.geometry import (
     CAMERAS,
     CameraModel,
     axis_miss_angle_rad,

@@ -7,7 +7,7 @@ import random
 
 import pytest
 
-from overt_attention.geometry import CAMERAS, point_to_head_angles, world_to_base
+from overt_attention.perception.geometry import CAMERAS, point_to_head_angles, world_to_base
 from overt_attention.ros.harness import checks
 from overt_attention.ros.harness.application import stimuli_from
 from overt_attention.ros.harness.drivers import SEEK_FACE, random_episode, scripted_stimulus

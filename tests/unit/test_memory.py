@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.geometry import CameraModel, angles_from_direction, direction_from_angles
-from overt_attention.memory import (
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.perception.geometry import CameraModel, angles_from_direction, direction_from_angles
+from overt_attention.attention.memory import (
     AttentionMemory,
     MemoryConfig,
     map_pixel_centres_px,

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.geometry import CameraModel
-from overt_attention.memory import (
+from overt_attention.perception.geometry import CameraModel
+from overt_attention.attention.memory import (
     AttentionMemory,
     MemoryConfig,
     direction_from_angles,

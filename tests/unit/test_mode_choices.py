@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from overt_attention.events import EventKind, EventTracker, TickRecord
-from overt_attention.social_saliency import proximity_weight
+from overt_attention.explanation.events import EventKind, EventTracker, TickRecord
+from overt_attention.attention.social_saliency import proximity_weight
 
 from test_social import Driver, x_for_yaw
 from overt_attention.types import Action, Face
@@ -49,7 +49,7 @@ def test_social_reports_the_winner_and_runner_up_with_their_scores_then_the_loss
 def test_scanning_reports_each_shift_with_a_runner_up_and_shows_habituation_and_inhibition():
     from test_scanning import FIVE_PLUS, Rig
 
-    from overt_attention.debug_images import render_attention
+    from overt_attention.explanation.debug_images import render_attention
 
     rig = Rig(FIVE_PLUS)
     tracker = EventTracker()

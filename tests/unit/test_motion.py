@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, ConfigError, load_config
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, ConfigError, load_config
 from overt_attention.motion import (
     BaseTurnPlan,
     MinJerkTrajectory,
@@ -19,7 +19,7 @@ from overt_attention.motion import (
     shift_duration_s,
     speed_caps_rad_s,
 )
-from overt_attention.safety import PEPPER_HEAD_LIMITS, SafetyEnvelope
+from overt_attention.control.safety import PEPPER_HEAD_LIMITS, SafetyEnvelope
 from overt_attention.types import BaseRotation, HeadPose, JointStateSample
 
 DEG = math.pi / 180.0

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.motion_metrics import (
+from overt_attention.evaluation.motion_metrics import (
     count_reversals,
     format_shift_summary,
     shift_metrics,

@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
-from overt_attention.geometry import wrap_angle_rad
+from overt_attention.perception.geometry import wrap_angle_rad
 from overt_attention.motion import GazeMotionPlanner, MotionConfig
-from overt_attention.safety import PEPPER_HEAD_LIMITS, SafetyEnvelope
+from overt_attention.control.safety import PEPPER_HEAD_LIMITS, SafetyEnvelope
 from overt_attention.sim.plants import BasePlant, HeadPlant
 from overt_attention.types import BaseRotation, HeadPose, JointStateSample
 

@@ -12,11 +12,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
 from overt_attention.modes.base import Mode
 from overt_attention.modes.registry import MODE_TABLE
-from overt_attention.motion_metrics import shift_metrics
+from overt_attention.evaluation.motion_metrics import shift_metrics
 from overt_attention.sim.scenario import load_scenario
 from overt_attention.sim.world import SimWorld
 from overt_attention.types import CameraFrame, Decision, GazeRequest, ModeName, ModeStatus, Percepts
@@ -132,7 +132,7 @@ class WorldBearingMode(Mode):
         pass
 
     def step(self, seen, now_s):
-        from overt_attention.geometry import point_to_head_angles, world_to_base
+        from overt_attention.perception.geometry import point_to_head_angles, world_to_base
 
         pose = seen.percepts.pose
         goal = point_to_head_angles(world_to_base(self.point_m, pose), self.context.camera)

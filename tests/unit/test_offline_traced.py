@@ -8,9 +8,9 @@ trace and the values of the inputs each tick held, and must decide exactly the s
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.offline import OfflineRunner
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.runtime.offline import OfflineRunner
 from overt_attention.runtime.supervisor import TickSupervisor
 from overt_attention.sim.plants import BasePlant, HeadPlant, apply_action
 from overt_attention.types import HeadPose, Percepts, RobotPose

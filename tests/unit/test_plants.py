@@ -8,7 +8,7 @@ from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
 from overt_attention.motion import MinJerkTrajectory, sample_head_trajectory
-from overt_attention.safety import PEPPER_HEAD_LIMITS, BaseLimits
+from overt_attention.control.safety import PEPPER_HEAD_LIMITS, BaseLimits
 from overt_attention.sim.plants import BasePlant, HeadPlant
 from overt_attention.types import BaseRotation, HeadPose, HeadTrajectory, RobotPose, TrajectoryPoint
 

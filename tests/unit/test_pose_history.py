@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
-from overt_attention.pose_history import PoseHistory, PoseHistoryConfig
+from overt_attention.perception.pose_history import PoseHistory, PoseHistoryConfig
 from overt_attention.types import JointStateSample, RobotPose
 
 DEG = math.pi / 180.0

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.geometry import CameraModel
-from overt_attention.memory import map_rays_camera
-from overt_attention.proto_objects import ProtoObjectSettings, extract_proto_object
+from overt_attention.perception.geometry import CameraModel
+from overt_attention.attention.memory import map_rays_camera
+from overt_attention.attention.proto_objects import ProtoObjectSettings, extract_proto_object
 
 MAP_SHAPE = (48, 64)
 CAMERA = CameraModel.from_fov(640, 480, 56.3, 43.7)

@@ -7,10 +7,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.geometry import CAMERAS, CameraModel, angles_from_direction, axis_miss_angle_rad, camera_pose_in_base
-from overt_attention.resolve import FACE_WIDTH_M, depth_from_box_m
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.perception.geometry import CAMERAS, CameraModel, angles_from_direction, axis_miss_angle_rad, camera_pose_in_base
+from overt_attention.perception.resolve import FACE_WIDTH_M, depth_from_box_m
 from overt_attention.types import CameraFrame, Face, FaceFrame, HeadPose, JointStateSample, Percepts, SoundDirection
 
 SPEC = CAMERAS["FrontCamera"]
@@ -157,7 +157,7 @@ def test_a_base_turn_since_the_capture_is_taken_out():
 
 
 def test_engagement_uses_the_straight_line_distance():
-    from overt_attention.resolve import ResolvedFace, face_depth_m, face_distance_m
+    from overt_attention.perception.resolve import ResolvedFace, face_depth_m, face_distance_m
 
     def is_engaged_visitor(face, model, radius_m):
         depth, estimated = face_depth_m(face, model)
@@ -175,7 +175,7 @@ def test_engagement_uses_the_straight_line_distance():
 
 
 def test_the_heading_now_is_the_latest_pose_carried_on_at_its_rate():
-    from overt_attention.resolve import MAX_HEADING_EXTRAPOLATION_S
+    from overt_attention.perception.resolve import MAX_HEADING_EXTRAPOLATION_S
     from overt_attention.types import RobotPose
 
     def heading_now_rad(resolver, percepts, now_s=None):
@@ -206,7 +206,7 @@ def test_the_heading_now_is_the_latest_pose_carried_on_at_its_rate():
 
 
 def test_a_world_gaze_is_turned_by_the_heading_now_the_short_way():
-    from overt_attention.resolve import WorldGaze, head_pose_toward
+    from overt_attention.perception.resolve import WorldGaze, head_pose_toward
 
     assert head_pose_toward(WorldGaze(0.5, -0.1), 0.2) == HeadPose(-0.1, pytest.approx(0.3))
     across = head_pose_toward(WorldGaze(math.radians(170.0), 0.0), math.radians(-30.0))

@@ -7,9 +7,9 @@ import math
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import MODE_TABLE, AttentionController
-from overt_attention.geometry import base_to_world, head_joint_in_base_m
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import MODE_TABLE, AttentionController
+from overt_attention.perception.geometry import base_to_world, head_joint_in_base_m
 from overt_attention.modes.base import Mode
 from overt_attention.runtime.supervisor import FIRST_RETRY_DELAY_S, MAX_FAILURES_IN_ROW, TickSupervisor
 from overt_attention.types import (

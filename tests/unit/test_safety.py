@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from overt_attention.safety import PEPPER_HEAD_LIMITS, SafetyEnvelope
+from overt_attention.control.safety import PEPPER_HEAD_LIMITS, SafetyEnvelope
 from overt_attention.types import BaseRotation, HeadPose, HeadTrajectory, TrajectoryPoint
 
 angles = st.floats(-20.0, 20.0, allow_nan=False)
@@ -114,7 +114,7 @@ def test_velocity_fraction_is_validated():
 def test_clamp_arrays_gives_the_same_floats_as_clamp_pose_by_pose():
     import numpy as np
 
-    from overt_attention.safety import PEPPER_HEAD_LIMITS
+    from overt_attention.control.safety import PEPPER_HEAD_LIMITS
 
     rng = np.random.default_rng(7)
     pitch = np.concatenate([rng.uniform(-1.5, 1.5, 5000), [0.0, -0.7068, 0.4451]])

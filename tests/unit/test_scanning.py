@@ -14,10 +14,10 @@ from typing import List, Optional, Sequence
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.geometry import direction_from_angles
-from overt_attention.memory import map_rays_camera, map_rays_world
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.perception.geometry import direction_from_angles
+from overt_attention.attention.memory import map_rays_camera, map_rays_world
 from overt_attention.modes.registry import MODE_TABLE
 from overt_attention.modes.scanning import ScanningMode
 from overt_attention.sim.plants import HeadPlant
@@ -346,7 +346,7 @@ def test_scan_config_reads_the_keys():
                                         ("scanPitchRange", "-50 0"), ("habituationFrames", "0"),
                                         ("saliencyModel", "spectral")])
 def test_bad_scanning_keys_are_reported(key, value):
-    from overt_attention.config import ConfigError
+    from overt_attention.settings.config import ConfigError
 
     with pytest.raises(ConfigError, match=key):
         config(**{key: value})

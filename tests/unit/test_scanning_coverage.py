@@ -1,8 +1,8 @@
 """Scanning covers a scene: every salient object once before any is looked at again.
 
-Scenes are drawn from seeds (``overt_attention.coverage.generate_scene``: 3-8 discs of 1.5-5 deg
+Scenes are drawn from seeds (``overt_attention.evaluation.coverage.generate_scene``: 3-8 discs of 1.5-5 deg
 radius and contrast 0.3-0.7 on a plain background, at least 6 deg apart, a person's face in every
-third) and scanned with the shipped settings by ``overt_attention.scan_trial`` (the controller, its
+third) and scanned with the shipped settings by ``overt_attention.evaluation.scan_trial`` (the controller, its
 motion layer and a simulated head at 15 Hz). The proto-object settings were chosen on seeds
 1000-1019 (``docs/saliency.md``); these seeds played no part in that choice.
 
@@ -16,8 +16,8 @@ import functools
 
 import pytest
 
-from overt_attention.coverage import Scene, SceneObject, generate_scene
-from overt_attention.scan_trial import run_scan_trial, summarise
+from overt_attention.evaluation.coverage import Scene, SceneObject, generate_scene
+from overt_attention.evaluation.scan_trial import run_scan_trial, summarise
 
 TEST_SEEDS = tuple(range(12))
 

@@ -23,7 +23,7 @@ import functools
 
 import pytest
 
-from overt_attention.scan_trial import summarise
+from overt_attention.evaluation.scan_trial import summarise
 
 room_scan = pytest.importorskip("overt_attention.sim.room_scan", reason="the simulator needs pybullet")
 sim_world = pytest.importorskip("overt_attention.sim.world", reason="the simulator needs pybullet")

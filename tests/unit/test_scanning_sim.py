@@ -15,10 +15,10 @@ from typing import Dict, FrozenSet, List, Optional, Set, Tuple
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.config_keys.scanning import ScanningSettings
-from overt_attention.resolve import depth_from_box_m
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.settings.keys.scanning import ScanningSettings
+from overt_attention.perception.resolve import depth_from_box_m
 from overt_attention.types import HeadPose, ModeStatus, Percepts
 
 sim_world = pytest.importorskip("overt_attention.sim.world", reason="the simulator needs pybullet")

@@ -13,9 +13,9 @@ from typing import List, Optional, Tuple
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, ConfigError, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.geometry import CAMERAS, CameraModel, wrap_angle_rad
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, ConfigError, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.perception.geometry import CAMERAS, CameraModel, wrap_angle_rad
 from overt_attention.modes.seeking import SeekingMode
 from overt_attention.sim.plants import BasePlant, HeadPlant
 from overt_attention.types import Face, FaceFrame, HeadPose, ModeStatus, Percepts

@@ -13,9 +13,9 @@ import math
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.geometry import CAMERAS, CameraModel, wrap_angle_rad
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.perception.geometry import CAMERAS, CameraModel, wrap_angle_rad
 from overt_attention.modes.base import ModeRequest
 from overt_attention.modes.seeking import SeekingMode, SeekState
 from overt_attention.motion import BaseTurnPlan

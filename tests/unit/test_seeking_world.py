@@ -13,9 +13,9 @@ from typing import List, Optional, Tuple
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.geometry import wrap_angle_rad
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.perception.geometry import wrap_angle_rad
 from overt_attention.sim.world import SimModelMissingError, SimWorld
 from overt_attention.types import CameraFrame, FaceFrame, ModeStatus, Percepts
 

@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 
-from overt_attention.geometry import CAMERAS, camera_pose_in_base
-from overt_attention.safety import PEPPER_HEAD_LIMITS
+from overt_attention.perception.geometry import CAMERAS, camera_pose_in_base
+from overt_attention.control.safety import PEPPER_HEAD_LIMITS
 from overt_attention.sim.world import SimWorld
 from overt_attention.types import HeadPose, HeadTrajectory, TrajectoryPoint
 

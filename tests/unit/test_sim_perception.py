@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.geometry import CameraModel
+from overt_attention.perception.geometry import CameraModel
 from overt_attention.sim.people import FACE_FORWARD_M, PersonState
 from overt_attention.sim.perception import (
     CameraPose, FaceDetectorStandIn, SoundLocaliserStandIn, head_azimuth_rad, view_faces,

@@ -80,7 +80,7 @@ def test_ground_truth_knows_who_the_camera_centre_is_on_and_who_speaks():
         assert truth.speakers == ("amara",) and amara.speaking and amara.looking_at_robot
         assert truth.centre_person is None  # the head looks straight ahead, past her
         # Aim the camera at her face with the core's own geometry, then ask again.
-        from overt_attention.geometry import CAMERAS, point_to_head_angles, world_to_base
+        from overt_attention.perception.geometry import CAMERAS, point_to_head_angles, world_to_base
         import numpy as np
 
         goal = point_to_head_angles(world_to_base(np.array(amara.face_centre_m), truth.robot), CAMERAS["FrontCamera"])

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
 from overt_attention.sim.soak import SOAK_MODES, SoakRun, retained_size
 
 HOURS = 8

@@ -10,15 +10,15 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
-from overt_attention.geometry import CAMERAS, camera_pose_in_base
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
+from overt_attention.perception.geometry import CAMERAS, camera_pose_in_base
 from overt_attention.modes.base import CENTRE_POSE, ModeRequest
 from overt_attention.modes.disabled import DisabledMode
 from overt_attention.modes.social import SocialMode, SocialState
 from overt_attention.modes.social_strategy import RandomStrategy, SaliencyStrategy
 from overt_attention.modes.social_engagement import TRACK_LEAD_S, TRACK_MAX_RATE_CHANGE_RAD_S2, TRACK_VELOCITY_GAIN
-from overt_attention.social_saliency import proximity_weight
+from overt_attention.attention.social_saliency import proximity_weight
 from overt_attention.types import Face, FaceFrame, HeadPose, JointStateSample, ModeName, ModeStatus, Percepts, SoundDirection
 
 SPEC = CAMERAS["FrontCamera"]

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from overt_attention.social_saliency import (
+from overt_attention.attention.social_saliency import (
     NO_OWNER, VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all,
 )
 

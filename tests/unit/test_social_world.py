@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from overt_attention.config import DEFAULT_CONFIG_PATH, load_config
-from overt_attention.controller import AttentionController
+from overt_attention.settings.config import DEFAULT_CONFIG_PATH, load_config
+from overt_attention.control.controller import AttentionController
 from overt_attention.types import CameraFrame, ModeStatus, Percepts
 
 sim_world = pytest.importorskip("overt_attention.sim.world")

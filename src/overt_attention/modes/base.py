@@ -5,7 +5,7 @@ A mode is a small state machine driven by the controller, one tick at a time:
 * ``enter(now_s, request)`` runs once when the mode becomes active (also when the same mode is
   requested again): reset all of the mode's state here; nothing is sent yet.
 * ``step(seen, now_s) -> Decision`` runs every control tick while the mode is active, on the tick's
-  percepts resolved to world directions (:class:`~overt_attention.resolve.Resolved`). It must be
+  percepts resolved to world directions (:class:`~overt_attention.perception.resolve.Resolved`). It must be
   almost instantaneous and never block: waiting is a state (``until_s`` fields), not a sleep.
 * ``exit(now_s)`` runs once when another mode takes over; release anything the mode holds (the
   motion it asked for is the motion layer's: the controller stops it on the switch).
@@ -19,11 +19,11 @@ import abc
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
-from ..config import Config
-from ..geometry import CameraSpec
+from ..settings.config import Config
+from ..perception.geometry import CameraSpec
 from ..motion import MotionView
-from ..resolve import Resolved
-from ..safety import SafetyEnvelope
+from ..perception.resolve import Resolved
+from ..control.safety import SafetyEnvelope
 from ..types import Decision, HeadPose, ModeName, ModeStatus
 
 #: Where the head rests: centred, slightly up (the original node's home pose).

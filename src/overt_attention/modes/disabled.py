@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..resolve import Resolved
+from ..perception.resolve import Resolved
 from ..types import Decision, GazeRequest, ModeName, ModeStatus
 from .base import CENTRE_POSE, Mode, ModeRequest
 

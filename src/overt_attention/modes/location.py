@@ -9,9 +9,9 @@ from typing import Optional
 
 import numpy as np
 
-from ..events import ScoredTarget, TargetChoice
-from ..geometry import head_joint_in_base_m, point_to_head_angles, world_to_base
-from ..resolve import Resolved
+from ..explanation.events import ScoredTarget, TargetChoice
+from ..perception.geometry import head_joint_in_base_m, point_to_head_angles, world_to_base
+from ..perception.resolve import Resolved
 from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus, RobotPose
 from .base import Mode, ModeRequest
 

@@ -3,7 +3,7 @@
 Per new camera image (D5.3 §3.8, §4.3): a bottom-up saliency map (``saliencyModel``, plus a motion
 channel that is silent while the camera moves); every face of the current frame raises the
 salience over its box (``faceSaliencyBoost``) so people win over objects; the attention memory
-(:mod:`overt_attention.memory`, world-fixed directions) subtracts habituation and blocks
+(:mod:`overt_attention.attention.memory`, world-fixed directions) subtracts habituation and blocks
 inhibited places; pixels whose gaze target lies outside the scan range are dropped; then the
 maximum wins (winner-take-all). At most one gaze shift per ``scanDwell`` seconds, and none while
 the head still moves. The gaze request goes to the motion layer (no base turns: the scan range
@@ -30,9 +30,9 @@ from typing import Deque, List, Optional, Set, Tuple
 
 import numpy as np
 
-from ..geometry import angles_from_direction, wrap_angle_rad
-from ..memory import AttentionMemory, MemoryConfig
-from ..object_attention import (
+from ..perception.geometry import angles_from_direction, wrap_angle_rad
+from ..attention.memory import AttentionMemory, MemoryConfig
+from ..attention.object_attention import (
     ObjectAttentionSettings,
     SeenCandidates,
     attend_object,
@@ -40,13 +40,13 @@ from ..object_attention import (
     remember_seen,
     select_winner,
 )
-from ..proto_objects import ProtoObjectSettings
-from ..config_keys.scanning import ScanningSettings
+from ..attention.proto_objects import ProtoObjectSettings
+from ..settings.keys.scanning import ScanningSettings
 from ..saliency import CombinedSaliency, MotionSaliency, SaliencyModel, make_saliency_model
-from ..resolve import Resolved, ResolvedImage
+from ..perception.resolve import Resolved, ResolvedImage
 from ..types import Decision, FaceFrame, GazeRequest, HeadPose, ModeName, ModeStatus
-from ..events import TargetChoice
-from ..explain import DebugMaps
+from ..explanation.events import TargetChoice
+from ..explanation.explain import DebugMaps
 from .base import Mode, ModeRequest
 from .scanning_choice import scan_choice
 from .scanning_frame import FaceBox, FrameRays, ScanFrame, face_boxes

@@ -7,7 +7,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..events import ScoredTarget, TargetChoice
+from ..explanation.events import ScoredTarget, TargetChoice
 
 
 def scan_choice(final_map: Optional[np.ndarray], patch_radius_deg: float, label: str, salience: float,

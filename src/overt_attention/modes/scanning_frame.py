@@ -2,7 +2,7 @@
 
 Why apart from the mode: these are geometry, the same for every image of one pose, so they are
 kept between images (:class:`FrameRays`) and are read-only, which lets the attention memory keep
-its masks of them (:meth:`overt_attention.memory.AttentionMemory.render`).
+its masks of them (:meth:`overt_attention.attention.memory.AttentionMemory.render`).
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import CameraModel, angles_from_direction, head_rotation
-from ..memory import base_to_world_rotation, map_rays_camera
-from ..resolve import FACE_WIDTH_M, FAR_TARGET_DEPTH_M, Resolved, ResolvedFace, ResolvedImage
+from ..perception.geometry import CameraModel, angles_from_direction, head_rotation
+from ..attention.memory import base_to_world_rotation, map_rays_camera
+from ..perception.resolve import FACE_WIDTH_M, FAR_TARGET_DEPTH_M, Resolved, ResolvedFace, ResolvedImage
 from ..types import Face, HeadPose
 
 

@@ -26,8 +26,8 @@ from collections import deque
 from typing import Deque, Dict, Optional, Tuple
 
 
-from ..geometry import wrap_angle_rad
-from ..resolve import Resolved, ResolvedFace, ResolvedFaces
+from ..perception.geometry import wrap_angle_rad
+from ..perception.resolve import Resolved, ResolvedFace, ResolvedFaces
 from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus, Percepts
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 

@@ -35,7 +35,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..resolve import Resolved, ResolvedFaces, ResolvedSound
+from ..perception.resolve import Resolved, ResolvedFaces, ResolvedSound
 from ..types import Decision, GazeRequest, HeadPose, ModeName, ModeStatus
 from .base import CENTRE_POSE, Mode, ModeContext, ModeRequest
 from .social_aversion import AversionAction, AversionPhase, GazeAversion

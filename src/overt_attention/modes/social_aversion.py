@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional
 
-from ..config_keys.social import SocialSettings
+from ..settings.keys.social import SocialSettings
 from ..types import HeadPose
 
 

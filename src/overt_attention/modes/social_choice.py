@@ -1,7 +1,7 @@
 """What social mode reports about its choice: the engaged target with the scores of the last decision.
 
 Kept apart from the mode so the mode says only where it is in its decision; the events
-(:mod:`overt_attention.events`) and the debug images read what is built here.
+(:mod:`overt_attention.explanation.events`) and the debug images read what is built here.
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from ..events import ScoredTarget, TargetChoice, gaze_direction_world
-from ..explain import DebugMaps
-from ..social_saliency import VOICE_OWNER
+from ..explanation.events import ScoredTarget, TargetChoice, gaze_direction_world
+from ..explanation.explain import DebugMaps
+from ..attention.social_saliency import VOICE_OWNER
 
 
 def target_id(kind, label: str) -> str:
@@ -31,7 +31,7 @@ class SocialChoice:
     def scored(self, labels: Sequence[str], salience: np.ndarray, owner: np.ndarray, voice_in_view: bool,
                winner=None) -> None:
         """Each face's peak salience on the map (and the voice band's), from one decision; ``winner``
-        the map's winner (a :class:`~overt_attention.social_saliency.MapWinner`, or None)."""
+        the map's winner (a :class:`~overt_attention.attention.social_saliency.MapWinner`, or None)."""
         self.scores = {target_id("face", label): float(salience[owner == i].max(initial=0.0))
                        for i, label in enumerate(labels)}
         if voice_in_view:

@@ -13,8 +13,8 @@ import logging
 import math
 from typing import Callable, List, Optional, Tuple
 
-from ..config_keys.social import SocialSettings
-from ..geometry import wrap_angle_rad
+from ..settings.keys.social import SocialSettings
+from ..perception.geometry import wrap_angle_rad
 from ..types import GazeRequest, HeadPose
 from .base import CENTRE_POSE
 from .social_people import Candidate, Hypothesis, Target, TargetKind, Voice, describe, mirror_yaw

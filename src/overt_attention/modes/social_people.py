@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 from typing import AbstractSet, Dict, Optional, Tuple
 
-from ..geometry import wrap_angle_rad
+from ..perception.geometry import wrap_angle_rad
 from ..types import HeadPose
 
 #: How long a face seen is remembered, so a voice outside the view can be matched to that person.

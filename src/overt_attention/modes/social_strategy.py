@@ -21,9 +21,9 @@ from typing import Deque, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..config_keys.social import SocialSettings, SocialStrategy
-from ..geometry import CameraModel, wrap_angle_rad
-from ..social_saliency import VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all
+from ..settings.keys.social import SocialSettings, SocialStrategy
+from ..perception.geometry import CameraModel, wrap_angle_rad
+from ..attention.social_saliency import VOICE_OWNER, VOICE_WEIGHT, MapFace, proximity_weight, social_saliency_map, winner_take_all
 from ..types import HeadPose
 from .social_choice import SocialChoice
 from .social_people import Candidate, PeopleMemory, Voice, Win

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import List, Optional, Sequence, Tuple
 
-from ..geometry import wrap_angle_rad
+from ..perception.geometry import wrap_angle_rad
 from ..types import GazeRequest, HeadPose
 from .social_people import Candidate
 

@@ -8,7 +8,7 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from ..safety import PEPPER_BASE_LIMITS, BaseLimits
+from ..control.safety import PEPPER_BASE_LIMITS, BaseLimits
 from ..types import BaseRotation
 from .settings import BASE_PROFILES, MotionConfig
 from .trajectory import MIN_JERK_PEAK_SPEED_FACTOR, ArrayLike

@@ -8,7 +8,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from ..safety import PEPPER_HEAD_LIMITS, HeadLimits
+from ..control.safety import PEPPER_HEAD_LIMITS, HeadLimits
 from ..types import HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
 from .settings import MotionConfig
 from .trajectory import (MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory, peak_abs_velocity,

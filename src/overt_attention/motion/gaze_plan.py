@@ -13,7 +13,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from ..safety import HeadLimits
+from ..control.safety import HeadLimits
 from ..types import HeadPose, TrajectoryPoint
 from .base_turn import BaseTurnPlan
 from .duration import _Motion, clamp_head_states, shift_duration_s

@@ -10,8 +10,8 @@ from typing import Deque, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import wrap_angle_rad as _wrap
-from ..safety import PEPPER_BASE_LIMITS, PEPPER_HEAD_LIMITS, BaseLimits, HeadLimits
+from ..perception.geometry import wrap_angle_rad as _wrap
+from ..control.safety import PEPPER_BASE_LIMITS, PEPPER_HEAD_LIMITS, BaseLimits, HeadLimits
 from ..types import BaseRotation, GazeRequest, HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
 from .base_turn import BaseTurnPlan
 from .duration import sample_head_trajectory, shift_duration_s

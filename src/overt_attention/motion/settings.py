@@ -10,7 +10,7 @@ import functools
 from dataclasses import replace
 from typing import Optional
 
-from ..config_keys.motion import BASE_INTERFACES, BASE_PROFILES, MotionConfig
+from ..settings.keys.motion import BASE_INTERFACES, BASE_PROFILES, MotionConfig
 
 __all__ = ["BASE_INTERFACES", "BASE_PROFILES", "MotionConfig", "request_variant"]
 

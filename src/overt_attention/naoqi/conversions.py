@@ -36,7 +36,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..geometry import CameraModel
+from ..perception.geometry import CameraModel
 from ..types import (
     BaseRotation, CameraFrame, Face, FaceFrame, HeadPose, HeadTrajectory, JointStateSample, RobotPose,
     SoundDirection, TrajectoryPoint,

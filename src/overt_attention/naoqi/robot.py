@@ -17,7 +17,7 @@ import time
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Tuple
 
-from ..geometry import CAMERAS, CameraModel
+from ..perception.geometry import CAMERAS, CameraModel
 from ..runtime.inputs import InputStore
 from ..runtime.loop import SupervisedThread
 from ..types import Action, CameraFrame, FaceFrame, HeadPose, HeadTrajectory, SoundDirection

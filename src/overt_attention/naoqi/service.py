@@ -14,7 +14,7 @@ import math
 import threading
 from typing import Callable, Optional, Tuple
 
-from ..status_wire import STATUS_WIRE_VALUES
+from ..runtime.status_wire import STATUS_WIRE_VALUES
 from ..types import ModeName, ModeStatus
 from . import require_qi
 

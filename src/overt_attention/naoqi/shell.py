@@ -17,8 +17,8 @@ import threading
 import time
 from typing import List, Optional, Sequence, Tuple
 
-from ..config import Config
-from ..controller import AttentionController
+from ..settings.config import Config
+from ..control.controller import AttentionController
 from ..modes.base import CENTRE_POSE
 from ..motion import plan_head_move
 from ..runtime.health import Entry, HealthMonitor, summary_line
@@ -228,7 +228,7 @@ def run(config: Config, settings: NaoqiSettings) -> int:
 
 
 def main(config_path: Optional[str], settings: NaoqiSettings) -> int:
-    from ..config import DEFAULT_CONFIG_PATH, ConfigError, load_config
+    from ..settings.config import DEFAULT_CONFIG_PATH, ConfigError, load_config
 
     logging.basicConfig(level=logging.INFO, format="[overtAttention] %(levelname)s %(name)s: %(message)s", stream=sys.stdout)
     problems = settings.problems()

@@ -20,7 +20,7 @@ import threading
 import time
 from typing import Any, Deque, Dict, Tuple
 
-from ..safety import PEPPER_HEAD_LIMITS
+from ..control.safety import PEPPER_HEAD_LIMITS
 from ..types import HeadPose, HeadTrajectory, TrajectoryPoint
 from . import conversions as conv
 from . import require_qi

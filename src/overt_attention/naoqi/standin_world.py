@@ -20,7 +20,7 @@ from typing import Any, Callable, Dict, List, Optional, Set, Tuple
 import cv2
 import numpy as np
 
-from ..geometry import CameraModel
+from ..perception.geometry import CameraModel
 from ..types import BaseRotation, CameraFrame, FaceFrame, HeadPose, HeadTrajectory, SoundDirection
 from . import conversions as conv
 

@@ -18,7 +18,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 import rospy
 
-from ..status_wire import STATUS_FROM_WIRE, STATUS_WIRE_VALUES
+from ..runtime.status_wire import STATUS_FROM_WIRE, STATUS_WIRE_VALUES
 from ..types import (
     BaseRotation,
     CameraFrame,

@@ -29,7 +29,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from ..processes import stop_process
+from ..runtime.processes import stop_process
 from .loopback import free_port
 
 REPO = Path(__file__).resolve().parents[3]
@@ -175,7 +175,7 @@ class Recorder:
         from sensor_msgs.msg import Image, JointState
         from std_msgs.msg import String
 
-        from ..config import load_config
+        from ..settings.config import load_config
         from .messages import Status, face_detection_msg_file
         from ..sim.scenario import load_scenario
 

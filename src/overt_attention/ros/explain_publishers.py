@@ -16,13 +16,14 @@ import rospy
 from geometry_msgs.msg import PointStamped
 from sensor_msgs.msg import Image
 
-from ..events import AttentionEvent
-from ..throttle import Throttle
+from ..explanation.events import AttentionEvent
+from ..explanation.throttle import Throttle
 from .debug_topics import (
     ATTENTION_IMAGE_TOPIC, CAMERA_IMAGE_TOPIC, DEBUG_IMAGE_RATE_HZ, DEBUG_IMAGE_TOPICS, EVENTS_TOPIC,
     GAZE_TARGET_TOPIC, SALIENCY_IMAGE_TOPIC, WORLD_FRAME,
 )
 from .messages import AttentionEvent as AttentionEventMsg
+from .publishing import publish_unless_shutting_down
 
 __all__ = ["ExplanationPublishers", "event_to_msg", "image_msg", "CAMERA_IMAGE_TOPIC", "SALIENCY_IMAGE_TOPIC",
            "ATTENTION_IMAGE_TOPIC"]
@@ -82,13 +83,13 @@ class ExplanationPublishers:
                 continue
             rendered[topic] = pixels
             if self.images[topic].get_num_connections() > 0:
-                self._publish(self.images[topic], image_msg(pixels, stamp_s))
+                publish_unless_shutting_down(self.images[topic], image_msg(pixels, stamp_s))
                 self.published[topic] += 1
         return rendered
 
     def publish_events(self, events: Iterable[AttentionEvent]) -> None:
         for event in events:
-            self._publish(self.events, event_to_msg(event))
+            publish_unless_shutting_down(self.events, event_to_msg(event))
             self.events_published += 1
 
     def publish_gaze_target(self, point_world, stamp_s: float) -> None:
@@ -98,11 +99,4 @@ class ExplanationPublishers:
         msg.header.stamp = rospy.Time.from_sec(max(stamp_s, 0.0))
         msg.header.frame_id = WORLD_FRAME
         msg.point.x, msg.point.y, msg.point.z = (float(v) for v in point_world)
-        self._publish(self.gaze_target, msg)
-
-    @staticmethod
-    def _publish(publisher: rospy.Publisher, msg) -> None:
-        try:
-            publisher.publish(msg)
-        except rospy.ROSException:
-            pass  # shutting down
+        publish_unless_shutting_down(self.gaze_target, msg)

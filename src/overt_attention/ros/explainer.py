@@ -1,7 +1,7 @@
 """The node's explanation: events, the gaze target, verbose lines and the debug images, beside the loop.
 
 :meth:`NodeExplainer.after_tick` runs in the control tick, under the node's lock, and does only
-cheap things: the observer's bookkeeping (:class:`~overt_attention.explain.AttentionObserver`),
+cheap things: the observer's bookkeeping (:class:`~overt_attention.explanation.explain.AttentionObserver`),
 the events and the gaze target published, a throttled verbose line, and, only when a debug image
 is wanted now, a render job (references to the frame and maps, the overlay's few numbers). The
 drawing, the serialisation and the publishing of the images happen in :meth:`render_iteration`,
@@ -18,14 +18,14 @@ from typing import Dict, Mapping, Optional
 import numpy as np
 import rospy
 
-from ..debug_images import CameraOverlay, render_attention, render_camera, render_saliency
-from ..debug_windows import DebugWindows
-from ..events import TargetChoice, TickRecord
-from ..explain import (
+from ..explanation.debug_images import CameraOverlay, render_attention, render_camera, render_saliency
+from ..explanation.debug_windows import DebugWindows
+from ..explanation.events import TargetChoice, TickRecord
+from ..explanation.explain import (
     AttentionObserver, DebugMaps, decision_line, overlay_for_frame, target_point_world,
 )
-from ..geometry import head_joint_in_base_m
-from ..throttle import Throttle
+from ..perception.geometry import head_joint_in_base_m
+from ..explanation.throttle import Throttle
 from ..types import Action, ModeName, ModeStatus, Percepts
 from .debug_topics import ATTENTION_IMAGE_TOPIC, CAMERA_IMAGE_TOPIC, DEBUG_IMAGE_RATE_HZ, SALIENCY_IMAGE_TOPIC
 from .explain_publishers import ExplanationPublishers

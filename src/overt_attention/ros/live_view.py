@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import List, Optional
 
 from .debug_topics import ATTENTION_IMAGE_TOPIC, CAMERA_IMAGE_TOPIC, EVENTS_TOPIC, SALIENCY_IMAGE_TOPIC
-from ..processes import stop_process
+from ..runtime.processes import stop_process
 from .loopback import free_port
 
 NODE_NAME = "overtAttentionView"
@@ -106,7 +106,7 @@ def run(argv: List[str], ros_args: List[str]) -> int:
         print("overt-attention view needs the optional rerun-sdk: pip install 'overt-attention[view]'",
               file=sys.stderr)
         return 2
-    from ..config import load_config_for_command
+    from ..settings.config import load_config_for_command
 
     config = load_config_for_command(args.config)
     if config is None:

@@ -1,4 +1,4 @@
-"""The ``overtAttention`` ROS node: a thin shell around :class:`~overt_attention.controller.AttentionController`.
+"""The ``overtAttention`` ROS node: a thin shell around :class:`~overt_attention.control.controller.AttentionController`.
 
 Callbacks convert, check and store the latest value of each input (:mod:`.inputs`); the control
 loop (:mod:`.loop`, a thread of its own that cannot die) runs one supervised tick at a time
@@ -23,8 +23,8 @@ from geometry_msgs.msg import Pose2D, Twist
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32
 
-from ..config import Config
-from ..controller import AttentionController
+from ..settings.config import Config
+from ..control.controller import AttentionController
 from ..modes.base import CENTRE_POSE
 from ..motion import plan_head_move
 from ..runtime.health import HealthMonitor
@@ -342,7 +342,7 @@ def private_overrides() -> Dict[str, str]:
 
 def main(config_path: Optional[str]) -> int:
     """Start the node: load the configuration (file, then ``~config`` and private overrides), run."""
-    from ..config import DEFAULT_CONFIG_PATH, ConfigError, load_config
+    from ..settings.config import DEFAULT_CONFIG_PATH, ConfigError, load_config
 
     path = config_path or str(DEFAULT_CONFIG_PATH)
     try:

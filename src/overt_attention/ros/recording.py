@@ -117,7 +117,7 @@ def parse_args(argv: List[str]) -> argparse.Namespace:
 def record_main(argv: List[str], ros_args: List[str]) -> int:
     """Record until SIGINT/SIGTERM or ``--duration``; prints what was written."""
     args = parse_args(argv)
-    from ..config import load_config_for_command
+    from ..settings.config import load_config_for_command
 
     config = load_config_for_command(args.config, {"platform": args.platform} if args.platform else None)
     if config is None:

@@ -5,7 +5,7 @@ the node's own tick times, with the requests it had accepted and, for each input
 the recorded message nearest the node's arrival, converted as the node converted it, so the replay
 decides as the node did. A recording without the trace (made by an older node) is converted at
 the bag times, its mode requests taken from the mode status, and ticked as the node ticks (see
-:mod:`overt_attention.offline`). Every tick that sends something is printed; at the end the head
+:mod:`overt_attention.runtime.offline`). Every tick that sends something is printed; at the end the head
 goals are compared with the ones the node sent during the recording (recorded on the action's goal
 topic), so a change to the core can be judged on a session recorded before it.
 
@@ -21,12 +21,12 @@ import sys
 import time
 from typing import Dict, Iterator, List, Optional, Tuple, Union
 
-from ..config import DEFAULT_CONFIG_PATH, Config, ConfigError, load_config
-from ..debug_images import render_camera
-from ..explain import overlay_for_frame
+from ..settings.config import DEFAULT_CONFIG_PATH, Config, ConfigError, load_config
+from ..explanation.debug_images import render_camera
+from ..explanation.explain import overlay_for_frame
 from ..runtime.validation import InputValidator
-from ..events import EventKind
-from ..offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals, compare_targets
+from ..explanation.events import EventKind
+from ..runtime.offline import Arrival, ModeCall, OfflineRunner, TickResult, compare_head_goals, compare_targets
 from . import conversions as conv
 from .recording import CONFIG_TOPIC, STATUS_TOPIC
 from .traced_inputs import MatchReport, has_trace, traced_ticks

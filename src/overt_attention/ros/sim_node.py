@@ -39,7 +39,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Image, JointState
 from std_msgs.msg import Float32, String
 
-from ..config import Config, ConfigError, load_config
+from ..settings.config import Config, ConfigError, load_config
 from ..sim.world import GroundTruth, SimWorld
 from ..types import BaseRotation, HeadTrajectory, JointStateSample
 from . import conversions as conv

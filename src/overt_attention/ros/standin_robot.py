@@ -24,7 +24,7 @@ import rospy
 from geometry_msgs.msg import Pose2D, Twist
 from sensor_msgs.msg import JointState
 
-from ..config import Config
+from ..settings.config import Config
 from ..sim.plants import BasePlant, HeadPlant
 from ..types import BaseRotation, HeadPose, HeadTrajectory, JointStateSample, RobotPose
 from . import conversions as conv

@@ -3,7 +3,7 @@
 Published on :data:`TICKS_TOPIC` only while someone subscribes (``overt-attention record``), so a
 node nobody records pays one connection count per tick. With the trace, ``overt-attention replay``
 steps the core at the node's own tick times with the messages the node's snapshots held, and decides
-as the node did, whatever the load on the machine moved its ticks by (see :mod:`overt_attention.offline`).
+as the node did, whatever the load on the machine moved its ticks by (see :mod:`overt_attention.runtime.offline`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from typing import Dict, Tuple
 
 import rospy
 
-from ..offline import TracedTick
+from ..runtime.offline import TracedTick
 from .messages import TickTrace
 
 TICKS_TOPIC = "/overtAttention/ticks"

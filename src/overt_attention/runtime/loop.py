@@ -25,9 +25,9 @@ import time
 import traceback
 from typing import Callable, Deque, List, Optional, Protocol, Sequence, Tuple
 
-from ..config import Config
-from ..controller import AttentionController
-from ..offline import TracedTick
+from ..settings.config import Config
+from ..control.controller import AttentionController
+from .offline import TracedTick
 from ..types import Action, BaseRotation, Percepts
 from .health import Entry, HealthMonitor, Level, summary_line
 from .inputs import InputStore

@@ -17,9 +17,9 @@ import traceback
 from dataclasses import dataclass
 from typing import Dict, Optional, Tuple
 
-from ..controller import AttentionController, SetModeResult
-from ..geometry import point_to_head_angles, world_to_base
-from ..offline import TracedTick
+from ..control.controller import AttentionController, SetModeResult
+from ..perception.geometry import point_to_head_angles, world_to_base
+from .offline import TracedTick
 from ..types import Action, BaseRotation, ModeStatus, Percepts, RobotPose
 from .throttle import Throttle, with_count
 

@@ -3,7 +3,7 @@ with a reason, and the shell keeps the last good value.
 
 The checks are on the core's types (radians, seconds, pixels), so every shell shares them; checks
 on the wire format itself (an image's ``step``, array lengths) stay in the shell. The stateless
-limits are the core's own (:mod:`overt_attention.percept_limits`, applied again at every tick);
+limits are the core's own (:mod:`overt_attention.perception.limits`, applied again at every tick);
 this adds what needs memory. Each check is cheap and bounded: nothing here keeps more than the
 previous accepted value of each input.
 
@@ -18,11 +18,11 @@ import math
 from dataclasses import dataclass
 from typing import Generic, Optional, Tuple, TypeVar
 
-from .. import percept_limits as limits_of
-from ..percept_limits import (  # noqa: F401  (the limits, named here as the shells know them)
+from ..perception import limits as limits_of
+from ..perception.limits import (  # noqa: F401  (the limits, named here as the shells know them)
     JOINT_RANGE_MARGIN_RAD, MAX_FACES, MAX_FUTURE_S, MAX_IMAGE_PIXELS, MAX_LABEL_CHARS, MIN_IMAGE_SIDE_PX,
 )
-from ..safety import PEPPER_HEAD_LIMITS, HeadLimits
+from ..control.safety import PEPPER_HEAD_LIMITS, HeadLimits
 from ..types import CameraFrame, FaceFrame, JointStateSample, RobotPose, SoundDirection
 
 T = TypeVar("T")

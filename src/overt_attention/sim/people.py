@@ -13,7 +13,7 @@ from typing import List, Tuple
 
 import numpy as np
 
-from ..geometry import wrap_angle_rad
+from ..perception.geometry import wrap_angle_rad
 from .scenario import PersonSpec, interval_contains
 
 #: Head sphere radius (m); the face quad sits on the front of it.

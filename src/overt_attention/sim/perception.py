@@ -22,7 +22,7 @@ from typing import Callable, Dict, Generic, List, Optional, Sequence, Tuple, Typ
 
 import numpy as np
 
-from ..geometry import CameraModel
+from ..perception.geometry import CameraModel
 from ..types import Face, FaceFrame, SoundDirection
 from .people import FACE_SIZE_M, PersonState, face_corners_m
 from .scenario import FaceDetectorSettings, SoundSettings
@@ -58,7 +58,7 @@ class CameraPose:
 def project_camera_points(model: CameraModel, points_cam_m: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """Pixels (N, 2) of camera-frame points (N, 3) under the pinhole ``model``; nan behind the camera.
 
-    Inverse (for the ray direction): :meth:`overt_attention.geometry.CameraModel.pixel_to_angles`.
+    Inverse (for the ray direction): :meth:`overt_attention.perception.geometry.CameraModel.pixel_to_angles`.
     Also returns the depth along the optical axis (N,) in metres.
     """
     pts = np.atleast_2d(np.asarray(points_cam_m, dtype=float))

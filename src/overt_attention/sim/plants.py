@@ -26,9 +26,9 @@ from typing import Deque, List, Optional, Tuple
 
 import numpy as np
 
-from ..geometry import wrap_angle_rad
+from ..perception.geometry import wrap_angle_rad
 from ..motion import PITCH, YAW, evaluate_quintic, quintic_coefficients
-from ..safety import PEPPER_BASE_LIMITS, PEPPER_HEAD_LIMITS, BaseLimits, HeadLimits
+from ..control.safety import PEPPER_BASE_LIMITS, PEPPER_HEAD_LIMITS, BaseLimits, HeadLimits
 from ..types import Action, BaseRotation, HeadPose, HeadTrajectory, JointStateSample, RobotPose
 
 LOGGER = logging.getLogger(__name__)

@@ -12,7 +12,7 @@ pybullet (they covered every pixel and cost most of a frame).
 Camera convention: the camera frame is REP-103 (x along the optical axis, y left, z up); the image
 is rendered with an exact pinhole projection whose focal lengths come from the horizontal and
 vertical fields of view, so that pixel (x, y) of the rendered image matches
-:class:`overt_attention.geometry.CameraModel` (``pinhole``) with the optical centre at (W/2, H/2).
+:class:`overt_attention.perception.geometry.CameraModel` (``pinhole``) with the optical centre at (W/2, H/2).
 """
 
 from __future__ import annotations

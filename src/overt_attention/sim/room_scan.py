@@ -1,11 +1,11 @@
 """Scanning coverage in the simulator's rooms: seeded rooms of objects and posters, and the trial.
 
-Why: the synthetic scenes of :mod:`overt_attention.coverage` are discs on a plain background; a room
+Why: the synthetic scenes of :mod:`overt_attention.evaluation.coverage` are discs on a plain background; a room
 has walls, a floor, shading, solids seen in perspective and pictures with structure of their own.
 :func:`generate_room` draws a room from a seed (3 to 8 objects and posters inside the scan range,
 nobody in it); :func:`room_objects` lists a scenario's objects and posters as seen from the camera;
 :func:`run_room_trial` scans the room with the real controller in :class:`~.world.SimWorld` (rendered
-camera, simulated head) and scores the fixations with :func:`~overt_attention.coverage.coverage_report`.
+camera, simulated head) and scores the fixations with :func:`~overt_attention.evaluation.coverage.coverage_report`.
 
 A fixation is where the optical axis points once the head has settled after a shift (the
 simulator's camera pose), as world yaw and pitch from the camera's start position; an object's
@@ -21,9 +21,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ..config import DEFAULT_CONFIG_PATH, load_config
-from ..controller import AttentionController
-from ..coverage import CoverageReport, SceneObject, SceneRanges, coverage_report
+from ..settings.config import DEFAULT_CONFIG_PATH, load_config
+from ..control.controller import AttentionController
+from ..evaluation.coverage import CoverageReport, SceneObject, SceneRanges, coverage_report
 from ..types import Percepts
 from .scenario import parse_scenario
 from .scenario_spec import POSTER_IMAGES, Scenario

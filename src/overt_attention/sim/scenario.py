@@ -22,7 +22,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import yaml
 
-from ..geometry import CAMERAS
+from ..perception.geometry import CAMERAS
 from ._reader import Reader as _Reader
 
 from .scenario_spec import (  # noqa: F401  (the records are part of this module's API)

@@ -1,7 +1,7 @@
 """A long run of the core in-process: people coming and going for hours of simulated time.
 
 Why: a node that runs all day must not grow with time. :class:`SoakRun` closes the
-:class:`~overt_attention.controller.AttentionController` through the simulated head and base
+:class:`~overt_attention.control.controller.AttentionController` through the simulated head and base
 (``HeadPlant``, ``BasePlant``) with a synthetic room that is cheap to step: people arrive at random,
 each with a new label, stand somewhere around the robot, sometimes look at it and speak, and leave.
 Faces are projected with the camera model at the head and base pose of the tick; images are a
@@ -23,8 +23,8 @@ from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 
-from ..controller import AttentionController
-from ..geometry import CAMERAS, CameraModel, wrap_angle_rad
+from ..control.controller import AttentionController
+from ..perception.geometry import CAMERAS, CameraModel, wrap_angle_rad
 from ..types import Action, CameraFrame, Face, FaceFrame, ModeName, Percepts, SoundDirection
 from .plants import BasePlant, HeadPlant, apply_action
 

@@ -34,7 +34,7 @@ from typing import Dict, List, Optional, Tuple, Union
 import numpy as np
 import pybullet as pb
 
-from ..geometry import CAMERAS, CameraModel, CameraSpec
+from ..perception.geometry import CAMERAS, CameraModel, CameraSpec
 from ..types import Action, BaseRotation, CameraFrame, FaceFrame, HeadPose, HeadTrajectory, JointStateSample, RobotPose, SoundDirection
 from .people import PersonMotion, PersonState
 from .perception import (

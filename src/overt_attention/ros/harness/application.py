@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import List, Optional, Tuple
 
-from ...config import CONFIG_DIR, DATA_DIR
+from ...settings.config import CONFIG_DIR, DATA_DIR
 from . import checks
 from .checks import FAILED, SKIPPED, ModeResult, Stimulus
 from .report import append_block, finish_report, start_report
@@ -163,7 +163,7 @@ class TestApplication:
         return checks.check_disabled(head, CENTRE_POSE, start + DISABLED_SETTLE_S, start + DISABLED_S)
 
     def run_location(self) -> ModeResult:
-        from ...geometry import base_to_world
+        from ...perception.geometry import base_to_world
         from ...types import RobotPose
 
         _, pose, *_ = self.recorder.snapshot()
@@ -237,8 +237,8 @@ def run(argv: Optional[List[str]] = None) -> int:
     import rospy
 
     args = parser.parse_args(rospy.myargv(argv if argv is not None else sys.argv)[1:])
-    from ...config import load_config
-    from ...geometry import CAMERAS
+    from ...settings.config import load_config
+    from ...perception.geometry import CAMERAS
     from .. import messages
 
     test_config = load_test_configuration(args.test_config)

@@ -13,7 +13,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from ...geometry import CameraSpec, axis_miss_angle_rad, world_to_base
+from ...perception.geometry import CameraSpec, axis_miss_angle_rad, world_to_base
 from ...types import HeadPose, RobotPose
 
 PASSED, FAILED, SKIPPED = "PASSED", "FAILED", "SKIPPED"

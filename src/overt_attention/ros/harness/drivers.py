@@ -116,8 +116,8 @@ def run(argv: Optional[List[str]] = None) -> int:
     from sensor_msgs.msg import Image
     from std_msgs.msg import Float32
 
-    from ...config import load_config
-    from ...geometry import CAMERAS
+    from ...settings.config import load_config
+    from ...perception.geometry import CAMERAS
     from ..messages import Status, face_detection_msg_file
 
     config = load_config(args.config) if args.config else load_config()

@@ -2,7 +2,7 @@
 
 Why: a fixed disc around the winning point leaves the rest of a large object salient, so the next
 winner lands beside the object just visited. Here the winner's proto-object
-(:func:`overt_attention.proto_objects.extract_proto_object`, on the map the winner was chosen
+(:func:`overt_attention.attention.proto_objects.extract_proto_object`, on the map the winner was chosen
 from) is remembered as a region of world directions, and the gaze aims at the region's
 salience-weighted centre rather than its brightest edge. An object first seen cut by the image
 edge is measured again on the first still image after the gaze arrives, when it is in view, so
@@ -21,7 +21,7 @@ from typing import Optional, Tuple
 import cv2
 import numpy as np
 
-from .geometry import angles_from_direction
+from ..perception.geometry import angles_from_direction
 from .memory import AttentionMemory
 from .proto_objects import ProtoObject, ProtoObjectSettings, extract_proto_object
 

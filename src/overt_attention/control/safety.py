@@ -22,7 +22,7 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .types import BaseRotation, HeadPose, HeadTrajectory, TrajectoryPoint
+from ..types import BaseRotation, HeadPose, HeadTrajectory, TrajectoryPoint
 
 LOGGER = logging.getLogger(__name__)
 

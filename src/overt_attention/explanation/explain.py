@@ -4,7 +4,7 @@
 keeps the focus of attention as a direction in the world frame, so it can be drawn in any camera
 image, whatever the head and the base did since. The shells (ROS, the replay) call
 :meth:`AttentionObserver.observe` after every tick and publish or print what it returns; rendering
-(:mod:`overt_attention.debug_images`) happens only when someone looks.
+(:mod:`overt_attention.explanation.debug_images`) happens only when someone looks.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import numpy as np
 
 from .debug_images import CameraOverlay, FaceMark, focus_in_image
 from .events import AttentionEvent, EventTracker, TargetChoice, TickRecord, Vector3, gaze_direction_world
-from .geometry import CameraModel, head_rotation
-from .types import Action, CameraFrame, FaceFrame, HeadPose, ModeName, ModeStatus, SoundDirection
+from ..perception.geometry import CameraModel, head_rotation
+from ..types import Action, CameraFrame, FaceFrame, HeadPose, ModeName, ModeStatus, SoundDirection
 
 #: A gaze target with no known distance is shown this far away (metres) on the gaze-target topic.
 DEFAULT_TARGET_DISTANCE_M = 2.0
@@ -76,7 +76,7 @@ class Observation:
 
 
 class AttentionObserver:
-    """Follows the ticks: events (see :mod:`overt_attention.events`) and the focus as a world direction."""
+    """Follows the ticks: events (see :mod:`overt_attention.explanation.events`) and the focus as a world direction."""
 
     def __init__(self, stale_after_s: Optional[Mapping[str, float]] = None) -> None:
         self._tracker = EventTracker(stale_after_s)
@@ -195,7 +195,7 @@ def overlay_for_frame(observer: AttentionObserver, frame: CameraFrame, resolver,
                       status: ModeStatus, face_image_size: Optional[Tuple[int, int]] = None) -> CameraOverlay:
     """The overlay of ``frame`` with the head pose and heading of its capture.
 
-    ``resolver`` is the controller's :class:`~overt_attention.resolve.Resolver` (camera, pose
+    ``resolver`` is the controller's :class:`~overt_attention.perception.resolve.Resolver` (camera, pose
     history); ``percepts`` the snapshot whose faces and sound are drawn. Without history at the
     capture time the latest measurement stands in.
     """

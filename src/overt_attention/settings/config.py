@@ -13,15 +13,15 @@ from dataclasses import dataclass, field as dataclass_field, fields
 from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
-from .config_keys import ALL_KEYS, CORE_KEYS, GROUPS, SETTINGS
-from .config_keys.core import HeadGoalStart
-from .config_keys.motion import MotionConfig
-from .config_keys.scanning import ScanningSettings
-from .config_keys.seeking import SeekingSettings
-from .config_keys.social import SocialSettings
-from .config_keys.spec import KeySpec, build_settings
+from .keys import ALL_KEYS, CORE_KEYS, GROUPS, SETTINGS
+from .keys.core import HeadGoalStart
+from .keys.motion import MotionConfig
+from .keys.scanning import ScanningSettings
+from .keys.seeking import SeekingSettings
+from .keys.social import SocialSettings
+from .keys.spec import KeySpec, build_settings
 
-PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+PACKAGE_ROOT = Path(__file__).resolve().parents[3]
 DATA_DIR = PACKAGE_ROOT / "data"
 CONFIG_DIR = PACKAGE_ROOT / "config"
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "overtAttentionConfiguration.ini"
@@ -95,7 +95,7 @@ class Topics:
 class Config:
     """The validated configuration (immutable), every value typed once at load.
 
-    The core keys are attributes of their own (:data:`~overt_attention.config_keys.CORE_KEYS`);
+    The core keys are attributes of their own (:data:`~overt_attention.settings.keys.CORE_KEYS`);
     each group's keys are one frozen record: ``motion``, ``social``, ``scanning``, ``seeking``.
     """
 
@@ -251,7 +251,7 @@ def shipped_configuration_text() -> str:
     lines = [
         "# overtAttention configuration: one \"key value\" pair per line; '#' starts a comment.",
         "# Every key is listed with its default; the README explains each. Generated from the key",
-        "# definitions in src/overt_attention/config_keys by tools/sync_config_docs.py.",
+        "# definitions in src/overt_attention/settings/keys by tools/sync_config_docs.py.",
     ]
     for group, specs in GROUPS:
         if not specs:

@@ -1,6 +1,6 @@
 """Core keys: the original node's keys plus the shell's rates and interfaces.
 
-Their values land in :class:`~overt_attention.config.Config` itself, except three listed here but
+Their values land in :class:`~overt_attention.settings.config.Config` itself, except three listed here but
 defined with the group that uses them: ``realignmentThreshold`` and ``baseInterface`` (motion,
 ``config.motion``) and ``socialAttentionMode`` (social, ``config.social``).
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Optional, Tuple
 
-from ..geometry import CAMERAS, PROJECTIONS
+from ...perception.geometry import CAMERAS, PROJECTIONS
 from .motion import BASE_INTERFACE_KEY, REALIGNMENT_THRESHOLD_KEY
 from .social import STRATEGY_KEY
 from .spec import KeySpec, KeyWord, boolean, choice, file_name, number, radians

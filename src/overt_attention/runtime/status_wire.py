@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Dict
 
-from .types import ModeStatus
+from ..types import ModeStatus
 
 STATUS_WIRE_VALUES: Dict[ModeStatus, int] = {
     ModeStatus.IDLE: 0,

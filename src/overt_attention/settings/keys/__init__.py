@@ -3,7 +3,7 @@
 :data:`GROUPS` is the file's sections; :data:`SETTINGS` the typed record each group's values land
 in (``Config.<name>``), each listing its keys (``KEY_SPECS``). A key listed in the core section may
 land in another group's record (``realignmentThreshold`` in motion's); the core keys that land in
-no record land in :class:`~overt_attention.config.Config` itself (:data:`CORE_KEYS`).
+no record land in :class:`~overt_attention.settings.config.Config` itself (:data:`CORE_KEYS`).
 """
 
 from __future__ import annotations

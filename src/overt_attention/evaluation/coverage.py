@@ -24,9 +24,9 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .geometry import CameraModel, direction_from_angles
-from .memory import map_rays_camera, map_rays_world
-from .types import HeadPose
+from ..perception.geometry import CameraModel, direction_from_angles
+from ..attention.memory import map_rays_camera, map_rays_world
+from ..types import HeadPose
 
 SKIN_RGB = (0.85, 0.62, 0.48)
 """Colour of a person's face in a synthetic scene (a light skin tone)."""
@@ -201,9 +201,9 @@ class FaceBox:
 
 def faces_in_view(scene: Scene, camera: CameraModel, head: HeadPose, heading_rad: float) -> List[FaceBox]:
     """Every person whose face centre is in the image, as the scene's ideal face detector sees it."""
-    from .geometry import head_rotation
-    from .geometry import angles_from_direction
-    from .memory import base_to_world_rotation
+    from ..perception.geometry import head_rotation
+    from ..perception.geometry import angles_from_direction
+    from ..attention.memory import base_to_world_rotation
 
     to_camera = (base_to_world_rotation(heading_rad) @ head_rotation(head)).T
     out = []

@@ -3,7 +3,7 @@
 Mode switching lives here and nowhere else. ``set_mode`` answers at once; the new mode takes
 effect on the next ``step``, which also pre-empts the running motion (the head goal is cancelled, a
 base turn stopped). Gaze requests go through the one motion planner here, and every head goal and
-base command passes through :class:`~overt_attention.safety.SafetyEnvelope` before it reaches the
+base command passes through :class:`~overt_attention.control.safety.SafetyEnvelope` before it reaches the
 shell.
 """
 
@@ -14,17 +14,17 @@ import math
 from dataclasses import dataclass, replace
 from typing import Dict, Optional, Tuple, Type
 
-from .config import Config
-from .geometry import CAMERAS
-from .modes.base import Mode, ModeContext, ModeRequest
-from .modes.registry import MODE_TABLE
-from .motion import GazeMotionPlanner, MotionConfig, MotionView
-from .motion_metrics import ShiftRecorder
-from .percept_limits import admissible, percept_problems
-from .resolve import Resolver
-from .runtime.throttle import Throttle, with_count
+from ..settings.config import Config
+from ..perception.geometry import CAMERAS
+from ..modes.base import Mode, ModeContext, ModeRequest
+from ..modes.registry import MODE_TABLE
+from ..motion import GazeMotionPlanner, MotionConfig, MotionView
+from ..evaluation.motion_metrics import ShiftRecorder
+from ..perception.limits import admissible, percept_problems
+from ..perception.resolve import Resolver
+from ..runtime.throttle import Throttle, with_count
 from .safety import SafetyEnvelope
-from .types import Action, Decision, ModeName, ModeStatus, Percepts
+from ..types import Action, Decision, ModeName, ModeStatus, Percepts
 
 LOGGER = logging.getLogger(__name__)
 
@@ -148,7 +148,7 @@ class AttentionController:
         """Run one control tick: switch modes if requested, resolve the percepts, step the active mode, move,
         make it safe.
 
-        A percept outside :mod:`~overt_attention.percept_limits` is left out of the tick (logged);
+        A percept outside :mod:`~overt_attention.perception.limits` is left out of the tick (logged);
         a time that is not finite is refused: nothing the caller passes makes work or memory unbounded.
         """
         if not math.isfinite(now_s):

@@ -1,7 +1,7 @@
 """What a percept may hold for the core to act on it: the stateless limits every input must keep.
 
 The core applies them itself at the entry of every tick
-(:meth:`~overt_attention.controller.AttentionController.step`), so that it is safe on its own,
+(:meth:`~overt_attention.control.controller.AttentionController.step`), so that it is safe on its own,
 whoever drives it: a value outside them could make work or memory unbounded (a measured head yaw
 of 2e5 rad, a finite number, once planned a head move of 10^5 s sampled at 50 Hz, gigabytes of
 trajectory points). A percept that breaks a limit is left out of the tick, as if it had not come.
@@ -18,8 +18,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .safety import HeadLimits
-from .types import CameraFrame, FaceFrame, JointStateSample, Percepts, RobotPose, SoundDirection
+from ..control.safety import HeadLimits
+from ..types import CameraFrame, FaceFrame, JointStateSample, Percepts, RobotPose, SoundDirection
 
 #: Measured joint angles may overshoot the commanded range a little; beyond this they are wrong.
 JOINT_RANGE_MARGIN_RAD = math.radians(5.0)

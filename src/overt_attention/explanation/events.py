@@ -25,8 +25,8 @@ from typing import Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
-from .geometry import head_rotation
-from .types import Action, BaseRotation, HeadPose, HeadTrajectory, ModeName, ModeStatus
+from ..perception.geometry import head_rotation
+from ..types import Action, BaseRotation, HeadPose, HeadTrajectory, ModeName, ModeStatus
 
 Vector3 = Tuple[float, float, float]
 #: A velocity command slower than this counts as no base motion (rad/s).

@@ -3,7 +3,7 @@
 Why here and not in a test: the coverage tests, the documentation's figures and anyone checking a
 change to scanning run the same trial, so the numbers in ``docs/saliency.md`` come from the code the
 tests run. Each camera frame is rendered from the head pose and base heading of the moment
-(:func:`overt_attention.coverage.render_scene`), so objects stay put in the world while the head
+(:func:`overt_attention.evaluation.coverage.render_scene`), so objects stay put in the world while the head
 moves; a person's face is reported by an ideal detector when its centre is in the image.
 """
 
@@ -15,12 +15,12 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
-from .config import DEFAULT_CONFIG_PATH, load_config
-from .controller import AttentionController
+from ..settings.config import DEFAULT_CONFIG_PATH, load_config
+from ..control.controller import AttentionController
 from .coverage import CoverageReport, Scene, coverage_report, faces_in_view, render_scene
-from .object_attention import ObjectAttentionSettings
-from .sim.plants import HeadPlant
-from .types import CameraFrame, Face, FaceFrame, HeadPose, Percepts, RobotPose
+from ..attention.object_attention import ObjectAttentionSettings
+from ..sim.plants import HeadPlant
+from ..types import CameraFrame, Face, FaceFrame, HeadPose, Percepts, RobotPose
 
 DEFAULT_IMAGE_SIZE_PX = (160, 120)
 DEFAULT_CAMERA_RATE_HZ = 15.0

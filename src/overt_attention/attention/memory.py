@@ -14,7 +14,7 @@ add up: the largest penalty applies, and a blocked place is blocked.
 
 A remembered place is a disc (:meth:`AttentionMemory.attend`) or a region: the directions of an
 attended proto-object, each covering a small cone (:meth:`AttentionMemory.attend_region`), which
-scanning grows as more of the object is seen (:mod:`overt_attention.object_attention`).
+scanning grows as more of the object is seen (:mod:`overt_attention.attention.object_attention`).
 
 Rendering: :meth:`AttentionMemory.render` takes the viewing rays of a saliency map (see
 :func:`map_rays_world`, which builds them from the camera model, the head pose at the image's
@@ -30,9 +30,9 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
-from .config_keys.scanning import ScanningSettings
-from .geometry import CameraModel, direction_from_angles, head_rotation
-from .types import HeadPose
+from ..settings.keys.scanning import ScanningSettings
+from ..perception.geometry import CameraModel, direction_from_angles, head_rotation
+from ..types import HeadPose
 
 LOGGER = logging.getLogger(__name__)
 

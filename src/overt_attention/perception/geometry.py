@@ -22,7 +22,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 
-from .types import HeadPose, RobotPose
+from ..types import HeadPose, RobotPose
 
 #: Height of the torso frame above the floor (Pepper's legs chain at zero pose).
 TORSO_HEIGHT_M = 0.820

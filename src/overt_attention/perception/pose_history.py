@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import List, NamedTuple, Optional, Tuple
 
 from .geometry import wrap_angle_rad as _wrap
-from .types import HeadPose, JointStateSample, RobotPose
+from ..types import HeadPose, JointStateSample, RobotPose
 
 LOGGER = logging.getLogger(__name__)
 

@@ -213,7 +213,7 @@ def render_attention(attention: np.ndarray, *, habituation: Optional[np.ndarray]
 def focus_in_image(dyaw_rad: float, dpitch_rad: float, camera) -> Optional[Tuple[float, float]]:
     """The pixel of a gaze target seen at (dyaw, dpitch) from the camera's axis, or None outside.
 
-    ``camera`` is a :class:`~overt_attention.geometry.CameraModel` at the image's resolution.
+    ``camera`` is a :class:`~overt_attention.perception.geometry.CameraModel` at the image's resolution.
     """
     x, y = camera.angles_to_pixel(dyaw_rad, dpitch_rad)
     if not (math.isfinite(x) and math.isfinite(y)) or not camera.contains(x, y):

@@ -1,7 +1,7 @@
 """What a configuration key is: its name, parser, default, accepted values and effect.
 
 Each group of keys lives in its own module of this package (``core``, ``motion``, ``social``,
-``seeking``, ``scanning``), so the keys of a mode sit next to each other; :mod:`overt_attention.config`
+``seeking``, ``scanning``), so the keys of a mode sit next to each other; :mod:`overt_attention.settings.config`
 collects every group.
 """
 
@@ -91,7 +91,7 @@ class KeySpec:
     """One configuration key: its parser, default (``None``: required), accepted values and effect.
 
     ``field`` names the typed attribute the value lands in: a field of the settings record of one
-    group (:class:`~overt_attention.config.Config` itself for the core keys), converted by
+    group (:class:`~overt_attention.settings.config.Config` itself for the core keys), converted by
     ``to_core`` from the file's units (degrees, 0 for "none") into the core's (radians, None).
     """
 

@@ -26,7 +26,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .types import JointStateSample
+from ..types import JointStateSample
 
 #: Default band for settling and "time to target" (1°).
 DEFAULT_BAND_RAD = math.radians(1.0)

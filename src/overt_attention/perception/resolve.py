@@ -34,9 +34,9 @@ from .geometry import (
     point_to_head_angles,
     wrap_angle_rad,
 )
-from .memory import base_to_world_rotation
+from ..attention.memory import base_to_world_rotation
 from .pose_history import PoseHistory
-from .types import CameraFrame, Face, FaceFrame, HeadPose, Percepts, SoundDirection
+from ..types import CameraFrame, Face, FaceFrame, HeadPose, Percepts, SoundDirection
 
 #: Typical width of a human face (the box a face detector draws), for depth from box size.
 FACE_WIDTH_M = 0.16

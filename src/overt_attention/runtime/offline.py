@@ -16,11 +16,11 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable, Dict, Iterable, Iterator, List, Optional, Tuple, Union
 
-from .config import Config
-from .controller import AttentionController
-from .events import AttentionEvent, TickRecord
-from .explain import AttentionObserver
-from .types import Action, ModeName, Percepts
+from ..settings.config import Config
+from ..control.controller import AttentionController
+from ..explanation.events import AttentionEvent, TickRecord
+from ..explanation.explain import AttentionObserver
+from ..types import Action, ModeName, Percepts
 
 #: The inputs that wake a tick at once (as in the node).
 WAKING_ROLES = ("FaceDetection", "SoundLocalization")

@@ -149,7 +149,7 @@ def extract_proto_object(
         winner_rc: (row, col) of the attended pixel (usually the map's maximum, but any pixel works:
             a non-positive winner gives the ``min_radius_deg`` disc alone).
         rays: (h, w, 3) viewing ray of every map pixel in any frame (only angles between rays are
-            used), e.g. :func:`overt_attention.memory.map_rays_camera`.
+            used), e.g. :func:`overt_attention.attention.memory.map_rays_camera`.
         settings: threshold fraction and size bounds.
 
     Returns:

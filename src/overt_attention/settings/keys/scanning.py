@@ -1,7 +1,7 @@
 """Scanning mode keys: saliency model, habituation, inhibition of return, dwell, range.
 
 Their values land in :class:`ScanningSettings` (``config.scanning``), typed once at load; the
-attention memory's part of them becomes a :class:`~overt_attention.memory.MemoryConfig`.
+attention memory's part of them becomes a :class:`~overt_attention.attention.memory.MemoryConfig`.
 ``docs/saliency.md`` explains the design behind each. The engagement radius of a visitor found
 is the shared ``engagementRadius`` (social group, ``config.social``).
 """
@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
-from ..types import HeadPose
+from ...types import HeadPose
 from .spec import KeySpec, choice, number, ordered_range, radians_each, typed_settings, whole_number, zero_is_none
 
 #: Saliency models the key accepts (``onnx`` needs a model file and is used from code only).

@@ -1,0 +1,1 @@
+"""The configuration: the file's keys (``keys``), parsed once at load into typed, frozen records (``config``)."""
