@@ -109,8 +109,11 @@ def test_replay_gives_the_same_decisions_faster_than_real_time(recording):
     print(report.describe())
     assert report.ticks > 10 * RECORD_S * 0.5 and report.unmatched == 0
     # Every input found by its header stamp or checksum, but for one the node may have received
-    # before the recorder had subscribed (at the start, in disabled mode).
-    assert report.identified + report.before_recording == report.inputs and report.before_recording <= 5
+    # before the recorder had subscribed (at the start, in disabled mode), and for one the recorder
+    # never got (a publisher's queue drops for a subscriber that falls behind on a loaded machine):
+    # rare, and the decisions below must be the node's all the same.
+    assert report.identified + report.before_recording + report.missing_total == report.inputs
+    assert report.before_recording <= 5 and report.missing_total <= max(2, report.inputs // 500)
     targets = replayed_target_changes(ticks)
     same, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=STAMP_TOLERANCE_S)
     print(f"target changes: recorded {recorded_targets}, replayed {targets}")

@@ -37,19 +37,32 @@ class MatchReport:
     identified: int = 0  # by the header stamp or the checksum the node traced
     before_recording: int = 0  # arrived at the node before the recorder received anything of its role
     unmatched: int = 0
+    #: Per role, inputs whose traced stamp or checksum no recorded message has: the recorder never
+    #: got them (a publisher drops the oldest of its queue for a subscriber that falls behind, the
+    #: recorder as well as rosbag), so the nearest stands in.
+    missing: Dict[str, int] = field(default_factory=dict)
     worst_offset_s: Dict[str, float] = field(default_factory=dict)
 
-    def matched(self, role: str, offset_s: float, identified: bool, before_recording: bool = False) -> None:
+    def matched(self, role: str, offset_s: float, identified: bool, before_recording: bool = False,
+                traced: bool = False) -> None:
+        """``traced``: the node traced the input's stamp or checksum."""
         self.inputs += 1
         self.identified += identified
         self.before_recording += before_recording and not identified
+        if traced and not identified and not before_recording:
+            self.missing[role] = self.missing.get(role, 0) + 1
         self.worst_offset_s[role] = max(self.worst_offset_s.get(role, 0.0), offset_s)
+
+    @property
+    def missing_total(self) -> int:
+        return sum(self.missing.values())
 
     def describe(self) -> str:
         offsets = ", ".join(f"{role} {offset_s * 1000:.1f}" for role, offset_s in sorted(self.worst_offset_s.items()))
         return (f"{self.ticks} traced ticks; {self.inputs} inputs matched to recorded messages "
                 f"({self.identified} by header stamp or checksum, {self.before_recording} that arrived before "
-                f"the recording began by the nearest), {self.unmatched} not found; "
+                f"the recording began by the nearest), {self.unmatched} not found, {self.missing_total} missing "
+                f"from the recording ({', '.join(f'{r} {n}' for r, n in sorted(self.missing.items())) or '-'}); "
                 f"largest arrival offsets (ms): {offsets or '-'}")
 
 
@@ -108,11 +121,12 @@ def _resolved(tick, windows, converter, cache, report: MatchReport, first_s: Dic
         if not window:
             report.unmatched += 1
             continue
-        (recorded_s, msg, _), identified = _match(window, arrived_s, tick.header_stamps_s.get(role),
-                                                  tick.checksums.get(role))
+        stamp_s, checksum = tick.header_stamps_s.get(role), tick.checksums.get(role)
+        (recorded_s, msg, _), identified = _match(window, arrived_s, stamp_s, checksum)
         # The node may hold a message it received before the recorder had subscribed.
         early = arrived_s < first_s.get(role, math.inf) + EARLY_MARGIN_S
-        report.matched(role, abs(recorded_s - arrived_s), identified, early)
+        report.matched(role, abs(recorded_s - arrived_s), identified, early,
+                       traced=stamp_s is not None or checksum is not None)
         values[role] = converter.value_at(role, msg, arrived_s)
         cache[role] = (identity, values[role])
     return tick, values
