@@ -67,12 +67,12 @@ def test_ticks_with_one_arrival_time_get_the_messages_they_traced():
 def test_an_input_the_recorder_never_got_is_reported_missing_and_the_nearest_stands_in():
     config = load_config(DEFAULT_CONFIG_PATH)
     topic = config.topics.joint_states
-    # The node got joint states stamped 1.00, 1.02 and 1.04 s; the recorder only the first and the last.
-    items = [(topic, joint_state(1.00, 0.1), 1.001), (topic, joint_state(1.04, 0.3), 1.041)]
-    traced = [tick(1.5, 1.001, 1.00), tick(1.5, 1.015, 1.02), tick(1.5, 1.041, 1.04)]
+    # The node got joint states stamped 1.00, 1.30 and 1.40 s; the recorder only the first and the last.
+    items = [(topic, joint_state(1.00, 0.1), 1.001), (topic, joint_state(1.40, 0.3), 1.401)]
+    traced = [tick(1.5, 1.001, 1.00), tick(1.5, 1.301, 1.30), tick(1.5, 1.401, 1.40)]
     items += [(TICKS_TOPIC, trace_to_msg(t), 1.5) for t in traced]
     report = MatchReport()
     found = list(traced_ticks(ListBag(items), Converter(config), report))
-    assert [round(values["JointStates"].stamp_s, 3) for _, values in found] == [1.00, 1.00, 1.04]
+    assert [round(values["JointStates"].stamp_s, 3) for _, values in found] == [1.00, 1.40, 1.40]
     assert report.inputs == 3 and report.identified == 2 and report.missing == {"JointStates": 1}
     assert "1 missing from the recording (JointStates 1)" in report.describe()
