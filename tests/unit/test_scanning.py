@@ -87,7 +87,8 @@ class Scene:
 class Rig:
     """Controller + head plant + scene, stepped at the camera rate (one new image per tick)."""
 
-    def __init__(self, items: Sequence[Item], *, heading_rad: float = 0.0, **overrides):
+    def __init__(self, items: Sequence[Item], *, heading_rad: float = 0.0, head: Optional[HeadPose] = None,
+                 **overrides):
         self.controller = AttentionController(config(**overrides), mode_table=table())
         self.scene = Scene(items, self.controller)
         self.plant = HeadPlant(initial=HeadPose(-0.2, 0.0))
@@ -99,6 +100,8 @@ class Rig:
         self.decisions = []
         self.step()  # the disabled mode's first tick
         assert self.controller.set_mode("scanning").success
+        if head is not None:  # the head where another mode (or a hand) left it
+            self.plant = HeadPlant(initial=head)
 
     @property
     def mode(self) -> ScanningMode:
@@ -169,6 +172,20 @@ def test_scan_range_is_never_left():
     targets = {rig.scene.item_at(f.yaw_world_rad, f.pitch_rad) for f in rig.mode.shifts}
     assert targets <= {3, 4, None}
     assert 3 in targets and 4 in targets
+
+
+@pytest.mark.parametrize("yaw_deg, pitch_deg", [(62.7, -10.0), (-80.0, 0.0), (0.0, 20.0), (-45.0, -38.0)])
+def test_a_head_left_outside_the_range_comes_back_into_it_and_scans(yaw_deg, pitch_deg):
+    # Another mode may leave the head where the camera sees nothing of the scan range (the harness
+    # runs scanning after social with the head at 62.7 deg of yaw).
+    rig = Rig(FIVE_PLUS, head=HeadPose(math.radians(pitch_deg), math.radians(yaw_deg)))
+    rig.run(1.5)
+    settings = rig.mode.settings
+    assert settings.contains(rig.joints.pose, math.radians(1.0)), rig.joints.pose
+    rig.run(6.0)
+    visits = [v for v in visited_items(rig) if v is not None]
+    assert len(set(visits)) >= 4  # and the scan goes on there
+    assert all(settings.contains(f.goal) for f in rig.mode.shifts)
 
 
 def _inside_custom_range(pose: HeadPose) -> bool:

@@ -306,8 +306,21 @@ class ScanningMode(Mode):
             if not self.memory.forget_oldest(frame.rays_world[frame.reachable]):
                 break
         if salience <= 0.0:
-            return Decision(status, reason="scanning: nothing salient within the scan range")
+            return self._into_range(frame.head, now_s, status)
         return self._shift(seen, frame, (row, col), salience, boxes, now_s, status)
+
+    def _into_range(self, head: HeadPose, now_s: float, status: ModeStatus) -> Decision:
+        """Nothing salient within the scan range is in view: a head left outside the range (by the
+        mode before, or by a hand) is brought to the range's nearest pose, where the range is in
+        view, instead of waiting there for ever."""
+        if self.settings.contains(head, math.radians(0.5)):
+            return Decision(status, reason="scanning: nothing salient within the scan range")
+        goal = self.settings.clamp(head)
+        self._next_shift_s = now_s + self.settings.dwell_s
+        self.state = ScanState.DWELLING
+        return Decision(status, gaze=GazeRequest(goal, allow_base=False),
+                        reason=(f"scanning: the scan range is out of view; back into it, yaw "
+                                f"{math.degrees(goal.yaw_rad):.1f} deg, pitch {math.degrees(goal.pitch_rad):.1f} deg"))
 
     def _release_returning_faces(self, boxes: List["FaceBox"], stamp_s: float) -> None:
         """A face that comes into view (not in any face message for longer than ``perceptMaxAge``)
