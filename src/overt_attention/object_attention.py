@@ -22,6 +22,7 @@ import cv2
 import numpy as np
 
 from .geometry import angles_from_direction
+from .image_regions import RegionSettings, object_extent
 from .memory import AttentionMemory
 from .proto_objects import ProtoObject, ProtoObjectSettings, extract_proto_object
 
@@ -35,10 +36,13 @@ class ObjectAttentionSettings:
         min_relative_salience: a winner weaker than this fraction of the strongest salience in
             the reachable view is "nothing new"; the oldest remembered place is then released
             (in (0, 1]; 0.25 by default, see ``docs/saliency.md``).
+        regions: how an object's uniform image regions are found
+            (:mod:`overt_attention.image_regions`); None: the proto-object alone.
     """
 
     proto: ProtoObjectSettings = field(default_factory=ProtoObjectSettings)
     min_relative_salience: float = 0.25
+    regions: Optional[RegionSettings] = field(default_factory=RegionSettings)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.min_relative_salience) and 0.0 < self.min_relative_salience <= 1.0):
@@ -150,24 +154,47 @@ def attend_object(
     *,
     label: str = "",
     ior_time_s: Optional[float] = None,
+    colours: Optional[np.ndarray] = None,
+    regions: Optional[RegionSettings] = None,
 ) -> AttendedObject:
     """Extract the winner's proto-object, remember it (unless the winner already lies in a remembered
-    place; ``ior_time_s`` its own inhibition time) and return where to aim: the salience-weighted
-    centre of the region."""
+    place; ``ior_time_s`` its own inhibition time) and return where to aim.
+
+    With ``colours`` (the image as :func:`~overt_attention.image_regions.colour_map`) and ``regions``,
+    the bounded uniform regions under the proto-object (:func:`~overt_attention.image_regions.object_extent`)
+    are the object: the aim is their centre and the memory holds them with the proto-object. Without
+    them, or when there is none, the aim is the proto-object's salience-weighted centre.
+    """
     proto = extract_proto_object(final_map, winner_rc, rays_world, settings)
-    rows, cols = np.nonzero(proto.mask)
+    extent = _extent(proto, winner_rc, rays_world, settings, colours, regions)
+    region = proto.mask if extent is None else proto.mask | extent
+    target = proto.mask if extent is None else extent
+    rows, cols = np.nonzero(target)
     w = np.maximum(np.asarray(final_map, dtype=float)[rows, cols], 0.0)
-    if w.sum() <= 0.0:
+    if extent is not None or w.sum() <= 0.0:
         w = np.ones_like(w)
     aim_rc = (float((rows * w).sum() / w.sum()), float((cols * w).sum() / w.sum()))
-    members = rays_world[proto.mask]
-    aim = (members * w[:, None]).sum(axis=0)
+    aim = (rays_world[target] * w[:, None]).sum(axis=0)
     aim = aim / np.linalg.norm(aim)
+    members = rays_world[region]
     entry_id = None
     if not memory.contains(*angles_from_direction(rays_world[winner_rc[0], winner_rc[1]])):
         entry_id = memory.attend_region(members, aim, tolerance_deg=_tolerance_deg(rays_world, settings), label=label,
                                         ior_time_s=ior_time_s)
     return AttendedObject(proto, aim_rc, aim, entry_id)
+
+
+def _extent(proto: ProtoObject, winner_rc: Tuple[int, int], rays_world: np.ndarray, settings: ProtoObjectSettings,
+            colours: Optional[np.ndarray], regions: Optional[RegionSettings]) -> Optional[np.ndarray]:
+    """The object's uniform regions under ``proto`` within ``settings.max_radius_deg`` of the winner, or None."""
+    if colours is None or regions is None:
+        return None
+    extent = object_extent(colours, proto.mask, rays_world, regions)
+    if extent is None:
+        return None
+    winner_ray = rays_world[winner_rc[0], winner_rc[1]]
+    extent &= rays_world @ winner_ray >= math.cos(math.radians(settings.max_radius_deg))
+    return extent if extent.any() else None
 
 
 def remember_seen(memory: AttentionMemory, direction: np.ndarray, rays_world: np.ndarray,
@@ -185,10 +212,13 @@ def measure_on_arrival(
     saliency: np.ndarray,
     rays_world: np.ndarray,
     settings: ProtoObjectSettings,
+    colours: Optional[np.ndarray] = None,
+    regions: Optional[RegionSettings] = None,
 ) -> bool:
     """On the first still image after a shift, add the attended object's region as it is seen now
-    (around the strongest pixel within ``min_radius_deg``, at least a map pixel, of the aim) to its
-    memory entry. False when the aim is not in this image or the entry is gone."""
+    (around the strongest pixel within ``min_radius_deg``, at least a map pixel, of the aim, with its
+    uniform regions as in :func:`attend_object`) to its memory entry. False when the aim is not in
+    this image or the entry is gone."""
     cosines = rays_world @ np.asarray(aim_world, dtype=float)
     near = cosines >= math.cos(math.radians(max(settings.min_radius_deg, map_pixel_pitch_deg(rays_world))))
     if not near.any():
@@ -196,7 +226,9 @@ def measure_on_arrival(
     candidates = np.where(near, saliency, -np.inf)
     winner = divmod(int(np.argmax(candidates)), saliency.shape[1])
     proto = extract_proto_object(saliency, winner, rays_world, settings)
-    return memory.extend_region(entry_id, rays_world[proto.mask], max_radius_deg=settings.max_radius_deg)
+    extent = _extent(proto, winner, rays_world, settings, colours, regions)
+    region = proto.mask if extent is None else proto.mask | extent
+    return memory.extend_region(entry_id, rays_world[region], max_radius_deg=settings.max_radius_deg)
 
 
 @dataclass

@@ -31,6 +31,7 @@ from typing import Deque, List, Optional, Set, Tuple
 import numpy as np
 
 from ..geometry import angles_from_direction, wrap_angle_rad
+from ..image_regions import colour_map
 from ..memory import AttentionMemory, MemoryConfig
 from ..object_attention import (
     ObjectAttentionSettings,
@@ -238,8 +239,9 @@ class ScanningMode(Mode):
         rays_world, reachable = self._frame_rays.of(model, saliency.shape, head, heading, seen.offsets_rad,
                                                     (self.settings.yaw_range_rad, self.settings.pitch_range_rad))
         self.memory.observe_frame(image.stamp_s)
+        colours = colour_map(image.frame.pixels, saliency.shape) if self.object_settings.regions is not None else None
         return ScanFrame(image.stamp_s, image.frame.width_px, image.frame.height_px, head, heading, model, moving,
-                         saliency, rays_world, reachable, image)
+                         saliency, rays_world, reachable, image, colours)
 
     def _skip(self, seen: Resolved, image: ResolvedImage) -> None:
         """A new image not analysed: it ages the memory all the same (frame-counted memory), and its
@@ -264,7 +266,8 @@ class ScanningMode(Mode):
         head_busy = frame.moving or (motion is not None and motion.active(now_s))
         if self._to_measure is not None and not head_busy and frame.stamp_s > self._to_measure[2]:
             entry_id, aim, _ = self._to_measure
-            measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto)
+            measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto,
+                               frame.colours, self.object_settings.regions)
             self._to_measure = None
         dwelling = now_s < self._next_shift_s or head_busy
         if dwelling and not fresh:
@@ -356,7 +359,8 @@ class ScanningMode(Mode):
         box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
         attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
                                  label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
-                                 ior_time_s=FACE_IOR_S if box is not None else None)
+                                 ior_time_s=FACE_IOR_S if box is not None else None,
+                                 colours=frame.colours, regions=self.object_settings.regions)
         if box is not None:
             self._faces_owed.discard(box.face.label)
             gaze = box.person.gaze

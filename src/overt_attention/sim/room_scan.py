@@ -24,6 +24,7 @@ import numpy as np
 from ..config import DEFAULT_CONFIG_PATH, load_config
 from ..controller import AttentionController
 from ..coverage import CoverageReport, SceneObject, SceneRanges, coverage_report
+from ..object_attention import ObjectAttentionSettings
 from ..types import Percepts
 from .scenario import parse_scenario
 from .scenario_spec import POSTER_IMAGES, Scenario
@@ -136,10 +137,12 @@ def _gap_deg(a: Tuple[float, float], b: Tuple[float, float]) -> float:
 
 
 def run_room_trial(scenario: Scenario, *, seed: int = 0, n_fixations: Optional[int] = None,
-                   max_seconds: float = 40.0, overrides: Optional[Dict[str, str]] = None) -> RoomTrialResult:
+                   max_seconds: float = 40.0, overrides: Optional[Dict[str, str]] = None,
+                   object_settings: Optional[ObjectAttentionSettings] = None) -> RoomTrialResult:
     """Scan ``scenario`` in the simulator until 2 N settled fixations (N: objects in the scan range).
 
-    ``overrides`` are configuration keys (as strings) applied over the shipped defaults.
+    ``overrides`` are configuration keys (as strings) applied over the shipped defaults;
+    ``object_settings`` replace the scanning mode's (for sweeps).
     """
     from .world import SimWorld
 
@@ -155,14 +158,14 @@ def run_room_trial(scenario: Scenario, *, seed: int = 0, n_fixations: Optional[i
         if not objects:
             raise ValueError(f"{scenario.name}: no object or poster inside the scan range")
         wanted = 2 * len(objects) if n_fixations is None else int(n_fixations)
-        fixations = _scan(world, controller, eye, wanted, max_seconds)
+        fixations = _scan(world, controller, eye, wanted, max_seconds, object_settings)
     finally:
         world.close()
     return RoomTrialResult(scenario.name, fixations, coverage_report(objects, fixations), objects)
 
 
-def _scan(world, controller: AttentionController, eye: np.ndarray, wanted: int,
-          max_seconds: float) -> Tuple[Tuple[float, float], ...]:
+def _scan(world, controller: AttentionController, eye: np.ndarray, wanted: int, max_seconds: float,
+          object_settings: Optional[ObjectAttentionSettings]) -> Tuple[Tuple[float, float], ...]:
     """The settled optical-axis directions after each shift, up to ``wanted`` of them."""
     image = None
     controller.step(Percepts(joints=world.joint_state(), pose=world.robot_pose()), 0.0)
@@ -179,7 +182,10 @@ def _scan(world, controller: AttentionController, eye: np.ndarray, wanted: int,
             image = frame
         decision = controller.step(Percepts(joints=world.joint_state(), pose=world.robot_pose(), image=image), now)
         world.apply_decision(decision, now)
-        shifts = getattr(controller.active_mode, "shifts", ())  # scanning from the tick after the request
+        mode = controller.active_mode
+        if object_settings is not None and hasattr(mode, "object_settings"):
+            mode.object_settings = object_settings
+        shifts = getattr(mode, "shifts", ())  # scanning from the tick after the request
         while shifts_seen < len(shifts):
             pending.append(now + SETTLE_S)
             shifts_seen += 1
