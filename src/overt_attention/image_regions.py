@@ -35,7 +35,7 @@ class RegionSettings:
         max_radius_deg: a region with a member farther than this from its centre is background.
     """
 
-    tolerance: float = 8.0
+    tolerance: float = 12.0
     max_radius_deg: float = 12.0
 
     def __post_init__(self) -> None:
