@@ -166,7 +166,7 @@ def attend_object(
     them, or when there is none, the aim is the proto-object's salience-weighted centre.
     """
     proto = extract_proto_object(final_map, winner_rc, rays_world, settings)
-    extent = _extent(proto, winner_rc, rays_world, settings, colours, regions)
+    extent = _extent(proto, rays_world, colours, regions)
     region = proto.mask if extent is None else proto.mask | extent
     target = proto.mask if extent is None else extent
     rows, cols = np.nonzero(target)
@@ -184,17 +184,12 @@ def attend_object(
     return AttendedObject(proto, aim_rc, aim, entry_id)
 
 
-def _extent(proto: ProtoObject, winner_rc: Tuple[int, int], rays_world: np.ndarray, settings: ProtoObjectSettings,
-            colours: Optional[np.ndarray], regions: Optional[RegionSettings]) -> Optional[np.ndarray]:
-    """The object's uniform regions under ``proto`` within ``settings.max_radius_deg`` of the winner, or None."""
+def _extent(proto: ProtoObject, rays_world: np.ndarray, colours: Optional[np.ndarray],
+            regions: Optional[RegionSettings]) -> Optional[np.ndarray]:
+    """The object's bounded uniform regions under ``proto`` (each bounded in size), or None."""
     if colours is None or regions is None:
         return None
-    extent = object_extent(colours, proto.mask, rays_world, regions)
-    if extent is None:
-        return None
-    winner_ray = rays_world[winner_rc[0], winner_rc[1]]
-    extent &= rays_world @ winner_ray >= math.cos(math.radians(settings.max_radius_deg))
-    return extent if extent.any() else None
+    return object_extent(colours, proto.mask, rays_world, regions)
 
 
 def remember_seen(memory: AttentionMemory, direction: np.ndarray, rays_world: np.ndarray,
@@ -226,7 +221,7 @@ def measure_on_arrival(
     candidates = np.where(near, saliency, -np.inf)
     winner = divmod(int(np.argmax(candidates)), saliency.shape[1])
     proto = extract_proto_object(saliency, winner, rays_world, settings)
-    extent = _extent(proto, winner, rays_world, settings, colours, regions)
+    extent = _extent(proto, rays_world, colours, regions)
     region = proto.mask if extent is None else proto.mask | extent
     return memory.extend_region(entry_id, rays_world[region], max_radius_deg=settings.max_radius_deg)
 
