@@ -3,7 +3,9 @@
 Why: a fixed disc around the winning point leaves the rest of a large object salient, so the next
 winner lands beside the object just visited. Here the winner's proto-object
 (:func:`overt_attention.proto_objects.extract_proto_object`, on the map the winner was chosen
-from) is remembered as a region of world directions, and the gaze aims at the region's
+from) is remembered as a region of world directions, with the bounded uniform image regions it
+lies on (:mod:`overt_attention.image_regions`: a box whose salience is its corners is one object),
+and the gaze aims at those regions' centre, or, without them, at the proto-object's
 salience-weighted centre rather than its brightest edge. An object first seen cut by the image
 edge is measured again on the first still image after the gaze arrives, when it is in view, so
 it is inhibited whole. When nothing new is left in view (the best candidate is weak beside the
@@ -156,19 +158,24 @@ def attend_object(
     ior_time_s: Optional[float] = None,
     colours: Optional[np.ndarray] = None,
     regions: Optional[RegionSettings] = None,
+    reachable: Optional[np.ndarray] = None,
 ) -> AttendedObject:
     """Extract the winner's proto-object, remember it (unless the winner already lies in a remembered
     place; ``ior_time_s`` its own inhibition time) and return where to aim.
 
     With ``colours`` (the image as :func:`~overt_attention.image_regions.colour_map`) and ``regions``,
     the bounded uniform regions under the proto-object (:func:`~overt_attention.image_regions.object_extent`)
-    are the object: the aim is their centre and the memory holds them with the proto-object. Without
-    them, or when there is none, the aim is the proto-object's salience-weighted centre.
+    are the object: the aim is the centre of their part in ``reachable`` (the pixels the scan range
+    lets the gaze go to; all when None) and the memory holds them whole with the proto-object.
+    Without them, or when there is none, the aim is the proto-object's salience-weighted centre.
     """
     proto = extract_proto_object(final_map, winner_rc, rays_world, settings)
     extent = _extent(proto, rays_world, colours, regions)
     region = proto.mask if extent is None else proto.mask | extent
-    target = proto.mask if extent is None else extent
+    if extent is not None and reachable is not None and (extent & reachable).any():
+        target = extent & reachable
+    else:
+        target = proto.mask if extent is None else extent
     rows, cols = np.nonzero(target)
     w = np.maximum(np.asarray(final_map, dtype=float)[rows, cols], 0.0)
     if extent is not None or w.sum() <= 0.0:

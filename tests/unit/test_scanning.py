@@ -182,8 +182,12 @@ def test_custom_scan_range():
     assert rig.mode.settings.pitch_range_rad == pytest.approx((math.radians(-8), 0.0))
     assert len(rig.mode.shifts) >= 5  # the scan went on inside the narrow range
     assert all(_inside_custom_range(focus.goal) for focus in rig.mode.shifts)
-    finals = [d.head.final for d in rig.decisions if d.head is not None]  # (the head starts outside the range)
-    assert len(finals) >= 5 and all(_inside_custom_range(pose) for pose in finals)
+    # The head starts outside the range. One item (yaw 3, pitch -3) lies inside it: the gaze goes to its
+    # centre and, nothing new being left in the range, looks back at it from there (the same goal, so
+    # the head need not move again); every head trajectory planned ends inside the range.
+    finals = [d.head.final for d in rig.decisions if d.head is not None]
+    assert len(finals) >= 1 and all(_inside_custom_range(pose) for pose in finals)
+    assert all(rig.scene.item_at(f.yaw_world_rad, f.pitch_rad) == 2 for f in rig.mode.shifts)
     # The same scene under the default range does leave the narrow one: the setting is what kept it in.
     default = Rig(FIVE_PLUS)
     default.run(6.0)

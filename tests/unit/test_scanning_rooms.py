@@ -9,11 +9,15 @@ test seeds: no setting was chosen on them (the default model's combination was c
 100-129 and the synthetic scenes' seeds 1000-1011, docs/saliency.md).
 
 What rooms show (docs/saliency.md): the grey spectral residual misses an object whose luminance is
-close to the wall's (a yellow box on beige plaster; covered 0.89, revisits 35 %, on objects 90 %
-on seeds 0-17). The default, spectral residual on opponent colour channels, sees it (seeds 0-17: covered 0.94, revisits 12 %, on objects 84 %).
-What is left is large boxes: their salience is at their corners (spectral residual keeps edges,
-not uniform insides), so the gaze lands on a corner, outside the object's disc (half its largest
-side) plus 1 deg, and goes to another corner later.
+close to the wall's (a yellow box on beige plaster). The default, spectral residual on opponent
+colour channels, sees it, but puts a large box's salience at its corners (spectral residual keeps
+edges, not uniform insides); the attended object's extent is therefore taken from the image too
+(``overt_attention.image_regions``: the bounded uniform colour regions under the winner's
+proto-object), and the gaze aims at their centre and inhibits them whole (tolerance chosen on room
+seeds 100-159 and synthetic seeds 1000-1011). Seeds 0-17: covered 0.986, revisits before coverage
+9.1 % (9 of 99 fixations counted), on objects 92.9 %, within the issue's bounds; one room (seed 16: a 6.7-deg box at the range's end, first seen cut by the image's edge; the
+scan goes back to places seen earlier beside it, 2.6 and 6.7 deg outside its disc, and never
+fixates it) holds 3 of the 9 revisits and the only object not covered.
 """
 
 from __future__ import annotations
@@ -73,20 +77,19 @@ def _print(trials, label):
     return s
 
 
-def test_the_default_model_covers_rooms_at_its_measured_level(trials):
-    # Measured on seeds 0-17 alone: covered 0.941 (worst room 0.75), revisits before coverage 12.2 %,
-    # on objects 84.1 % (the grey spectral residual: 0.89, 34.8 %, 90.0 %); with busy_room 0.944,
-    # 11.9 %, 83.0 % (busy_room: its three objects each visited once in the first three fixations). The issue's bounds are
-    # coverage >= 0.9, revisits <= 10 %, on objects >= 90 %: coverage is met, the other two are not
-    # (large boxes' corners, module docstring), so this guards the measured level.
+def test_the_default_model_covers_rooms_on_objects_once_before_revisiting(trials):
+    # Measured on seeds 0-17 and busy_room: covered 0.987 (worst room 0.75), revisits before coverage
+    # 8.8 %, on objects 93.2 % (seeds 0-17 alone: 0.986, 9.1 %, 92.9 %; before the extent from the
+    # image: 0.944, 11.9 %, 83.0 %). Asserted at the issue's bounds.
     s = _print(trials, "colourSpectralResidual")
     assert s["covered_mean"] >= 0.9
-    assert s["revisit_fraction"] <= 0.15
-    assert s["hit_fraction"] >= 0.80
+    assert s["revisit_fraction"] <= 0.10
+    assert s["hit_fraction"] >= 0.90
 
 
 def test_a_colour_model_covers_every_room_once_before_revisiting():
-    # Seeds 0-5 with Itti-Koch: covered 1.00 in every room, revisits 5.3 %, on objects 87.5 %.
+    # Seeds 0-5 with Itti-Koch: covered 1.00 in every room, revisits 0.0 %, on objects 95.3 % (before the
+    # extent from the image: 1.00, 5.3 %, 87.5 %).
     try:
         trials = [room_scan.run_room_trial(room_scan.generate_room(seed), seed=seed,
                                            overrides={"saliencyModel": "ittiKoch"}) for seed in ITTI_SEEDS]
@@ -95,4 +98,4 @@ def test_a_colour_model_covers_every_room_once_before_revisiting():
     s = _print(trials, "ittiKoch")
     assert s["covered_min"] >= 0.9
     assert s["revisit_fraction"] <= 0.10
-    assert s["hit_fraction"] >= 0.85
+    assert s["hit_fraction"] >= 0.90

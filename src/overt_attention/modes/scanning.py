@@ -360,7 +360,8 @@ class ScanningMode(Mode):
         attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
                                  label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
                                  ior_time_s=FACE_IOR_S if box is not None else None,
-                                 colours=frame.colours, regions=self.object_settings.regions)
+                                 colours=frame.colours, regions=self.object_settings.regions,
+                                 reachable=frame.reachable)
         if box is not None:
             self._faces_owed.discard(box.face.label)
             gaze = box.person.gaze
