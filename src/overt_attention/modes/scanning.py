@@ -239,9 +239,8 @@ class ScanningMode(Mode):
         rays_world, reachable = self._frame_rays.of(model, saliency.shape, head, heading, seen.offsets_rad,
                                                     (self.settings.yaw_range_rad, self.settings.pitch_range_rad))
         self.memory.observe_frame(image.stamp_s)
-        colours = colour_map(image.frame.pixels, saliency.shape) if self.object_settings.regions is not None else None
         return ScanFrame(image.stamp_s, image.frame.width_px, image.frame.height_px, head, heading, model, moving,
-                         saliency, rays_world, reachable, image, colours)
+                         saliency, rays_world, reachable, image)
 
     def _skip(self, seen: Resolved, image: ResolvedImage) -> None:
         """A new image not analysed: it ages the memory all the same (frame-counted memory), and its
@@ -267,7 +266,7 @@ class ScanningMode(Mode):
         if self._to_measure is not None and not head_busy and frame.stamp_s > self._to_measure[2]:
             entry_id, aim, _ = self._to_measure
             measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto,
-                               frame.colours, self.object_settings.regions)
+                               self._colours(frame), self.object_settings.regions)
             self._to_measure = None
         dwelling = now_s < self._next_shift_s or head_busy
         if dwelling and not fresh:
@@ -360,7 +359,7 @@ class ScanningMode(Mode):
         attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
                                  label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
                                  ior_time_s=FACE_IOR_S if box is not None else None,
-                                 colours=frame.colours, regions=self.object_settings.regions,
+                                 colours=self._colours(frame), regions=self.object_settings.regions,
                                  reachable=frame.reachable)
         if box is not None:
             self._faces_owed.discard(box.face.label)
@@ -380,6 +379,13 @@ class ScanningMode(Mode):
                                          direction, boxes, frame.rays_world)
         return self._record_shift(ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner),
                                   now_s, status)
+
+    def _colours(self, frame: "ScanFrame") -> Optional[np.ndarray]:
+        """The frame's image in CIELAB at the map's size, for the object's extent (None when not used);
+        made only for the images a shift is chosen or an object measured on."""
+        if self.object_settings.regions is None:
+            return None
+        return colour_map(frame.image.frame.pixels, frame.saliency.shape)
 
     @property
     def analysed_s(self) -> Optional[float]:

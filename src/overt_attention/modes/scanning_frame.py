@@ -34,8 +34,6 @@ class ScanFrame:
     rays_world: np.ndarray
     reachable: np.ndarray
     image: ResolvedImage
-    colours: Optional[np.ndarray] = None
-    """The image as CIELAB at the map's size, for the attended object's extent (None: not used)."""
 
 
 @dataclass(frozen=True)
