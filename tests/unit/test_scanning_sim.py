@@ -151,8 +151,9 @@ def test_people_are_visited_before_objects(run):
             object_shifts_with_people += bool(shift.in_view)
         for name in visits:
             people_visited.add(name)
-            if name in visited_since:
-                visited_since[name] = True
+            # A look at a face that the ground truth did not count in view when the shift was decided
+            # (coming into view, or centred just outside the range) still lands after that moment.
+            visited_since[name] = True
     # Not vacuous: both people who show their faces are visited, and objects do get turns while
     # people are in view (after the people have been seen).
     assert people_visited >= {"amara", "grace"}, people_visited
