@@ -3,7 +3,9 @@
 Why: a fixed disc around the winning point leaves the rest of a large object salient, so the next
 winner lands beside the object just visited. Here the winner's proto-object
 (:func:`overt_attention.attention.proto_objects.extract_proto_object`, on the map the winner was chosen
-from) is remembered as a region of world directions, and the gaze aims at the region's
+from) is remembered as a region of world directions, with the bounded uniform image regions it
+lies on (:mod:`overt_attention.attention.image_regions`: a box whose salience is its corners is one object),
+and the gaze aims at those regions' centre, or, without them, at the proto-object's
 salience-weighted centre rather than its brightest edge. An object first seen cut by the image
 edge is measured again on the first still image after the gaze arrives, when it is in view, so
 it is inhibited whole. When nothing new is left in view (the best candidate is weak beside the
@@ -22,6 +24,7 @@ import cv2
 import numpy as np
 
 from ..perception.geometry import angles_from_direction
+from .image_regions import RegionSettings, object_extent
 from .memory import AttentionMemory
 from .proto_objects import ProtoObject, ProtoObjectSettings, extract_proto_object
 
@@ -35,10 +38,13 @@ class ObjectAttentionSettings:
         min_relative_salience: a winner weaker than this fraction of the strongest salience in
             the reachable view is "nothing new"; the oldest remembered place is then released
             (in (0, 1]; 0.25 by default, see ``docs/saliency.md``).
+        regions: how an object's uniform image regions are found
+            (:mod:`overt_attention.attention.image_regions`); None: the proto-object alone.
     """
 
     proto: ProtoObjectSettings = field(default_factory=ProtoObjectSettings)
     min_relative_salience: float = 0.25
+    regions: Optional[RegionSettings] = field(default_factory=RegionSettings)
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.min_relative_salience) and 0.0 < self.min_relative_salience <= 1.0):
@@ -150,24 +156,47 @@ def attend_object(
     *,
     label: str = "",
     ior_time_s: Optional[float] = None,
+    colours: Optional[np.ndarray] = None,
+    regions: Optional[RegionSettings] = None,
+    reachable: Optional[np.ndarray] = None,
 ) -> AttendedObject:
     """Extract the winner's proto-object, remember it (unless the winner already lies in a remembered
-    place; ``ior_time_s`` its own inhibition time) and return where to aim: the salience-weighted
-    centre of the region."""
+    place; ``ior_time_s`` its own inhibition time) and return where to aim.
+
+    With ``colours`` (the image as :func:`~overt_attention.attention.image_regions.colour_map`) and ``regions``,
+    the bounded uniform regions under the proto-object (:func:`~overt_attention.attention.image_regions.object_extent`)
+    are the object: the aim is the centre of their part in ``reachable`` (the pixels the scan range
+    lets the gaze go to; all when None) and the memory holds them whole with the proto-object.
+    Without them, or when there is none, the aim is the proto-object's salience-weighted centre.
+    """
     proto = extract_proto_object(final_map, winner_rc, rays_world, settings)
-    rows, cols = np.nonzero(proto.mask)
+    extent = _extent(proto, rays_world, colours, regions)
+    region = proto.mask if extent is None else proto.mask | extent
+    if extent is not None and reachable is not None and (extent & reachable).any():
+        target = extent & reachable
+    else:
+        target = proto.mask if extent is None else extent
+    rows, cols = np.nonzero(target)
     w = np.maximum(np.asarray(final_map, dtype=float)[rows, cols], 0.0)
-    if w.sum() <= 0.0:
+    if extent is not None or w.sum() <= 0.0:
         w = np.ones_like(w)
     aim_rc = (float((rows * w).sum() / w.sum()), float((cols * w).sum() / w.sum()))
-    members = rays_world[proto.mask]
-    aim = (members * w[:, None]).sum(axis=0)
+    aim = (rays_world[target] * w[:, None]).sum(axis=0)
     aim = aim / np.linalg.norm(aim)
+    members = rays_world[region]
     entry_id = None
     if not memory.contains(*angles_from_direction(rays_world[winner_rc[0], winner_rc[1]])):
         entry_id = memory.attend_region(members, aim, tolerance_deg=_tolerance_deg(rays_world, settings), label=label,
                                         ior_time_s=ior_time_s)
     return AttendedObject(proto, aim_rc, aim, entry_id)
+
+
+def _extent(proto: ProtoObject, rays_world: np.ndarray, colours: Optional[np.ndarray],
+            regions: Optional[RegionSettings]) -> Optional[np.ndarray]:
+    """The object's bounded uniform regions under ``proto`` (each bounded in size), or None."""
+    if colours is None or regions is None:
+        return None
+    return object_extent(colours, proto.mask, rays_world, regions)
 
 
 def remember_seen(memory: AttentionMemory, direction: np.ndarray, rays_world: np.ndarray,
@@ -185,10 +214,13 @@ def measure_on_arrival(
     saliency: np.ndarray,
     rays_world: np.ndarray,
     settings: ProtoObjectSettings,
+    colours: Optional[np.ndarray] = None,
+    regions: Optional[RegionSettings] = None,
 ) -> bool:
     """On the first still image after a shift, add the attended object's region as it is seen now
-    (around the strongest pixel within ``min_radius_deg``, at least a map pixel, of the aim) to its
-    memory entry. False when the aim is not in this image or the entry is gone."""
+    (around the strongest pixel within ``min_radius_deg``, at least a map pixel, of the aim, with its
+    uniform regions as in :func:`attend_object`) to its memory entry. False when the aim is not in
+    this image or the entry is gone."""
     cosines = rays_world @ np.asarray(aim_world, dtype=float)
     near = cosines >= math.cos(math.radians(max(settings.min_radius_deg, map_pixel_pitch_deg(rays_world))))
     if not near.any():
@@ -196,7 +228,9 @@ def measure_on_arrival(
     candidates = np.where(near, saliency, -np.inf)
     winner = divmod(int(np.argmax(candidates)), saliency.shape[1])
     proto = extract_proto_object(saliency, winner, rays_world, settings)
-    return memory.extend_region(entry_id, rays_world[proto.mask], max_radius_deg=settings.max_radius_deg)
+    extent = _extent(proto, rays_world, colours, regions)
+    region = proto.mask if extent is None else proto.mask | extent
+    return memory.extend_region(entry_id, rays_world[region], max_radius_deg=settings.max_radius_deg)
 
 
 @dataclass

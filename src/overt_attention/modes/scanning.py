@@ -31,6 +31,7 @@ from typing import Deque, List, Optional, Set, Tuple
 import numpy as np
 
 from ..perception.geometry import angles_from_direction, wrap_angle_rad
+from ..attention.image_regions import colour_map
 from ..attention.memory import AttentionMemory, MemoryConfig
 from ..attention.object_attention import (
     ObjectAttentionSettings,
@@ -264,7 +265,8 @@ class ScanningMode(Mode):
         head_busy = frame.moving or (motion is not None and motion.active(now_s))
         if self._to_measure is not None and not head_busy and frame.stamp_s > self._to_measure[2]:
             entry_id, aim, _ = self._to_measure
-            measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto)
+            measure_on_arrival(self.memory, entry_id, aim, boosted, frame.rays_world, self.object_settings.proto,
+                               self._colours(frame), self.object_settings.regions)
             self._to_measure = None
         dwelling = now_s < self._next_shift_s or head_busy
         if dwelling and not fresh:
@@ -369,7 +371,9 @@ class ScanningMode(Mode):
         box = next((b for b in boxes if b.rows[0] <= row < b.rows[1] and b.cols[0] <= col < b.cols[1]), None)
         attended = attend_object(self.memory, self.last_map, winner, frame.rays_world, self.object_settings.proto,
                                  label=f"face {box.face.label}" if box is not None else f"map ({row}, {col})",
-                                 ior_time_s=FACE_IOR_S if box is not None else None)
+                                 ior_time_s=FACE_IOR_S if box is not None else None,
+                                 colours=self._colours(frame), regions=self.object_settings.regions,
+                                 reachable=frame.reachable)
         if box is not None:
             self._faces_owed.discard(box.face.label)
             gaze = box.person.gaze
@@ -388,6 +392,13 @@ class ScanningMode(Mode):
                                          direction, boxes, frame.rays_world)
         return self._record_shift(ScanFocus(frame.stamp_s, now_s, label, yaw_world, pitch, goal, salience, winner),
                                   now_s, status)
+
+    def _colours(self, frame: "ScanFrame") -> Optional[np.ndarray]:
+        """The frame's image in CIELAB at the map's size, for the object's extent (None when not used);
+        made only for the images a shift is chosen or an object measured on."""
+        if self.object_settings.regions is None:
+            return None
+        return colour_map(frame.image.frame.pixels, frame.saliency.shape)
 
     @property
     def analysed_s(self) -> Optional[float]:
