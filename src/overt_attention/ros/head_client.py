@@ -6,6 +6,10 @@ sent when it appears; a goal that ends ABORTED, REJECTED or LOST (the server van
 ran) asks the loop for a retry, which re-plans from the measured joints (the planner forgets the
 failed motion) after a delay that doubles with each failure in a row (0.25 s up to 8 s); until
 then no goal is sent (a newer one waits). A goal that succeeds ends the series.
+
+The client does not subscribe to the action's feedback: nothing reads it (a goal's end comes with
+its status and result), and a trajectory controller publishes it at its own rate (50 Hz) for as
+long as a goal runs, which cost the node about a point of a core to receive and deserialise.
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ class HeadGoals:
     def __init__(self, action: str) -> None:
         self.action = action
         self.client = actionlib.SimpleActionClient(action, FollowJointTrajectoryAction)
+        # actionlib's goal state machine reads the status and result only; feedback goes to a
+        # feedback_cb, which is never given.
+        self.client.action_client.feedback_sub.unregister()
         self._lock = threading.Lock()
         self._pending = None
         self._pending_kept = False
