@@ -158,10 +158,23 @@ class TrajectoryPoint(NamedTuple):
 
 @dataclass(frozen=True)
 class HeadTrajectory:
-    """A head goal: points sampled from a planned motion, to start at ``start_s``."""
+    """A head goal: points sampled from a planned motion, to start at ``start_s``.
+
+    ``quintic_knots``: the indices of the points from which a controller that joins consecutive
+    points by the quintic of their positions, velocities and accelerations reproduces every point
+    (the motion layer sets it where its motion is one quintic: a shift without a base turn that
+    the envelope leaves as it is); empty when it needs them all.
+    """
 
     start_s: float
     points: Tuple[TrajectoryPoint, ...]
+    quintic_knots: Tuple[int, ...] = ()
+
+    def knot_points(self) -> Tuple[TrajectoryPoint, ...]:
+        """The points a quintic-interpolating controller needs: those of :attr:`quintic_knots`, else all."""
+        if not self.quintic_knots:
+            return self.points
+        return tuple(self.points[i] for i in self.quintic_knots)
 
     @property
     def duration_s(self) -> float:

@@ -196,6 +196,21 @@ def test_trajectory_goal_stamp_order_and_inverse():
         conv.trajectory_from_goal_msg(goal, 0.0)
 
 
+def test_a_goal_of_one_quintic_carries_its_two_knots():
+    from overt_attention.motion import MinJerkTrajectory, sample_head_trajectory
+
+    shift = sample_head_trajectory(MinJerkTrajectory.plan([-0.2, 0.0], [0.0, 0.5], [0.0, 0.0], [-0.1, 0.4], 0.42,
+                                                          start_s=3.0), start_s=3.0)
+    goal = conv.trajectory_goal_to_msg(shift)
+    assert len(shift.points) == 22 and len(goal.trajectory.points) == 2
+    back = conv.trajectory_from_goal_msg(goal, 3.0).points
+    assert [tuple(p)[1:] for p in back] == [tuple(p)[1:] for p in (shift.points[0], shift.points[-1])]
+    assert [p.time_from_start_s for p in back] == pytest.approx([0.0, shift.duration_s], abs=1e-9)
+    # Without knots (a base turn, a clamped stretch) every point goes out.
+    every = HeadTrajectory(shift.start_s, shift.points)
+    assert len(conv.trajectory_goal_to_msg(every).trajectory.points) == 22
+
+
 @pytest.mark.parametrize("command, z", [
     (BaseRotation(stop=True), 0.0), (BaseRotation(angle_rad=0.5), 0.5), (BaseRotation(angular_vel_rad_s=-0.3), -0.3),
 ])

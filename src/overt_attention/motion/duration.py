@@ -75,6 +75,8 @@ class _Motion:
 
     start_s: float
     end_s: float
+    #: True when the motion is one quintic from ``start_s`` to ``end_s`` (no base turn in it).
+    one_quintic: bool = False
 
     def at(self, t_s: ArrayLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover - protocol
         raise NotImplementedError
@@ -110,16 +112,21 @@ def sample_head_trajectory(
 
     Points are evenly spaced, at most ``1 / rate_hz`` apart, the first at ``start_s`` (the state
     the head is in) and the last at the end (at rest), each with positions, velocities and
-    accelerations so the joint controller interpolates quintically between them.
+    accelerations so the joint controller interpolates quintically between them. When the
+    sampled stretch is one quintic and the envelope clamps none of it, the first and last point
+    reproduce it exactly under quintic interpolation: they are the trajectory's ``quintic_knots``.
     """
     end = motion.end_s if end_s is None else end_s
     duration = max(end - start_s, 0.0)
     count = max(1, int(math.ceil(duration * rate_hz - 1e-9)))
     times = np.linspace(0.0, duration, count + 1)
-    q, qd, qdd = clamp_head_states(*motion.at(start_s + times), limits)
+    planned = motion.at(start_s + times)
+    q, qd, qdd = clamp_head_states(*planned, limits)
     columns = (times, q[:, PITCH], q[:, YAW], qd[:, PITCH], qd[:, YAW], qdd[:, PITCH], qdd[:, YAW])
     points = tuple(TrajectoryPoint(*row) for row in zip(*(column.tolist() for column in columns)))
-    return HeadTrajectory(start_s=float(start_s), points=points)
+    one_quintic = (motion.one_quintic and motion.start_s <= start_s and end <= motion.end_s and duration > 0.0
+                   and np.array_equal(q, planned[0]))
+    return HeadTrajectory(start_s=float(start_s), points=points, quintic_knots=(0, count) if one_quintic else ())
 
 
 def plan_head_move(

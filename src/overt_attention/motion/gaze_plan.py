@@ -41,6 +41,7 @@ class GazePlan(_Motion):
         self.start_s = gaze.start_s
         self._phi0 = base.heading_at(gaze.start_s)[0] if base is not None else 0.0
         self.end_s = max(gaze.end_s, base.end_s) if base is not None else gaze.end_s
+        self.one_quintic = base is None
 
     def at(self, t_s: ArrayLike):
         t = np.atleast_1d(np.asarray(t_s, dtype=float))

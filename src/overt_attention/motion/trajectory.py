@@ -123,6 +123,9 @@ class MinJerkTrajectory:
     state is returned, after the end the goal at rest.
     """
 
+    #: One quintic from ``start_s`` to ``end_s`` (what :func:`~.duration.sample_head_trajectory` asks).
+    one_quintic = True
+
     def __init__(self, coefficients: np.ndarray, duration_s: float, *, start_s: float = 0.0, scalar: bool = False):
         self._c = np.asarray(coefficients, dtype=float)
         self.duration_s = float(duration_s)

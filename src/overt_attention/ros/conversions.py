@@ -241,13 +241,18 @@ def trajectory_goal_to_msg(trajectory: HeadTrajectory, *, stamped: bool = True) 
     A trajectory controller starts a goal at its stamp, taking up a stamp in the past from where
     the running goal is then, so a goal that took a few milliseconds to arrive still joins the
     motion it replaces without a step. ``stamped=False`` sends stamp zero: "start on arrival".
+
+    The controller joins consecutive points by the quintic of their positions, velocities and
+    accelerations, so only the trajectory's :meth:`~overt_attention.types.HeadTrajectory.knot_points`
+    are sent: for a shift that is one quintic its first and last point, which reproduce the
+    other 20 exactly, and every point otherwise.
     """
     goal = FollowJointTrajectoryGoal()
     goal.trajectory = JointTrajectory()
     if stamped and trajectory.start_s > 0.0:
         goal.trajectory.header.stamp = rospy.Time.from_sec(trajectory.start_s)
     goal.trajectory.joint_names = list(HEAD_JOINT_NAMES)
-    for point in trajectory.points:
+    for point in trajectory.knot_points():
         msg_point = JointTrajectoryPoint()
         msg_point.positions = [point.pitch_rad, point.yaw_rad]
         msg_point.velocities = [point.pitch_vel_rad_s, point.yaw_vel_rad_s]
