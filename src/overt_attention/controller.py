@@ -244,3 +244,11 @@ class AttentionController:
     def idle(self) -> bool:
         """True when nothing will happen until a request or an input changes (no motion under way)."""
         return self._pending is None and self._active.idle and not self.planner.active(self._now_s)
+
+    @property
+    def quiet_rate_hz(self) -> Optional[float]:
+        """How often a timer tick with none of the mode's inputs new must step (the mode's
+        ``quiet_rate_hz``); ``None`` (every tick) while a request is pending or the base is busy."""
+        if self._pending is not None or self.planner.base_busy(self._now_s):
+            return None
+        return self._active.quiet_rate_hz

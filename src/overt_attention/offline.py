@@ -1,7 +1,8 @@
 """Running the core offline on recorded inputs, faster than real time, with the node's tick policy.
 
 The node ticks on a fixed-rate timer and, at once, when a face or a sound message arrives; when the
-active mode has nothing to do the timer ticks run at the idle rate only. :class:`OfflineRunner`
+active mode has nothing to do the timer ticks run at the idle rate only, and while it waits for its
+inputs with none new, at its quiet rate (:func:`timer_tick_steps`). :class:`OfflineRunner`
 does the same on the recording's clock, with no clock of its own and no waiting, so a recording
 replays in a fraction of its length and twice the same recording gives the same decisions.
 
@@ -31,6 +32,24 @@ SNAPSHOT_FIELDS = {"JointStates": "joints", "FaceDetection": "faces", "SoundLoca
 #: and ticks woken by a face or sound message come at most once per ``MIN_WOKEN_INTERVAL_S``.
 IDLE_RATE_HZ = 5.0
 MIN_WOKEN_INTERVAL_S = 0.01
+
+
+def timer_tick_steps(controller: AttentionController, since_step_s: float, new_image: bool) -> bool:
+    """Whether a timer tick steps the core (the shells' loop and :class:`OfflineRunner` alike).
+
+    With nothing to do (``controller.idle``) at ``IDLE_RATE_HZ``; while the active mode waits for
+    its inputs (``controller.quiet_rate_hz``) and none came since its last step (faces and voices
+    wake a tick of their own; ``new_image``: a camera image arrived, which counts for a mode that
+    reads images), at that rate; otherwise at every tick. ``since_step_s``: time since the last step.
+    """
+    if controller.idle:
+        return since_step_s >= 1.0 / IDLE_RATE_HZ
+    quiet_hz = controller.quiet_rate_hz
+    if quiet_hz is None or (new_image and controller.active_mode.reads_images):
+        return True
+    return since_step_s >= 1.0 / quiet_hz
+
+
 #: As in the shells' inputs (``runtime/inputs.py``): an input older than this is left out of a snapshot.
 MAX_INPUT_AGE_S = {"JointStates": 1.0, "FaceDetection": 2.0, "SoundLocalization": 2.0, "RobotPose": 1.0,
                    "Camera": 2.0}
@@ -120,6 +139,7 @@ class OfflineRunner:
         self._next_timer_s: Optional[float] = None
         self._woken_at_s: Optional[float] = None
         self._last_step_s = -math.inf
+        self._new_image = False  # a camera image stored since the last step
 
     def run(self, items: Iterable[Union[Arrival, ModeCall]]) -> Iterator[TickResult]:
         """All ticks up to the last item's time (items must come in time order)."""
@@ -130,6 +150,7 @@ class OfflineRunner:
                 continue
             if item.value is not None:
                 self._latest[item.role] = (item.stamp_s, item.value)
+                self._new_image = self._new_image or item.role == "Camera"
             if self._on_arrival is not None:
                 self._on_arrival(self, item)
             if item.role in WAKING_ROLES and self._woken_at_s is None:
@@ -147,11 +168,12 @@ class OfflineRunner:
             elif self._next_timer_s <= stamp_s:
                 now_s = self._next_timer_s
                 self._next_timer_s += self.period_s
-                if self.controller.idle and now_s - self._last_step_s < 1.0 / IDLE_RATE_HZ:
+                if not timer_tick_steps(self.controller, now_s - self._last_step_s, self._new_image):
                     continue
             else:
                 return
             self._last_step_s = now_s
+            self._new_image = False
             yield self._tick(now_s)
 
     def snapshot(self, now_s: float = math.inf) -> Percepts:

@@ -67,6 +67,11 @@ class Mode(abc.ABC):
     reads_images: bool = False
     #: Whether the mode reads face messages (whose pixels may refer to the camera images' size).
     reads_faces: bool = False
+    #: How often a timer tick steps the mode while none of its inputs has arrived since its last
+    #: step (Hz; faces and voices wake a tick of their own, images count for a mode that reads
+    #: them); ``None``: every tick. What no input triggers (a timeout, the end of a dwell) is then
+    #: decided within one period of this rate.
+    quiet_rate_hz: Optional[float] = None
 
     def __init__(self, context: ModeContext) -> None:
         self.context = context

@@ -122,6 +122,9 @@ class ScanningMode(Mode):
 
     reads_images = True
     reads_faces = True
+    #: Each new image steps the mode (30 Hz), each face message too; between them nothing changes
+    #: but the clock, which only the end of a wait needs.
+    quiet_rate_hz = 10.0
 
     name = ModeName.SCANNING
     initial_status = ModeStatus.WORKING

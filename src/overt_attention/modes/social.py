@@ -67,6 +67,9 @@ class SocialState(str, enum.Enum):
 class SocialMode(SocialExplanation, Mode):
     """Faces and voices, the saliency and random strategies, engagement and optional gaze aversion."""
     reads_faces = True
+    #: Between face and voice messages only the mode's timeouts (fixation, aversion, the neutral
+    #: pose, a lost person) need the clock: a tenth of a second is enough for them.
+    quiet_rate_hz = 10.0
 
     name = ModeName.SOCIAL
     #: Following a person retargets once the target moved 1 deg (the motion layer's default is 2).

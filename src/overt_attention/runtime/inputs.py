@@ -59,6 +59,7 @@ class InputStore:
         self.traced: Callable[[], bool] = lambda: False
         self._throttle = Throttle(WARNING_PERIOD_S)
         self.refused_total = 0
+        self._stored: Dict[str, int] = {}
 
     def accept(self, role: str, convert: Callable[[float], object],
                check: Callable[[object, float], Checked], header_stamp_s: float = 0.0,
@@ -88,7 +89,12 @@ class InputStore:
         with self._lock:
             self._latest[role] = (arrived_wall, checked.value)
             self._arrivals_s[role] = (arrived_s, header_stamp_s, identity)
+            self._stored[role] = self._stored.get(role, 0) + 1
         return True
+
+    def stored_count(self, role: str) -> int:
+        """How many values of ``role`` were stored so far (the loop tells a new image by it)."""
+        return self._stored.get(role, 0)
 
     def _refuse(self, role: str, problem: str, now_wall: float) -> None:
         self.refused_total += 1

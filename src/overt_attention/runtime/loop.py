@@ -4,7 +4,9 @@ Both are plain threads of our own (a rospy timer ends on any exception in its ca
 waits on the wall clock, runs one iteration at a time and catches whatever an iteration raises
 (logged with a count, throttled); the shell's main thread restarts a thread that has ended anyway.
 The control loop ticks at the configured rate and at once when a face or voice arrives: a
-snapshot of the stored inputs, one supervised controller step, the decision acted on. The
+snapshot of the stored inputs, one supervised controller step, the decision acted on. A timer
+tick steps the core only when it has something to do: at the idle rate while the mode has
+nothing to do, at the mode's quiet rate while none of its inputs is new (``offline.timer_tick_steps``). The
 reporter sends the status at its rate, the health report at 1 Hz and the heartbeat, and is the
 watchdog: a loop with no tick for a while is reported as stalled and the robot made safe; a loop
 that ticks again is reported running again; one stalled for ``STALL_EXIT_S`` (a tick blocked for
@@ -27,15 +29,15 @@ from typing import Callable, Deque, List, Optional, Protocol, Sequence, Tuple
 
 from ..config import Config
 from ..controller import AttentionController
-from ..offline import TracedTick
+# A timer tick steps the core at every tick, at IDLE_RATE_HZ while the mode has nothing to do, or
+# at the mode's quiet rate while none of its inputs is new: one policy for the shells and replays.
+from ..offline import IDLE_RATE_HZ, TracedTick, timer_tick_steps  # noqa: F401  (IDLE_RATE_HZ: re-exported)
 from ..types import Action, BaseRotation, Percepts
 from .health import Entry, HealthMonitor, Level, summary_line
 from .inputs import InputStore
 from .supervisor import TickSupervisor
 from .throttle import Throttle, with_count
 
-#: When the active mode has nothing to do, the controller is stepped at this rate only.
-IDLE_RATE_HZ = 5.0
 #: Ticks woken by face or sound messages come at most this often (a burst at 1 kHz is not 1,000 ticks).
 MIN_WOKEN_INTERVAL_S = 0.01
 WAIT_LOG_PERIOD_S = 5.0
@@ -175,6 +177,7 @@ class ControlLoop:
         self._last_tick_wall = -1e9
         self._last_woken_wall = -1e9
         self._last_step_wall = -1e9
+        self._images_at_step = -1  # the camera images stored when the core last stepped
         self._last_now_s: Optional[float] = None
         self._last_wait_log_wall = -1e9
 
@@ -203,10 +206,13 @@ class ControlLoop:
         with shell.lock:
             controller = shell.controller
             retry = shell.retry_due(now)
-            if not woken and not retry and controller.idle and start - self._last_step_wall < 1.0 / IDLE_RATE_HZ:
+            images = shell.inputs.stored_count("Camera")  # before the snapshot: a later one is new
+            if not (woken or retry or timer_tick_steps(controller, start - self._last_step_wall,
+                                                       images != self._images_at_step)):
                 shell.health.tick_done(time.monotonic(), time.monotonic() - start)
                 return
             self._last_step_wall = start
+            self._images_at_step = images
             if retry:
                 controller.planner.resync_head(now)  # the next gaze is planned from the measured joints
             snapshot, arrivals = shell.inputs.traced_snapshot()
