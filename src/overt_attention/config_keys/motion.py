@@ -56,7 +56,8 @@ KEYS: Tuple[KeySpec, ...] = (
     KeySpec("gazePeakSpeedFraction", "speed_fraction", number(0.0, 1.0, low_open=True), "0.5", "(0, 1]",
             "peak head joint speed as a fraction of the joint limits; long shifts are slowed to respect it"),
     KeySpec("gazeTrajectoryRate", "sample_rate_hz", number(20.0, 1000.0, unit="Hz"), "50", "[20, 1000] Hz",
-            "points per second of the head trajectories sent (each with velocity and acceleration)"),
+            "points per second of the planned head trajectories (each with velocity and acceleration); "
+            "a ROS goal leaves out those its quintic interpolation reproduces"),
     KeySpec("gazeDeadZone", "dead_zone_deg", number(0.0, 20.0, unit="degrees"), "2", "[0, 20] degrees",
             "a target closer than this to where the head is already going sends nothing (location mode uses 0.25)"),
     KeySpec("oscillationWindow", "oscillation_window_s", number(0.0, 60.0, low_open=True, unit="s"), "2", "(0, 60] s",
