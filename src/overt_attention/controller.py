@@ -248,7 +248,8 @@ class AttentionController:
     @property
     def quiet_rate_hz(self) -> Optional[float]:
         """How often a timer tick with none of the mode's inputs new must step (the mode's
-        ``quiet_rate_hz``); ``None`` (every tick) while a request is pending or the base is busy."""
-        if self._pending is not None or self.planner.base_busy(self._now_s):
+        ``quiet_rate_hz``); ``None`` (every tick) while a request is pending or the base is owed a
+        command (a velocity stream, a stop)."""
+        if self._pending is not None or self.planner.base_commands_owed():
             return None
         return self._active.quiet_rate_hz

@@ -95,3 +95,22 @@ def test_a_pending_request_or_a_busy_base_steps_every_tick():
     assert controller.quiet_rate_hz == 10.0
     controller.planner.stop_base(0.04)  # a stop is owed to the base
     assert controller.quiet_rate_hz is None
+    assert controller.step(OfflineRunner(CONFIG).snapshot(), 0.06).base.stop
+    assert controller.quiet_rate_hz == 10.0  # sent
+
+
+@pytest.mark.parametrize("interface, quiet_during_turn", [("moveto", True), ("velocity", False)])
+def test_a_base_turn_needs_every_tick_only_to_stream_its_rate(interface, quiet_during_turn):
+    from overt_attention.controller import AttentionController
+    from overt_attention.types import HeadPose, Percepts
+
+    config = load_config(DEFAULT_CONFIG_PATH, {"baseInterface": interface})
+    controller = AttentionController(config)
+    percepts = Percepts(joints=JointStateSample(0.0, -0.2, 0.0), pose=RobotPose(0.0, 0.0, 0.0, 0.0))
+    controller.step(percepts, 0.0)
+    assert controller.set_mode("social").success
+    controller.step(percepts, 0.02)
+    controller.planner.retarget(HeadPose(-0.2, 2.5), 0.04)  # behind the robot: the base turns
+    first = controller.planner.base_command(0.04)
+    assert first is not None and not first.stop and controller.planner.base_active(0.5)
+    assert (controller.quiet_rate_hz == 10.0) is quiet_during_turn

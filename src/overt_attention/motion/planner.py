@@ -183,6 +183,11 @@ class GazeMotionPlanner:
         """True while a base turn runs or its final stop is still to be sent."""
         return self._base_state is BaseState.STOP_OWED or self.base_active(now_s) or self._stream_owes_stop()
 
+    def base_commands_owed(self) -> bool:
+        """True while the next tick owes the base a command: a planned turn's first one, a stop, or
+        (``velocity``) the stream's next rate. A ``moveto`` turn under way owes nothing more."""
+        return self._base_state in (BaseState.PLANNED, BaseState.STOP_OWED) or self._stream_owes_stop()
+
     def _stream_owes_stop(self) -> bool:
         """A velocity stream was sent: its stop is owed even after the planned end."""
         return self._base_state is BaseState.SENT and self.config.base_interface == "velocity"
