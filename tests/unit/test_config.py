@@ -257,14 +257,15 @@ def test_records_are_frozen():
 
 
 def test_keyword_keys_arrive_as_enums_that_read_as_their_words():
-    from overt_attention.settings.keys.core import HeadGoalStart
+    from overt_attention.settings.keys.core import HeadGoalPoints, HeadGoalStart
     from overt_attention.settings.keys.motion import BaseInterface, BaseProfile
 
     config = load_config(DEFAULT_CONFIG_PATH, {"baseInterface": "velocity", "baseVelocityProfile": "trapezoid",
-                                               "headGoalStart": "arrival"})
+                                               "headGoalStart": "arrival", "headGoalPoints": "all"})
     assert config.motion.base_interface is BaseInterface.VELOCITY
     assert config.motion.base_velocity_profile is BaseProfile.TRAPEZOID
     assert config.head_goal_start is HeadGoalStart.ARRIVAL
+    assert config.head_goal_points is HeadGoalPoints.ALL and load_config(DEFAULT_CONFIG_PATH).head_goal_points == "knots"
     # Equal to the word, and written as the word (logs, the start-up description, JSON).
     assert config.motion.base_interface == "velocity" and f"{config.motion.base_interface}" == "velocity"
     assert str(config.head_goal_start) == "arrival" and "%s" % config.motion.base_velocity_profile == "trapezoid"

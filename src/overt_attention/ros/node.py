@@ -76,7 +76,7 @@ class OvertAttentionNode:
         self.exit_request: Optional[tuple] = None
         self._status_lock = threading.Lock()
         self._last_published: Optional[tuple] = None
-        self._stamp_goals = config.head_goal_start == "planned"
+        self._goal_options = {"stamped": config.head_goal_start == "planned", "knots_only": config.head_goal_points == "knots"}
         self.stopping = False
         self.base_moving_since_wall: Optional[float] = None
         self.base_last_command_wall = 0.0
@@ -222,7 +222,7 @@ class OvertAttentionNode:
             if decision.cancel_head and decision.head is None:
                 self.head.cancel()
             if decision.head is not None:
-                self.head.plan(conv.trajectory_goal_to_msg(decision.head, stamped=self._stamp_goals))
+                self.head.plan(conv.trajectory_goal_to_msg(decision.head, **self._goal_options))
             if decision.base is not None:
                 self.publish_base(decision.base)
             self.head.send_pending(now_s)
@@ -321,7 +321,7 @@ class OvertAttentionNode:
         joints = self.inputs.latest("JointStates")
         if self.head.connected():
             goal = self.controller.envelope.enforce_head(plan_head_move(CENTRE_POSE, rospy.get_time(), joints))
-            self.head.client.send_goal(conv.trajectory_goal_to_msg(goal, stamped=self._stamp_goals))
+            self.head.client.send_goal(conv.trajectory_goal_to_msg(goal, **self._goal_options))
             deadline = time.monotonic() + SHUTDOWN_CENTRE_TIMEOUT_S
             while time.monotonic() < deadline:
                 if self.head.client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE):

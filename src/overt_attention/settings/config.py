@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from .keys import ALL_KEYS, CORE_KEYS, GROUPS, SETTINGS
-from .keys.core import HeadGoalStart
+from .keys.core import HeadGoalPoints, HeadGoalStart
 from .keys.motion import MotionConfig
 from .keys.scanning import ScanningSettings
 from .keys.seeking import SeekingSettings
@@ -115,6 +115,7 @@ class Config:
     face_detection_latency_s: float
     sound_detection_latency_s: float
     head_goal_start: HeadGoalStart
+    head_goal_points: HeadGoalPoints
     status_rate_hz: float
     control_rate_hz: float
     topics_path: Path

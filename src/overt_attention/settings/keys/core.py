@@ -25,6 +25,13 @@ def image_size(value: str) -> Optional[Tuple[int, int]]:
     raise ValueError(f"'{value}' is neither 'camera' nor a size WxH in pixels (e.g. 640x480)")
 
 
+class HeadGoalPoints(KeyWord):
+    """Which points of a planned head motion a goal carries (``headGoalPoints``)."""
+
+    KNOTS = "knots"
+    ALL = "all"
+
+
 class HeadGoalStart(KeyWord):
     """When a head goal starts (``headGoalStart``): at its plan's time (its stamp) or on arrival."""
 
@@ -64,6 +71,11 @@ KEYS: Tuple[KeySpec, ...] = (
             "when a head goal starts: at the time it was planned (its header stamp, as a joint trajectory "
             "controller on the node's clock honours it) or on its arrival (stamp zero, for a controller "
             "whose clock is not the node's)", to_core=HeadGoalStart),
+    KeySpec("headGoalPoints", "head_goal_points", choice(tuple(w.value for w in HeadGoalPoints)), "knots", "knots, all",
+            "which points of a planned head motion a goal carries: knots (a shift that is one quintic as its "
+            "first and last point, which a joint trajectory controller joins by their positions, velocities "
+            "and accelerations) or all (every point at gazeTrajectoryRate, for a controller that "
+            "interpolates positions only)", to_core=HeadGoalPoints),
     KeySpec("statusRate", "status_rate_hz", number(1.0, 100.0, unit="Hz"), "10", "[1, 100] Hz",
             "rate of /overtAttention/mode"),
     KeySpec("controlRate", "control_rate_hz", number(5.0, 200.0, unit="Hz"), "50", "[5, 200] Hz",
