@@ -137,6 +137,11 @@ class NodeExplainer:
         line = decision_line(now_s, mode, decision, choice, ages)
         rospy.loginfo("%s: %s%s", rospy.get_name(), line, f" [{held} more decisions since]" if held else "")
 
+    def camera_wanted(self) -> bool:
+        """Someone watches the camera view (its topic, or a debug window): the node needs the camera's
+        images for it even in a mode that reads none."""
+        return self.windows.active or self.publishers.images[CAMERA_IMAGE_TOPIC].get_num_connections() > 0
+
     def _images_wanted(self) -> bool:
         return self.windows.active or any(p.get_num_connections() > 0 for p in self.publishers.images.values())
 

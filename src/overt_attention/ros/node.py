@@ -139,7 +139,8 @@ class OvertAttentionNode:
         self.health.input_subscribed("Camera", False)
 
     def update_camera_subscription(self, now_wall: float) -> None:
-        """Receive camera images only while the mode in use reads them (the reporter thread calls this).
+        """Receive camera images only while the mode in use reads them or someone watches the debug
+        camera view (the reporter thread calls this).
 
         Images are the node's largest input by far (27 MB/s at 640 x 480 and 30 Hz) and only some
         modes read them. A mode that does subscribes at once; the subscription is dropped once no
@@ -149,7 +150,8 @@ class OvertAttentionNode:
         # With faceImageSize "camera" the face pixels refer to the received images' size, so a
         # mode that reads faces needs the camera too.
         mode = self.controller.active_mode
-        wanted = mode.reads_images or (mode.reads_faces and self._faces_sized_by_camera)
+        wanted = (mode.reads_images or (mode.reads_faces and self._faces_sized_by_camera)
+                  or self.explainer.camera_wanted())
         if wanted:
             self._camera_unread_since = None
             if self._camera is None:
