@@ -142,6 +142,17 @@ def test_face_image_size_key_sets_the_face_pixels_frame():
     assert (fixed.width_px, fixed.height_px) == (640, 480)
 
 
+def test_faces_sized_by_the_camera_keep_the_last_image_size_without_an_image():
+    # The shell receives the camera only now and then when the mode reads faces and no images.
+    resolver = context()
+    assert resolver.face_model(Percepts()).width_px == SPEC.nominal_width_px  # none seen yet: nominal
+    assert resolver.face_model(Percepts(image=CameraFrame(0.0, np.zeros((240, 320, 3), np.uint8)))).width_px == 320
+    kept = resolver.face_model(Percepts())
+    assert (kept.width_px, kept.height_px) == (320, 240)
+    assert resolver.face_model(Percepts(image=CameraFrame(1.0, np.zeros((480, 640, 3), np.uint8)))).width_px == 640
+    assert resolver.face_model(Percepts()).width_px == 640  # the size follows the camera
+
+
 def test_a_base_turn_since_the_capture_is_taken_out():
     from overt_attention.types import RobotPose
 

@@ -249,16 +249,21 @@ class Resolver:
         self.offsets_rad = calibration_offsets_rad(config)
         self._image_stamps: Tuple[Optional[float], Optional[float]] = (None, None)  # previous, latest
         self._faces: Optional[ResolvedFaces] = None  # the latest face message, resolved when first seen
+        #: The size of the last camera image seen: faces sized by the camera keep it when the shell
+        #: receives no images (it needs them only now and then to check the size).
+        self._image_size_px: Optional[Tuple[int, int]] = None
 
     def camera_model(self, width_px: int, height_px: int) -> CameraModel:
         """The configured camera at the resolution actually received, with the configured projection."""
         return CameraModel.for_camera(self.camera, width_px, height_px, projection=self.config.camera_projection)
 
     def image_model(self, percepts: Percepts) -> CameraModel:
-        """The camera model of the images faces and saliency refer to: the received size, else nominal."""
+        """The camera model of the images faces and saliency refer to: the received size, else the
+        last one received, else nominal."""
         if percepts.image is not None:
-            return self.camera_model(percepts.image.width_px, percepts.image.height_px)
-        return self.camera_model(self.camera.nominal_width_px, self.camera.nominal_height_px)
+            self._image_size_px = (percepts.image.width_px, percepts.image.height_px)
+        size = self._image_size_px or (self.camera.nominal_width_px, self.camera.nominal_height_px)
+        return self.camera_model(*size)
 
     def face_model(self, percepts: Percepts) -> CameraModel:
         """The camera model of the face detector's images: ``faceImageSize``, or the camera images' size."""

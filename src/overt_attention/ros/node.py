@@ -9,6 +9,7 @@ what it decides sent. The service answers at once. Nothing in the loop waits for
 from __future__ import annotations
 
 import logging
+import math
 import signal
 import sys
 import threading
@@ -48,6 +49,9 @@ STATUS_TOPIC = "/overtAttention/mode"
 IMAGE_BUFF_SIZE = 2**24
 #: The camera subscription is dropped when no mode has read images for this long.
 CAMERA_RELEASE_S = 2.0
+#: With faceImageSize "camera", a mode that reads faces but no images needs the images' size only:
+#: the camera is received again when no image came for this long (then for CAMERA_RELEASE_S).
+IMAGE_SIZE_RECHECK_S = 30.0
 SHUTDOWN_CENTRE_TIMEOUT_S = 2.5
 #: The exit code when the ROS master was restarted under the node (roslaunch's respawn restarts it).
 EXIT_MASTER_RESTARTED = 3
@@ -136,6 +140,7 @@ class OvertAttentionNode:
             rospy.loginfo("%s: subscribed to %s (%s)%s", rospy.get_name(), self.topic_of_role[role], role, when)
         self._camera: Optional[rospy.Subscriber] = None
         self._camera_unread_since: Optional[float] = None
+        self._last_image_wall = -math.inf  # when the last camera image arrived (monotonic)
         self.health.input_subscribed("Camera", False)
 
     def update_camera_subscription(self, now_wall: float) -> None:
@@ -148,10 +153,10 @@ class OvertAttentionNode:
         """
         # Read without the tick lock (one attribute): the reporter never waits for a tick that hangs.
         # With faceImageSize "camera" the face pixels refer to the received images' size, so a
-        # mode that reads faces needs the camera too.
+        # mode that reads faces needs an image now and then: the core keeps the last size it saw.
         mode = self.controller.active_mode
-        wanted = (mode.reads_images or (mode.reads_faces and self._faces_sized_by_camera)
-                  or self.explainer.camera_wanted())
+        size_due = self._faces_sized_by_camera and now_wall - self._last_image_wall >= IMAGE_SIZE_RECHECK_S
+        wanted = mode.reads_images or (mode.reads_faces and size_due) or self.explainer.camera_wanted()
         if wanted:
             self._camera_unread_since = None
             if self._camera is None:
@@ -192,6 +197,7 @@ class OvertAttentionNode:
                            checksum=lambda: message_checksum(msg))
 
     def _on_image(self, msg: Image) -> None:
+        self._last_image_wall = time.monotonic()
         self.inputs.accept("Camera", lambda t_s: conv.image_from_msg(msg, t_s), self.inputs.validator.image,
                            msg.header.stamp.to_sec())
 
