@@ -181,12 +181,3 @@ def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, 
     # once social mode has decided, the focus ring is drawn (green, allowing for the video's compression)
     ringed = [np.all(np.abs(f.astype(int) - FOCUS_RGB) < 60, axis=2).sum() > 30 for f in frames[len(frames) // 2:]]
     assert sum(ringed) > 0.8 * len(ringed)
-
-
-def test_the_replay_ticks_with_the_node_s_constants():
-    """The offline runner mirrors the shells' loop and inputs."""
-    from overt_attention.runtime import inputs, loop, offline
-
-    assert offline.MIN_WOKEN_INTERVAL_S == loop.MIN_WOKEN_INTERVAL_S
-    assert offline.IDLE_RATE_HZ == loop.IDLE_RATE_HZ
-    assert offline.MAX_INPUT_AGE_S == inputs.MAX_INPUT_AGE_S

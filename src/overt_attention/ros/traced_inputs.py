@@ -14,7 +14,8 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Deque, Dict, Iterator, Optional, Tuple, Union
 
-from ..runtime.offline import MAX_INPUT_AGE_S, Arrival, TracedTick
+from ..runtime.inputs import MAX_INPUT_AGE_S
+from ..runtime.offline import Arrival, TracedTick
 from .tick_trace import TICKS_TOPIC, message_checksum, trace_from_msg
 
 #: A traced tick is resolved once the bag has passed its time by this much (the recorder may receive

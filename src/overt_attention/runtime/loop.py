@@ -31,15 +31,13 @@ from ..settings.config import Config
 from ..control.controller import AttentionController
 # A timer tick steps the core at every tick, at IDLE_RATE_HZ while the mode has nothing to do, or
 # at the mode's quiet rate while none of its inputs is new: one policy for the shells and replays.
-from .offline import IDLE_RATE_HZ, TracedTick, timer_tick_steps  # noqa: F401  (IDLE_RATE_HZ: re-exported)
+from .offline import MIN_WOKEN_INTERVAL_S, TracedTick, timer_tick_steps
 from ..types import Action, BaseRotation, Percepts
 from .health import Entry, HealthMonitor, Level, summary_line
 from .inputs import InputStore
 from .supervisor import TickSupervisor
 from .throttle import Throttle, with_count
 
-#: Ticks woken by face or sound messages come at most this often (a burst at 1 kHz is not 1,000 ticks).
-MIN_WOKEN_INTERVAL_S = 0.01
 WAIT_LOG_PERIOD_S = 5.0
 DIAGNOSTICS_PERIOD_S = 1.0
 HEARTBEAT_PERIOD_S = 10.0

@@ -22,14 +22,16 @@ from ..control.controller import AttentionController
 from ..explanation.events import AttentionEvent, TickRecord
 from ..explanation.explain import AttentionObserver
 from ..types import Action, ModeName, Percepts
+from .inputs import MAX_INPUT_AGE_S
 
 #: The inputs that wake a tick at once (as in the node).
 WAKING_ROLES = ("FaceDetection", "SoundLocalization")
 #: The roles of the snapshot's fields.
 SNAPSHOT_FIELDS = {"JointStates": "joints", "FaceDetection": "faces", "SoundLocalization": "sound",
                    "RobotPose": "pose", "Camera": "image"}
-#: As in the shells' loop (``runtime/loop.py``): with nothing to do, timer ticks run at this rate only,
-#: and ticks woken by a face or sound message come at most once per ``MIN_WOKEN_INTERVAL_S``.
+#: The tick policy of the shells' loop (``runtime/loop.py``) and the replay alike: with nothing to do,
+#: timer ticks run at this rate only, and ticks woken by a face or sound message come at most once
+#: per ``MIN_WOKEN_INTERVAL_S`` (a burst at 1 kHz is not 1,000 ticks).
 IDLE_RATE_HZ = 5.0
 MIN_WOKEN_INTERVAL_S = 0.01
 
@@ -50,9 +52,6 @@ def timer_tick_steps(controller: AttentionController, since_step_s: float, new_i
     return since_step_s >= 1.0 / quiet_hz
 
 
-#: As in the shells' inputs (``runtime/inputs.py``): an input older than this is left out of a snapshot.
-MAX_INPUT_AGE_S = {"JointStates": 1.0, "FaceDetection": 2.0, "SoundLocalization": 2.0, "RobotPose": 1.0,
-                   "Camera": 2.0}
 
 
 @dataclass(frozen=True)
