@@ -109,11 +109,14 @@ def test_replay_gives_the_same_decisions_faster_than_real_time(recording):
     print(report.describe())
     assert report.ticks > 10 * RECORD_S * 0.5 and report.unmatched == 0
     # Every input found by its header stamp or checksum, but for one the node may have received
-    # before the recorder had subscribed (at the start, in disabled mode), and for one the recorder
-    # never got (a publisher's queue drops for a subscriber that falls behind on a loaded machine):
-    # rare, and the decisions below must be the node's all the same.
-    assert report.identified + report.before_recording + report.missing_total == report.inputs
-    assert report.before_recording <= 5 and report.missing_total <= max(2, report.inputs // 500)
+    # before the recorder had subscribed, or stored before the trace had its subscriber (both at
+    # the start, in disabled mode), and for one the recorder never got (a publisher's queue drops
+    # for a subscriber that falls behind on a loaded machine): rare, and the decisions below must
+    # be the node's all the same.
+    assert (report.identified + report.before_recording + report.untraced + report.missing_total
+            == report.inputs), report.describe()
+    assert report.before_recording + report.untraced <= 5
+    assert report.missing_total <= max(2, report.inputs // 500)
     targets = replayed_target_changes(ticks)
     same, target_problems = compare_targets(targets, recorded_targets, time_tolerance_s=STAMP_TOLERANCE_S)
     print(f"target changes: recorded {recorded_targets}, replayed {targets}")
@@ -171,7 +174,8 @@ def test_the_replay_command_prints_the_decisions_and_makes_the_video(recording, 
     assert summary and int(summary.group(1)) >= 4, result.stdout[-2000:]
     assert int(summary.group(2)) == int(summary.group(1)), result.stdout[-2000:]
     assert re.search(r"\d+ traced ticks; (\d+) inputs matched to recorded messages \((\d+) by header stamp or checksum, (\d+) "
-                     r"that arrived before the recording began by the nearest\), 0 not found", result.stdout), result.stdout[-2000:]
+                     r"that arrived before the recording began by the nearest, (\d+) stored before the trace began by "
+                     r"the nearest\), 0 not found", result.stdout), result.stdout[-2000:]
     with rosbag.Bag(str(bag_path)) as bag:
         images = bag.get_message_count("/naoqi_driver/camera/front/image_raw")
     reader = imageio_ffmpeg.read_frames(str(video))

@@ -76,3 +76,20 @@ def test_an_input_the_recorder_never_got_is_reported_missing_and_the_nearest_sta
     assert [round(values["JointStates"].stamp_s, 3) for _, values in found] == [1.00, 1.40, 1.40]
     assert report.inputs == 3 and report.identified == 2 and report.missing == {"JointStates": 1}
     assert "1 missing from the recording (JointStates 1)" in report.describe()
+
+
+def test_every_input_is_counted_once_an_untraced_one_as_stored_before_the_trace():
+    config = load_config(DEFAULT_CONFIG_PATH)
+    topic = config.topics.joint_states
+    # The second tick's joint state has no stamp and no checksum in the trace (the node stored it
+    # before the trace had its subscriber): the nearest stands in, counted as untraced.
+    items = [(topic, joint_state(1.00, 0.1), 1.001), (topic, joint_state(1.40, 0.3), 1.401)]
+    traced = [tick(1.5, 1.001, 1.00), TracedTick(1.5, 1, "social", (0.0, 0.0, 0.0), False,
+                                                 {"JointStates": 1.39}, {}, {})]
+    items += [(TICKS_TOPIC, trace_to_msg(t), 1.5) for t in traced]
+    report = MatchReport()
+    found = list(traced_ticks(ListBag(items), Converter(config), report))
+    assert [round(values["JointStates"].stamp_s, 3) for _, values in found] == [1.00, 1.40]
+    assert (report.inputs, report.identified, report.untraced, report.missing_total) == (2, 1, 1, 0)
+    assert report.identified + report.before_recording + report.untraced + report.missing_total == report.inputs
+    assert "1 stored before the trace began" in report.describe()

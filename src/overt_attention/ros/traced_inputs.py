@@ -37,6 +37,10 @@ class MatchReport:
     inputs: int = 0
     identified: int = 0  # by the header stamp or the checksum the node traced
     before_recording: int = 0  # arrived at the node before the recorder received anything of its role
+    #: Stored by the node before the tick trace had a subscriber: without a header stamp, such an
+    #: input has no checksum either (one is computed only while the trace is recorded), so the
+    #: nearest recorded message stands in.
+    untraced: int = 0
     unmatched: int = 0
     #: Per role, inputs whose traced stamp or checksum no recorded message has: the recorder never
     #: got them (a publisher drops the oldest of its queue for a subscriber that falls behind, the
@@ -48,9 +52,13 @@ class MatchReport:
                 traced: bool = False) -> None:
         """``traced``: the node traced the input's stamp or checksum."""
         self.inputs += 1
-        self.identified += identified
-        self.before_recording += before_recording and not identified
-        if traced and not identified and not before_recording:
+        if identified:
+            self.identified += 1
+        elif before_recording:
+            self.before_recording += 1
+        elif not traced:
+            self.untraced += 1
+        else:
             self.missing[role] = self.missing.get(role, 0) + 1
         self.worst_offset_s[role] = max(self.worst_offset_s.get(role, 0.0), offset_s)
 
@@ -62,7 +70,8 @@ class MatchReport:
         offsets = ", ".join(f"{role} {offset_s * 1000:.1f}" for role, offset_s in sorted(self.worst_offset_s.items()))
         return (f"{self.ticks} traced ticks; {self.inputs} inputs matched to recorded messages "
                 f"({self.identified} by header stamp or checksum, {self.before_recording} that arrived before "
-                f"the recording began by the nearest), {self.unmatched} not found, {self.missing_total} missing "
+                f"the recording began by the nearest, {self.untraced} stored before the trace began by the "
+                f"nearest), {self.unmatched} not found, {self.missing_total} missing "
                 f"from the recording ({', '.join(f'{r} {n}' for r, n in sorted(self.missing.items())) or '-'}); "
                 f"largest arrival offsets (ms): {offsets or '-'}")
 
