@@ -24,7 +24,8 @@ from overt_attention.cli import single_threaded_numerics
 
 single_threaded_numerics()
 
-from overt_attention import controller, resolve  # noqa: E402
+from overt_attention.control import controller  # noqa: E402
+from overt_attention.perception import resolve  # noqa: E402
 from overt_attention.ros import node  # noqa: E402
 from overt_attention.runtime import inputs, loop  # noqa: E402
 

@@ -60,3 +60,17 @@ def test_strict_mode_turns_a_missed_target_into_the_exit_code(tmp_path):
     process = subprocess.run(command, capture_output=True, text=True, timeout=120, cwd=str(REPO))
     rows = json.loads((tmp_path / "results.json").read_text())["rows"]
     assert process.returncode == (1 if any(r["met"] is False for r in rows) else 0), process.stdout
+
+
+def test_the_profiling_tools_import_and_time_stages_that_exist(tmp_path):
+    """``profile_node.py --stages`` runs the node under ``stage_timed_node.py``, which wraps named
+    methods of the node's classes: a renamed module or method must fail here, not in a profile."""
+    import os
+
+    env = dict(os.environ, STAGE_TIMES_OUT=str(tmp_path / "stages.json"))
+    code = ("import sys; sys.path.insert(0, 'bench'); import profile_node, stage_timed_node; "
+            "from overt_attention.control import controller; "
+            "assert controller.AttentionController._move.__name__ == 'wrapper'")
+    process = subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-c", code], capture_output=True, text=True,
+                             timeout=120, cwd=str(REPO), env=env)
+    assert process.returncode == 0, process.stderr[-3000:]
