@@ -88,6 +88,8 @@ class BaseTurnPlan:
 
         Before the start the turn has not begun (0, 0, 0); after the end it rests at ``angle_rad``.
         """
+        if isinstance(t_s, (float, int)):
+            return self._heading_floats(float(t_s))
         t = np.asarray(t_s, dtype=float)
         raw = np.atleast_1d(t) - self.start_s
         tt = np.clip(raw, 0.0, self.duration_s)
@@ -112,6 +114,33 @@ class BaseTurnPlan:
         if t.ndim == 0:
             return tuple(float(x[0]) for x in result)
         return result
+
+    def _heading_floats(self, t_s: float) -> Tuple[float, float, float]:
+        """:meth:`heading_at` of one time in plain floats (the same operations): a gaze state is
+        asked for a single time on every tick, where numpy's overhead on one element is most of it."""
+        raw = t_s - self.start_s
+        tt = min(max(raw, 0.0), self.duration_s)
+        ramp, cruise, peak = self._ramp_s, self._cruise_s, self._peak_vel_rad_s
+        if ramp <= 0.0:
+            return 0.0, 0.0, 0.0
+        sign = 1.0 if self.angle_rad >= 0.0 else -1.0
+        if tt <= ramp:
+            s_up, v_up, a_up = self._shape_floats(min(max(tt / ramp, 0.0), 1.0))
+            pos, vel, acc = peak * ramp * s_up, peak * v_up, peak / ramp * a_up
+        elif tt >= ramp + cruise:
+            s_dn, v_dn, a_dn = self._shape_floats(min(max((self.duration_s - tt) / ramp, 0.0), 1.0))
+            pos, vel, acc = abs(self.angle_rad) - peak * ramp * s_dn, peak * v_dn, -peak / ramp * a_dn
+        else:
+            pos, vel, acc = peak * ramp * 0.5 + peak * (tt - ramp), peak, 0.0
+        if raw < 0.0 or raw >= self.duration_s:
+            acc = 0.0
+        return sign * pos, sign * vel, sign * acc
+
+    def _shape_floats(self, tau: float) -> Tuple[float, float, float]:
+        if self.profile == "trapezoid":
+            return 0.5 * tau**2, tau, 1.0
+        return (2.5 * tau**4 - 3.0 * tau**5 + tau**6, 10.0 * tau**3 - 15.0 * tau**4 + 6.0 * tau**5,
+                30.0 * tau**2 - 60.0 * tau**3 + 30.0 * tau**4)
 
     def displacement_command(self) -> BaseRotation:
         """The whole turn as one ``moveto`` displacement."""

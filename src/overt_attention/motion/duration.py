@@ -11,8 +11,7 @@ import numpy as np
 from ..control.safety import PEPPER_HEAD_LIMITS, HeadLimits
 from ..types import HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
 from .settings import MotionConfig
-from .trajectory import (MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory, peak_abs_velocity,
-                         quintic_coefficients)
+from .trajectory import MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory, peak_speed_to_rest
 
 LOGGER = logging.getLogger(__name__)
 
@@ -53,14 +52,14 @@ def shift_duration_s(
     acc = np.zeros_like(start) if start_acc is None else np.atleast_1d(np.asarray(start_acc, dtype=float))
     if np.all(vel == 0.0) and np.all(acc == 0.0):
         return duration
-    bound = np.maximum(caps, np.abs(vel))
+    bounds = np.maximum(caps, np.abs(vel)).tolist()
+    joints = list(zip(start.tolist(), vel.tolist(), acc.tolist(), goal.tolist(), bounds))
     # The peak is not monotonic in T: a longer move lets a start acceleration build more speed.
     # Take the shortest T on a 5 % grid up to 10x that fits, else the T with the lowest peak.
     best_duration, best_excess = duration, math.inf
     for k in range(48):
         candidate = duration * 1.05**k
-        peak = peak_abs_velocity(quintic_coefficients(start, vel, acc, goal, 0.0, 0.0, candidate), candidate)
-        excess = float(np.max(peak / bound))
+        excess = max(peak_speed_to_rest(p0, v0, a0, p1, candidate) / bound for p0, v0, a0, p1, bound in joints)
         if excess <= 1.0 + 1e-9:
             return candidate
         if excess < best_excess:

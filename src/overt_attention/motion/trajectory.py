@@ -110,6 +110,24 @@ def peak_abs_velocity(coefficients: np.ndarray, duration_s: float) -> np.ndarray
     return peaks
 
 
+def peak_speed_to_rest(p0: float, v0: float, a0: float, p1: float, duration_s: float) -> float:
+    """:func:`peak_abs_velocity` of one joint's quintic from (p0, v0, a0) to p1 at rest, in floats.
+
+    The duration search asks this for each candidate duration; built from the same expressions as
+    :func:`quintic_coefficients` and :func:`peak_abs_velocity`, without a numpy array per call.
+    """
+    h, vs, as_ = p1 - p0, v0 * duration_s, a0 * duration_s**2
+    c1, c2 = vs, 0.5 * as_
+    c3 = 10.0 * h - 6.0 * vs - 1.5 * as_
+    c4 = -15.0 * h + 8.0 * vs + 1.5 * as_
+    c5 = 6.0 * h - 3.0 * vs - 0.5 * as_
+    if c5 != 0.0:
+        candidates = [0.0, 1.0] + _cubic_roots_in_unit(20.0 * c5, 12.0 * c4, 6.0 * c3, 2.0 * c2)
+    else:
+        return float(peak_abs_velocity(np.array([[p0], [c1], [c2], [c3], [c4], [c5]]), duration_s)[0])
+    return max(abs(c1 + t * (2 * c2 + t * (3 * c3 + t * (4 * c4 + t * 5 * c5)))) for t in candidates) / duration_s
+
+
 class MinJerkTrajectory:
     """A quintic per joint from an arbitrary (pos, vel, acc) state to rest at a goal.
 
