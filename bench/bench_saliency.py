@@ -4,7 +4,8 @@
     .venv/bin/python bench/bench_saliency.py [--quick]
 
 Ratios are against OpenCV's spectral residual measured in the same run (the absolute times depend
-on the machine; the ratios travel better). The last lines give the CPU share of one core that the
+on the machine; the ratios travel better). The models take turns frame by frame, so a burst of
+other work falls on all of them alike. The last lines give the CPU share of one core that the
 default model needs at the camera's 30 Hz, alone and with the motion channel.
 """
 
@@ -41,15 +42,23 @@ def _natural_like(width: int, height: int, seed: int) -> np.ndarray:
     return img.astype(np.uint8)
 
 
-def _time_ms(fn: Callable[[np.ndarray], object], frames: list, repeats: int) -> float:
-    for f in frames[:3]:
-        fn(f)  # warm-up
-    samples = []
-    for i in range(repeats):
-        start = time.perf_counter()
-        fn(frames[i % len(frames)])
-        samples.append((time.perf_counter() - start) * 1e3)
-    return statistics.median(samples)
+def _time_interleaved_ms(models: Dict[str, Callable[[np.ndarray], object]], frames: list,
+                         repeats: Dict[str, int]) -> Dict[str, float]:
+    """Median wall time per call of each model, the models taking turns frame by frame: a burst of
+    other work on a shared machine then falls on all of them alike instead of on one model's block
+    (the ratios between models are this benchmark's targets)."""
+    for fn in models.values():
+        for f in frames[:3]:
+            fn(f)  # warm-up
+    samples: Dict[str, List[float]] = {name: [] for name in models}
+    for i in range(max(repeats.values())):
+        for name, fn in models.items():
+            if i >= repeats[name]:
+                continue
+            start = time.perf_counter()
+            fn(frames[i % len(frames)])
+            samples[name].append((time.perf_counter() - start) * 1e3)
+    return {name: statistics.median(values) for name, values in samples.items()}
 
 
 def run(quick: bool) -> List[Row]:
@@ -74,9 +83,10 @@ def run(quick: bool) -> List[Row]:
     results: Dict[str, Dict[tuple, float]] = {name: {} for name in models}
     for size in SIZES:
         frames = [_natural_like(size[0], size[1], seed) for seed in range(8)]
-        for name, fn in models.items():
-            slow = name in ("fineGrained", "aim", "ittiKoch")
-            results[name][size] = _time_ms(fn, frames, max(2 if quick else 20, frames_per_model // (4 if slow else 1)))
+        repeats = {name: max(2 if quick else 20, frames_per_model // (4 if name in ("fineGrained", "aim", "ittiKoch") else 1))
+                   for name in models}
+        for name, median_ms in _time_interleaved_ms(models, frames, repeats).items():
+            results[name][size] = median_ms
 
     header = f"{'model':32s}" + "".join(f"{f'{w}x{h} ms':>14s}{'ratio':>8s}" for w, h in SIZES)
     print(header)
