@@ -159,3 +159,17 @@ def test_world_to_base_known_pose():
                                             (3 * math.pi / 2, -math.pi / 2), (-7.0, -7.0 + 2 * math.pi)])
 def test_wrap_angle(angle, wrapped):
     assert wrap_angle_rad(angle) == pytest.approx(wrapped)
+
+
+@pytest.mark.parametrize("projection", ["pinhole", "linear"])
+def test_one_pixels_angles_in_floats_equal_the_arrays(projection):
+    """A face's pixel goes through the float path, a saliency map's through the array path: the
+    same ray either way."""
+    model = CameraModel.from_fov(640, 480, 56.3, 43.7, projection=projection)
+    rng = np.random.default_rng(3)
+    xs, ys = rng.uniform(-100, 740, 500), rng.uniform(-100, 580, 500)
+    dyaws, dpitches = model.pixel_to_angles(xs, ys)
+    for x, y, dyaw, dpitch in zip(xs.tolist(), ys.tolist(), dyaws, dpitches):
+        one = model.pixel_to_angles(x, y)
+        assert all(isinstance(a, float) for a in one)
+        assert one == pytest.approx((float(dyaw), float(dpitch)), rel=1e-14, abs=1e-15)

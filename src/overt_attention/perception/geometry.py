@@ -115,9 +115,14 @@ class CameraModel:
     def pixel_to_angles(self, x_px, y_px):
         """Angles (dyaw_rad, dpitch_rad) of the ray through pixel (x, y); inverse: :meth:`angles_to_pixel`.
 
-        Works on scalars or arrays.
+        Works on scalars or arrays (a scalar in plain floats: the per-face path).
         """
         cx, cy = self.centre_px
+        if isinstance(x_px, float) and isinstance(y_px, float):
+            if self.projection == "linear":
+                return -(x_px - cx) / self.width_px * self.hfov_rad, (y_px - cy) / self.height_px * self.vfov_rad
+            u, v = (x_px - cx) / self.fx_px, (y_px - cy) / self.fy_px
+            return math.atan2(-u, 1.0), math.atan2(v, math.hypot(1.0, u))
         if self.projection == "linear":
             dyaw = -(np.asarray(x_px, dtype=float) - cx) / self.width_px * self.hfov_rad
             dpitch = (np.asarray(y_px, dtype=float) - cy) / self.height_px * self.vfov_rad

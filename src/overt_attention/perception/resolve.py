@@ -88,12 +88,12 @@ def face_depth_m(face: Face, model: CameraModel) -> Tuple[float, bool]:
     return FAR_TARGET_DEPTH_M, True
 
 
-def face_distance_m(face: Face, model: CameraModel) -> float:
+def face_distance_m(face: Face, model: CameraModel, angles_rad: Optional[Tuple[float, float]] = None) -> float:
     """Straight-line distance from the camera to ``face``: its depth along the axis over the ray's
     cosine (a face at the image edge is farther than its depth says), from the box size when the
-    depth is unknown."""
+    depth is unknown. ``angles_rad``: the face's (dyaw, dpitch) from the axis, when known."""
     depth, _ = face_depth_m(face, model)
-    dyaw, dpitch = model.pixel_to_angles(face.x_px, face.y_px)
+    dyaw, dpitch = model.pixel_to_angles(face.x_px, face.y_px) if angles_rad is None else angles_rad
     forward = math.cos(dpitch) * math.cos(dyaw)
     return depth / max(forward, 1e-6)
 
@@ -340,18 +340,24 @@ class Resolver:
         head_gaze = None
         if capture.head is not None:
             head_gaze = WorldGaze(capture.head.yaw_rad + capture.heading_rad, capture.head.pitch_rad)
-        faces = tuple(self._face(face, capture, model) for face in frame.faces)
+        # The camera's pose and the base's rotation are the capture's, the same for every face.
+        camera = camera_pose_in_base(capture.head, self.camera) if capture.head is not None else None
+        base_to_world = base_to_world_rotation(capture.heading_rad)
+        faces = tuple(self._face(face, capture, model, camera, base_to_world) for face in frame.faces)
         return ResolvedFaces(frame, capture, model, faces, head_gaze)
 
-    def _face(self, face: Face, capture: CapturePose, model: CameraModel) -> ResolvedFace:
+    def _face(self, face: Face, capture: CapturePose, model: CameraModel,
+              camera: Optional[Tuple[np.ndarray, np.ndarray]], base_to_world: np.ndarray) -> ResolvedFace:
         """The gaze that puts ``face`` on the optical axis: exact at its depth (the camera's offset from
         the head axes included), along its ray when the point is too close for that."""
         depth, estimated = face_depth_m(face, model)
-        distance = face_distance_m(face, model)
-        if capture.head is None or not (math.isfinite(face.x_px) and math.isfinite(face.y_px)):
+        finite = math.isfinite(face.x_px) and math.isfinite(face.y_px)
+        angles = model.pixel_to_angles(face.x_px, face.y_px) if finite else None
+        distance = face_distance_m(face, model, angles)
+        if camera is None or angles is None:
             return ResolvedFace(face, None, None, depth, estimated, distance)
-        ray_camera = direction_from_angles(*model.pixel_to_angles(face.x_px, face.y_px))
-        position, rotation = camera_pose_in_base(capture.head, self.camera)
+        ray_camera = direction_from_angles(*angles)
+        position, rotation = camera
         ray_base = rotation @ ray_camera
         point = position + ray_base * (depth / max(float(ray_camera[0]), 1e-6))
         try:
@@ -360,7 +366,7 @@ class Resolver:
             aim = direction_to_head_angles(ray_base)
         pitch_offset, yaw_offset = self.offsets_rad
         gaze = WorldGaze(aim.yaw_rad - yaw_offset + capture.heading_rad, aim.pitch_rad - pitch_offset)
-        ray_world = base_to_world_rotation(capture.heading_rad) @ ray_base
+        ray_world = base_to_world @ ray_base
         return ResolvedFace(face, gaze, ray_world, depth, estimated, distance)
 
     def _sound(self, sound: SoundDirection, percepts: Percepts, heading_now: Optional[float]) -> ResolvedSound:
