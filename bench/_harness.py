@@ -274,6 +274,32 @@ BARE_ECHO = textwrap.dedent(
     """
 )
 
+#: The least a node that turns a face message into a head goal does: convert nothing, decide
+#: nothing, send one two-point goal through actionlib's client (no server: the bench times the
+#: goal topic). Not a target's baseline: it shows what of the node's latency is the transport and
+#: actionlib's client, and what the node's own work.
+BARE_GOAL = textwrap.dedent(
+    """
+    import actionlib
+    import rospy
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+    import overt_attention.ros.messages as m
+    rospy.init_node("bare_goal")
+    client = actionlib.SimpleActionClient("/baseline/head_action", m.FollowJointTrajectoryAction)
+    def send(msg):
+        x = msg.centroids[0].x / 1000.0 if msg.centroids else 0.0
+        goal = m.FollowJointTrajectoryGoal()
+        goal.trajectory = JointTrajectory(joint_names=["HeadPitch", "HeadYaw"], points=[
+            JointTrajectoryPoint(positions=[-0.2, 0.0], velocities=[0.0, 0.0], accelerations=[0.0, 0.0],
+                                 time_from_start=rospy.Duration(0.0)),
+            JointTrajectoryPoint(positions=[-0.2, x], velocities=[0.0, 0.0], accelerations=[0.0, 0.0],
+                                 time_from_start=rospy.Duration(0.4))])
+        client.send_goal(goal)
+    rospy.Subscriber("/baseline/goal_in", m.face_detection_msg_file, send, queue_size=1, tcp_nodelay=True)
+    rospy.spin()
+    """
+)
+
 #: A service whose handler does nothing (set_mode baseline).
 BARE_SERVICE = textwrap.dedent(
     """

@@ -11,6 +11,10 @@ Baseline, measured in the same run: a bare topic echo (a rospy node that republi
 on another topic), the same two hops (bench -> node -> bench) with the same messages, sent between
 the face messages. Targets: median <= 2x the echo's median, p99 <= 5x the echo's p99.
 
+Also measured, with no target: a bare goal client (a rospy node that turns each face message,
+sent after the echo's, into one two-point goal through actionlib's client, deciding nothing):
+what of the node's latency the transport and actionlib's client take, what its own work.
+
 Run: ``.venv/bin/python bench/bench_social.py [--quick]``.
 """
 
@@ -23,10 +27,10 @@ from typing import List
 
 import numpy as np
 
-from _harness import BARE_ECHO, RosStack, Row, cli, percentiles  # noqa: E402  (the bench folder is on sys.path)
+from _harness import BARE_ECHO, BARE_GOAL, RosStack, Row, cli, percentiles  # noqa: E402  (the bench folder is on sys.path)
 
 FACE_RATE_HZ = 15.0
-SECONDS_PER_COUNT = {1: 20.0, 5: 10.0, 10: 10.0}
+SECONDS_PER_COUNT = {1: 20.0, 5: 20.0, 10: 20.0}
 FACE_COUNTS = (1, 5, 10)
 MEDIAN_RATIO_TARGET, P99_RATIO_TARGET = 2.0, 5.0
 WIDTH_PX, HEIGHT_PX = 640, 480  # the node's nominal FrontCamera size (no camera images in this bench)
@@ -39,6 +43,7 @@ def run(quick: bool) -> List[Row]:
         stack.start_standin_robot()
         stack.start_node()
         stack.start_baseline(BARE_ECHO)
+        stack.start_baseline(BARE_GOAL)
 
         import rospy
         from geometry_msgs.msg import Point
@@ -52,7 +57,7 @@ def run(quick: bool) -> List[Row]:
         rospy.wait_for_service("/overtAttention/set_mode", timeout=30)
         lock = threading.Lock()
         head_yaw = [0.0]
-        goals, echoes = [], []
+        goals, echoes, bare_goals = [], [], []
         rospy.Subscriber("/joint_states", JointState, lambda m: head_yaw.__setitem__(0, dict(zip(m.name, m.position)).get("HeadYaw", head_yaw[0])), queue_size=1)
 
         def on_goal(msg):
@@ -66,6 +71,14 @@ def run(quick: bool) -> List[Row]:
         rospy.Subscriber("/pepper_dcm/Head_controller/follow_joint_trajectory/goal", FollowJointTrajectoryActionGoal,
                          on_goal, queue_size=10, tcp_nodelay=True)
         rospy.Subscriber("/baseline/echo_out", face_detection_msg_file, on_echo, queue_size=10, tcp_nodelay=True)
+
+        def on_bare_goal(msg):
+            with lock:
+                bare_goals.append((time.perf_counter(), msg.goal.trajectory.points[-1].positions[1]))
+
+        rospy.Subscriber("/baseline/head_action/goal", FollowJointTrajectoryActionGoal, on_bare_goal, queue_size=10,
+                         tcp_nodelay=True)
+        goal_pub = rospy.Publisher("/baseline/goal_in", face_detection_msg_file, queue_size=1, tcp_nodelay=True)
         faces_pub = rospy.Publisher("/faceDetection/data", face_detection_msg_file, queue_size=1, tcp_nodelay=True)
         echo_pub = rospy.Publisher("/baseline/echo_in", face_detection_msg_file, queue_size=1, tcp_nodelay=True)
         time.sleep(2.0)
@@ -91,10 +104,11 @@ def run(quick: bool) -> List[Row]:
         print(f"{'':26s}{'n':>6s}{'median':>8s}{'p95':>8s}{'p99':>8s}{'max':>8s}")
         for count in FACE_COUNTS:
             seconds = 1.0 if quick else SECONDS_PER_COUNT[count]
-            sent, echo_sent = [], {}
+            sent, echo_sent, goal_sent = [], {}, {}
             with lock:
                 goals.clear()
                 echoes.clear()
+                bare_goals.clear()
             period = 1.0 / FACE_RATE_HZ
             t0 = time.perf_counter()
             k = 0
@@ -109,10 +123,15 @@ def run(quick: bool) -> List[Row]:
                 key = f"e{k}"
                 echo_sent[key] = time.perf_counter()
                 echo_pub.publish(message(count, 0.0, label0=key))
+                time.sleep(0.015)
+                bare = message(count, 0.0)
+                bare.centroids[0].x = float(k % 1000)  # the bare client's goal carries it back as yaw / 1000
+                goal_sent[k % 1000] = time.perf_counter()
+                goal_pub.publish(bare)
                 k += 1
             time.sleep(0.5)
             with lock:
-                goal_times, echo_times = list(goals), list(echoes)
+                goal_times, echo_times, bare_goal_times = list(goals), list(echoes), list(bare_goals)
             sent_arr = np.array(sent)
             node_ms = []
             for g in goal_times:
@@ -120,8 +139,11 @@ def run(quick: bool) -> List[Row]:
                 if index >= 0 and g - sent_arr[index] < 0.030:  # a goal caused by that message
                     node_ms.append((g - sent_arr[index]) * 1000.0)
             base_ms = np.array([(t - echo_sent[key]) * 1000.0 for t, key in echo_times if key in echo_sent])
-            node, bare = percentiles(node_ms), percentiles(base_ms)
-            for label, stats in ((f"bare echo, {count} face(s)", bare), (f"social node, {count} face(s)", node)):
+            client_ms = [(t - goal_sent[round(yaw * 1000)]) * 1000.0 for t, yaw in bare_goal_times
+                         if round(yaw * 1000) in goal_sent]
+            node, bare, client = percentiles(node_ms), percentiles(base_ms), percentiles(client_ms)
+            for label, stats in ((f"bare echo, {count} face(s)", bare), (f"bare goal client, {count}", client),
+                                 (f"social node, {count} face(s)", node)):
                 print(f"{label:26s}{stats['n']:6d}{stats['median']:8.2f}{stats['p95']:8.2f}{stats['p99']:8.2f}"
                       f"{stats['max']:8.2f}")
             print(f"{'':26s}{node['n']} goals for {len(sent)} face messages")
@@ -130,6 +152,8 @@ def run(quick: bool) -> List[Row]:
                             bare["median"], "bare echo", target_max=MEDIAN_RATIO_TARGET, target_on="ratio", note=note))
             rows.append(Row("social", f"decision latency p99, {count} face(s)", node["p99"], "ms",
                             bare["p99"], "bare echo", target_max=P99_RATIO_TARGET, target_on="ratio"))
+            rows.append(Row("social", f"bare goal client latency median, {count} face(s)", client["median"], "ms",
+                            bare["median"], "bare echo", note="face message -> one two-point goal, nothing decided"))
     return rows
 
 
