@@ -125,7 +125,58 @@ def sample_head_trajectory(
     points = tuple(TrajectoryPoint(*row) for row in zip(*(column.tolist() for column in columns)))
     one_quintic = (motion.one_quintic and motion.start_s <= start_s and end <= motion.end_s and duration > 0.0
                    and np.array_equal(q, planned[0]))
-    return HeadTrajectory(start_s=float(start_s), points=points, quintic_knots=(0, count) if one_quintic else ())
+    knots = (0, count) if one_quintic else subsampled_knots(times, q, qd, qdd)
+    return HeadTrajectory(start_s=float(start_s), points=points, quintic_knots=knots)
+
+
+#: Strides (in sampled points) of the knots of a goal that is not one quintic, coarsest first:
+#: 0.5, 0.1 s and every point at 50 Hz; a stretch the coarser knots do not follow gets the finer.
+KNOT_STRIDES = (25, 5, 1)
+#: How far the quintics between kept knots may pass from a sampled point (rad, rad/s): a
+#: hundredth of a degree, far below the face detector's jitter of a degree or two.
+KNOT_POSITION_TOLERANCE_RAD = math.radians(0.01)
+KNOT_VELOCITY_TOLERANCE_RAD_S = math.radians(0.1)
+
+
+def subsampled_knots(times: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> Tuple[int, ...]:
+    """The points a quintic-interpolating controller needs to pass every sampled point within the
+    tolerances: every 25th, and in each stretch those do not follow, every 5th, then every one;
+    () when that is all of them.
+
+    A goal during a base turn (the head counter-rotating along the turn's profile) or one the
+    envelope clamps is no single quintic, but a few quintics follow most of it closely: its 50 Hz
+    points, up to a few hundred, were most of what the node built, serialised and sent per goal.
+    """
+    count = len(times) - 1
+    knots = np.unique(np.append(np.arange(0, count, KNOT_STRIDES[0]), count))
+    for finer in KNOT_STRIDES[1:]:
+        failing = _failing_segments(knots, times, q, qd, qdd)
+        if not failing.size:
+            break
+        added = [np.arange(knots[i], knots[i + 1], finer) for i in failing]
+        knots = np.unique(np.concatenate([knots] + added))
+    return () if len(knots) == count + 1 else tuple(int(k) for k in knots)
+
+
+def _failing_segments(knots: np.ndarray, times: np.ndarray, q: np.ndarray, qd: np.ndarray,
+                      qdd: np.ndarray) -> np.ndarray:
+    """Indices of the segments between consecutive ``knots`` whose quintic (from the knots' positions,
+    velocities and accelerations) misses a sampled point by more than the tolerances."""
+    count = len(times) - 1
+    segment = np.minimum(np.searchsorted(knots, np.arange(count + 1), side="right") - 1, len(knots) - 2)
+    a, b = knots[segment], knots[segment + 1]
+    span = (times[b] - times[a])[:, None]
+    tau = (times - times[a])[:, None] / span
+    h, vs, ve = q[b] - q[a], qd[a] * span, qd[b] * span
+    as_, ae = qdd[a] * span**2, qdd[b] * span**2
+    c3 = 10.0 * h - 6.0 * vs - 4.0 * ve - 1.5 * as_ + 0.5 * ae
+    c4 = -15.0 * h + 8.0 * vs + 7.0 * ve + 1.5 * as_ - ae
+    c5 = 6.0 * h - 3.0 * vs - 3.0 * ve - 0.5 * as_ + 0.5 * ae
+    position = q[a] + tau * (vs + tau * (0.5 * as_ + tau * (c3 + tau * (c4 + tau * c5))))
+    velocity = (vs + tau * (as_ + tau * (3.0 * c3 + tau * (4.0 * c4 + tau * 5.0 * c5)))) / span
+    missed = ((np.abs(position - q) > KNOT_POSITION_TOLERANCE_RAD).any(axis=1)
+              | (np.abs(velocity - qd) > KNOT_VELOCITY_TOLERANCE_RAD_S).any(axis=1))
+    return np.unique(segment[missed])
 
 
 def plan_head_move(
