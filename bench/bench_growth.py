@@ -6,9 +6,7 @@
 In-process, one core, the node's own code without the transport:
 
 * faces 1 / 10 / 100 / 1,000 per message: deserialising the wire message, converting it
-  (``faces_from_msg``) and one social-mode controller step with it; and the same for one face,
-  each message after a face period (1/15 s) asleep, as the node gets them: the ratio to the
-  back-to-back figure is what cold caches add to every tick of the node;
+  (``faces_from_msg``) and one social-mode controller step with it;
 * attention memory 10 / 1,000 entries: rendering the memory over a saliency map's viewing rays;
 * images 320 x 240 to 1280 x 960: deserialising an ``rgb8`` Image and converting it
   (``image_from_msg``).
@@ -22,7 +20,6 @@ from __future__ import annotations
 
 import io
 import math
-import time
 from typing import Callable, List, Sequence
 
 import numpy as np
@@ -67,9 +64,8 @@ def face_message(count: int, rng: np.random.Generator) -> face_detection_msg_fil
     return msg
 
 
-def social_per_message_ms(count: int, repeats: int, pause_s: float = 0.0) -> float:
-    """Deserialise + convert + one social step, per face message of ``count`` faces; with
-    ``pause_s``, each message after that long asleep (as the node gets them)."""
+def social_per_message_ms(count: int, repeats: int) -> float:
+    """Deserialise + convert + one social step, per face message of ``count`` faces."""
     rng = np.random.default_rng(count)
     wires = [_serialised(face_message(count, rng)) for _ in range(8)]
     controller = AttentionController(load_config(DEFAULT_CONFIG_PATH))
@@ -87,15 +83,7 @@ def social_per_message_ms(count: int, repeats: int, pause_s: float = 0.0) -> flo
         controller.step(Percepts(joints=JointStateSample(now, -0.2, 0.0), pose=RobotPose(now, 0.0, 0.0, 0.0),
                                  faces=faces), now)
 
-    if pause_s <= 0.0:
-        return median_call_ms(one, repeats, warmup=3, clock="cpu")
-    samples = []
-    for _ in range(repeats):
-        time.sleep(pause_s)
-        start = time.process_time()
-        one()
-        samples.append((time.process_time() - start) * 1e3)
-    return float(np.median(samples))
+    return median_call_ms(one, repeats, warmup=3, clock="cpu")
 
 
 def memory_render_ms(entries: int, repeats: int) -> float:
@@ -133,9 +121,6 @@ def run(quick: bool) -> List[Row]:
     repeats = 3 if quick else 60
     rows = growth_rows("faces per message:", [f"{n} face(s)" for n in FACE_COUNTS], FACE_COUNTS,
                        lambda i: social_per_message_ms(FACE_COUNTS[i], max(2, repeats // (1 + i))))
-    # The same step, each after a face period asleep: what the node pays, its caches gone cold.
-    rows.append(Row("growth", "social step after 1/15 s asleep, 1 face", social_per_message_ms(1, repeats, 1.0 / 15.0),
-                    "ms", rows[0].value, "the same step back to back", note="CPU time; the node's case"))
     rows += growth_rows("attention memory:", [f"{n} entries" for n in MEMORY_ENTRIES], MEMORY_ENTRIES,
                         lambda i: memory_render_ms(MEMORY_ENTRIES[i], max(2, repeats // (1 + 3 * i))))
     rows += growth_rows("image conversion:", [f"{w}x{h}" for w, h in IMAGE_SIZES], [w * h for w, h in IMAGE_SIZES],

@@ -28,7 +28,7 @@ from _harness import REPO, VENV_BIN, Row, error_row, markdown_table, row_from_di
 #: Run order and time limit (s) of each benchmark in the full run (the quick run: a third, at least 60 s).
 BENCHMARKS = {
     "bench_motion": 60, "bench_render": 150, "bench_sim": 120, "bench_saliency": 90, "bench_scanning": 90,
-    "bench_growth": 90, "bench_seeking": 150, "bench_soak": 300, "bench_node": 150, "bench_social": 120,
+    "bench_growth": 90, "bench_step": 90, "bench_seeking": 150, "bench_soak": 300, "bench_node": 150, "bench_social": 120,
     "bench_naoqi": 120,
 }
 
