@@ -4,9 +4,10 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
-from typing import List, Optional
+from typing import List, NoReturn, Optional
 
 
 def _check_config(args: argparse.Namespace) -> int:
@@ -84,7 +85,18 @@ def _naoqi(args: argparse.Namespace) -> int:
         print(f"overt-attention naoqi: --resolution must be WxH (e.g. 320x240); got {args.resolution!r}", file=sys.stderr)
         return 1
     settings = NaoqiSettings(url=args.url, listen=args.listen, width_px=size[0], height_px=size[1], head_command=args.head_command)
-    return shell.main(args.config, settings)
+    exit_past_qi(shell.main(args.config, settings))
+
+
+def exit_past_qi(code: int) -> NoReturn:
+    """End a process that used qi with ``code``, its output flushed, without the interpreter's
+    teardown: the shell has closed its session, but libqi's own threads may still be running, and
+    destroying its objects under them then aborts the process (SIGABRT, exit -6: seen twice in a
+    full test run, when the robot went away and at a stop on SIGTERM)."""
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 def _standin_naoqi(rest: List[str]) -> int:
@@ -97,7 +109,7 @@ def _standin_naoqi(rest: List[str]) -> int:
         return 1
     from .naoqi import standin_naoqi
 
-    return standin_naoqi.main(rest)
+    exit_past_qi(standin_naoqi.main(rest))
 def _view(rest: List[str]) -> int:
     from .ros import live_view
 
