@@ -110,6 +110,8 @@ def _standin_naoqi(rest: List[str]) -> int:
     from .naoqi import standin_naoqi
 
     exit_past_qi(standin_naoqi.main(rest))
+
+
 def _view(rest: List[str]) -> int:
     from .ros import live_view
 

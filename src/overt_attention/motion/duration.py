@@ -11,7 +11,8 @@ import numpy as np
 from ..control.safety import PEPPER_HEAD_LIMITS, HeadLimits
 from ..types import HeadPose, HeadTrajectory, JointStateSample, TrajectoryPoint
 from .settings import MotionConfig
-from .trajectory import MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory, peak_speed_to_rest
+from .trajectory import (MIN_JERK_PEAK_SPEED_FACTOR, PITCH, YAW, ArrayLike, MinJerkTrajectory, peak_speed_to_rest,
+                         quintic_coefficients)
 
 LOGGER = logging.getLogger(__name__)
 
@@ -167,13 +168,9 @@ def _failing_segments(knots: np.ndarray, times: np.ndarray, q: np.ndarray, qd: n
     a, b = knots[segment], knots[segment + 1]
     span = (times[b] - times[a])[:, None]
     tau = (times - times[a])[:, None] / span
-    h, vs, ve = q[b] - q[a], qd[a] * span, qd[b] * span
-    as_, ae = qdd[a] * span**2, qdd[b] * span**2
-    c3 = 10.0 * h - 6.0 * vs - 4.0 * ve - 1.5 * as_ + 0.5 * ae
-    c4 = -15.0 * h + 8.0 * vs + 7.0 * ve + 1.5 * as_ - ae
-    c5 = 6.0 * h - 3.0 * vs - 3.0 * ve - 0.5 * as_ + 0.5 * ae
-    position = q[a] + tau * (vs + tau * (0.5 * as_ + tau * (c3 + tau * (c4 + tau * c5))))
-    velocity = (vs + tau * (as_ + tau * (3.0 * c3 + tau * (4.0 * c4 + tau * 5.0 * c5)))) / span
+    c = quintic_coefficients(q[a], qd[a], qdd[a], q[b], qd[b], qdd[b], span)  # each sample's segment
+    position = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))))
+    velocity = (c[1] + tau * (2.0 * c[2] + tau * (3.0 * c[3] + tau * (4.0 * c[4] + tau * 5.0 * c[5])))) / span
     missed = ((np.abs(position - q) > KNOT_POSITION_TOLERANCE_RAD).any(axis=1)
               | (np.abs(velocity - qd) > KNOT_VELOCITY_TOLERANCE_RAD_S).any(axis=1))
     return np.unique(segment[missed])

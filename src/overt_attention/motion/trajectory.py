@@ -28,9 +28,11 @@ def quintic_coefficients(
 
     Returned in *normalised* time τ = t / duration_s (better conditioned than powers of t):
     ``q(τ) = Σ c[k] τ^k``, an ndarray of shape (6, n) for n joints (n = 1 for scalars). With
-    v1 = a1 = 0 and v0 = a0 = 0 this is the minimum-jerk profile 10τ³ − 15τ⁴ + 6τ⁵.
+    v1 = a1 = 0 and v0 = a0 = 0 this is the minimum-jerk profile 10τ³ − 15τ⁴ + 6τ⁵. The states may
+    also be arrays of shape (m, n) with ``duration_s`` of shape (m, 1): m segments at once, each
+    with its own duration (shape (6, m, n)).
     """
-    if not duration_s > 0.0:
+    if not np.all(np.asarray(duration_s) > 0.0):
         raise ValueError(f"`duration_s` must be > 0; got {duration_s!r}")
     p0, v0, a0, p1, v1, a1 = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p0, v0, a0, p1, v1, a1))
     h = p1 - p0
