@@ -163,7 +163,8 @@ class HeadTrajectory:
     ``quintic_knots``: the indices of the points from which a controller that joins consecutive
     points by the quintic of their positions, velocities and accelerations reproduces every point
     (the motion layer sets it where its motion is one quintic: a shift without a base turn that
-    the envelope leaves as it is); empty when it needs them all.
+    the envelope leaves as it is); empty otherwise, when a shell that sends knots asks
+    :func:`overt_attention.motion.goal_points` for them.
     """
 
     start_s: float

@@ -206,9 +206,13 @@ def test_a_goal_of_one_quintic_carries_its_two_knots():
     back = conv.trajectory_from_goal_msg(goal, 3.0).points
     assert [tuple(p)[1:] for p in back] == [tuple(p)[1:] for p in (shift.points[0], shift.points[-1])]
     assert [p.time_from_start_s for p in back] == pytest.approx([0.0, shift.duration_s], abs=1e-9)
-    # Without knots (a base turn, a clamped stretch) every point goes out.
-    every = HeadTrajectory(shift.start_s, shift.points)
-    assert len(conv.trajectory_goal_to_msg(every).trajectory.points) == 22
+    # Without its exact knots the goal goes out as the knots that follow its points (here the
+    # quintic's two ends as well); a zigzag no few quintics follow goes out whole.
+    unmarked = HeadTrajectory(shift.start_s, shift.points)
+    assert len(conv.trajectory_goal_to_msg(unmarked).trajectory.points) == 2
+    zigzag = HeadTrajectory(0.0, tuple(p._replace(pitch_rad=p.pitch_rad + 0.05 * (-1) ** k)
+                                       for k, p in enumerate(shift.points)))
+    assert len(conv.trajectory_goal_to_msg(zigzag).trajectory.points) == 22
     # For a controller that interpolates positions only (headGoalPoints all), every point.
     assert len(conv.trajectory_goal_to_msg(shift, knots_only=False).trajectory.points) == 22
 

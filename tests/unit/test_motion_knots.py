@@ -1,4 +1,4 @@
-"""Head goals reduced to the points a quintic-interpolating controller needs (``HeadTrajectory.knot_points``)."""
+"""Head goals reduced to the points a quintic-interpolating controller needs (``motion.goal_points``)."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from overt_attention.motion import GazeMotionPlanner, MinJerkTrajectory, MotionConfig, sample_head_trajectory
-from overt_attention.motion import evaluate_quintic, quintic_coefficients
+from overt_attention.motion import evaluate_quintic, goal_points, quintic_coefficients
 from overt_attention.motion.duration import KNOT_POSITION_TOLERANCE_RAD, KNOT_VELOCITY_TOLERANCE_RAD_S
 from overt_attention.control.safety import PEPPER_HEAD_LIMITS
 from overt_attention.sim.plants import HeadPlant
@@ -35,7 +35,7 @@ def interpolated(knots, times):
 def assert_reproduced(trajectory: HeadTrajectory) -> None:
     """One quintic (two knots): every point exactly; subsampled knots: within the tolerances."""
     points = trajectory.points
-    knots = trajectory.knot_points()
+    knots = goal_points(trajectory)
     assert knots[0] == points[0] and knots[-1] == points[-1]
     assert set(knots) <= set(points)  # the trajectory's own points, unchanged
     times = [p.time_from_start_s for p in points]
@@ -65,7 +65,7 @@ def test_planned_goals_are_reproduced_from_their_knots(seed):
         if head is None:
             continue
         assert_reproduced(head)
-        kept = len(head.knot_points())
+        kept = len(goal_points(head))
         counts["two" if kept == 2 else "all" if kept == len(head.points) else "some"] += 1
     assert counts["two"] > 20 and counts["some"] > 3, counts  # both kinds were exercised
 
@@ -75,11 +75,11 @@ def test_a_shift_without_base_turn_is_two_points_and_one_with_a_turn_a_few(profi
     planner = GazeMotionPlanner(MotionConfig(base_velocity_profile=profile))
     planner.observe_joints(JointStateSample(0.0, -0.2, 0.0))
     shift = planner.retarget(HeadPose(-0.1, 20 * DEG), 0.0)
-    assert len(shift.points) > 10 and len(shift.knot_points()) == 2
+    assert len(shift.points) > 10 and len(goal_points(shift)) == 2
     turn = planner.retarget(HeadPose(-0.1, 150 * DEG), 0.1)  # behind the robot: the base turns
     assert planner.base_active(0.2)
     # The head counter-rotates along the turn's profile: no one quintic, a few follow it.
-    assert 2 < len(turn.knot_points()) <= len(turn.points) // 5 + 2, (len(turn.knot_points()), len(turn.points))
+    assert 2 < len(goal_points(turn)) <= len(turn.points) // 5 + 2, (len(goal_points(turn)), len(turn.points))
     assert_reproduced(turn)
 
 
@@ -87,12 +87,12 @@ def test_a_clamped_or_held_stretch_is_not_one_quintic_but_followed_within_the_to
     # Pitch far beyond the envelope: the sampled goal is clamped, so it is no longer one quintic.
     beyond = MinJerkTrajectory.plan([0.0, 0.0], [0, 0], [0, 0], [PEPPER_HEAD_LIMITS.pitch_max_rad + 0.3, 0.0], 0.5)
     clamped = sample_head_trajectory(beyond, start_s=0.0)
-    assert 2 < len(clamped.knot_points()) < len(clamped.points)
+    assert 2 < len(goal_points(clamped)) < len(clamped.points)
     assert_reproduced(clamped)
     # Sampled past its end (the goal held) or from before its start: not one quintic either.
     shift = MinJerkTrajectory.plan([0.0, 0.0], [0, 0], [0, 0], [0.1, 0.3], 0.5, start_s=1.0)
     for held in (sample_head_trajectory(shift, start_s=1.0, end_s=2.0), sample_head_trajectory(shift, start_s=0.9)):
-        assert len(held.knot_points()) > 2
+        assert len(goal_points(held)) > 2
         assert_reproduced(held)
     assert sample_head_trajectory(shift, start_s=1.0).quintic_knots == (0, 25)
 
@@ -109,7 +109,7 @@ def test_a_stretch_no_quintic_follows_keeps_every_point():
 def test_the_plant_follows_the_knots_as_it_follows_every_point():
     start = MinJerkTrajectory.plan([-0.2, 0.0], [0.0, 0.4], [0.0, -1.0], [-0.1, 0.5], 0.5, start_s=1.0)
     full = sample_head_trajectory(start, start_s=1.0)
-    knots = HeadTrajectory(full.start_s, full.knot_points())
+    knots = HeadTrajectory(full.start_s, goal_points(full))
     assert len(knots.points) == 2
     plants = [HeadPlant(initial=HeadPose(-0.2, 0.0)) for _ in range(2)]
     for plant, goal in zip(plants, (full, knots)):
@@ -124,7 +124,7 @@ def test_the_plant_follows_a_turns_knots_as_it_follows_every_point():
     planner = GazeMotionPlanner(MotionConfig())
     planner.observe_joints(JointStateSample(1.0, -0.2, 0.0))
     full = planner.retarget(HeadPose(-0.1, 150 * DEG), 1.0)  # the base turns, the head counter-rotates
-    knots = HeadTrajectory(full.start_s, full.knot_points())
+    knots = HeadTrajectory(full.start_s, goal_points(full))
     assert 2 < len(knots.points) < len(full.points) // 3
     plants = [HeadPlant(initial=HeadPose(-0.2, 0.0)) for _ in range(2)]
     for plant, goal in zip(plants, (full, knots)):

@@ -27,7 +27,8 @@ Public API:
 from __future__ import annotations
 
 from .base_turn import BaseTurnPlan
-from .duration import clamp_head_states, plan_head_move, sample_head_trajectory, shift_duration_s, speed_caps_rad_s
+from .duration import (clamp_head_states, goal_points, plan_head_move, sample_head_trajectory, shift_duration_s,
+                       speed_caps_rad_s)
 from .planner import TURN_STARTS_KEPT, BaseState, GazeMotionPlanner, HeadSource, MotionView
 from .settings import BASE_INTERFACES, BASE_PROFILES, MotionConfig
 from .trajectory import (
@@ -37,6 +38,6 @@ from .trajectory import (
 __all__ = [
     "BASE_INTERFACES", "BASE_PROFILES", "MIN_JERK_PEAK_SPEED_FACTOR", "PITCH", "TURN_STARTS_KEPT", "YAW",
     "BaseState", "BaseTurnPlan", "GazeMotionPlanner", "HeadSource", "MinJerkTrajectory", "MotionConfig", "MotionView",
-    "clamp_head_states", "evaluate_quintic", "plan_head_move", "quintic_coefficients",
+    "clamp_head_states", "evaluate_quintic", "goal_points", "plan_head_move", "quintic_coefficients",
     "sample_head_trajectory", "shift_duration_s", "speed_caps_rad_s",
 ]

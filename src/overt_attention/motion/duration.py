@@ -126,8 +126,22 @@ def sample_head_trajectory(
     points = tuple(TrajectoryPoint(*row) for row in zip(*(column.tolist() for column in columns)))
     one_quintic = (motion.one_quintic and motion.start_s <= start_s and end <= motion.end_s and duration > 0.0
                    and np.array_equal(q, planned[0]))
-    knots = (0, count) if one_quintic else subsampled_knots(times, q, qd, qdd)
-    return HeadTrajectory(start_s=float(start_s), points=points, quintic_knots=knots)
+    return HeadTrajectory(start_s=float(start_s), points=points, quintic_knots=(0, count) if one_quintic else ())
+
+
+def goal_points(trajectory: HeadTrajectory) -> Tuple[TrajectoryPoint, ...]:
+    """The points a quintic-interpolating controller needs to follow ``trajectory``: its exact
+    ``quintic_knots`` when it is one quintic, else the :func:`subsampled_knots` of its points.
+
+    Asked by a shell that sends knots (the ROS head goal), when it sends one: the core and the
+    shells that send every point do not pay for the choice.
+    """
+    if trajectory.quintic_knots or len(trajectory.points) < 3:
+        return trajectory.knot_points()
+    points = trajectory.points
+    table = np.array(points, dtype=float)  # rows of (time, pitch, yaw, their velocities, their accelerations)
+    knots = subsampled_knots(table[:, 0], table[:, 1:3], table[:, 3:5], table[:, 5:7])
+    return tuple(points[i] for i in knots) if knots else points
 
 
 #: Strides (in sampled points) of the knots of a goal that is not one quintic, coarsest first:

@@ -18,6 +18,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 import rospy
 
+from ..motion import goal_points
 from ..runtime.status_wire import STATUS_FROM_WIRE, STATUS_WIRE_VALUES
 from ..types import (
     BaseRotation,
@@ -243,17 +244,18 @@ def trajectory_goal_to_msg(trajectory: HeadTrajectory, *, stamped: bool = True, 
     motion it replaces without a step. ``stamped=False`` sends stamp zero: "start on arrival".
 
     The controller joins consecutive points by the quintic of their positions, velocities and
-    accelerations, so only the trajectory's :meth:`~overt_attention.types.HeadTrajectory.knot_points`
-    are sent: for a shift that is one quintic its first and last point, which reproduce the
-    other 20 exactly, and every point otherwise. ``knots_only=False`` (``headGoalPoints all``) sends
-    every point, for a controller that interpolates positions only.
+    accelerations, so only the points :func:`~overt_attention.motion.goal_points` keeps are sent:
+    for a shift that is one quintic its first and last point, which reproduce the other 20
+    exactly, otherwise the knots whose quintics pass every point within 0.01 deg.
+    ``knots_only=False`` (``headGoalPoints all``) sends every point, for a controller that
+    interpolates positions only.
     """
     goal = FollowJointTrajectoryGoal()
     goal.trajectory = JointTrajectory()
     if stamped and trajectory.start_s > 0.0:
         goal.trajectory.header.stamp = rospy.Time.from_sec(trajectory.start_s)
     goal.trajectory.joint_names = list(HEAD_JOINT_NAMES)
-    for point in (trajectory.knot_points() if knots_only else trajectory.points):
+    for point in (goal_points(trajectory) if knots_only else trajectory.points):
         msg_point = JointTrajectoryPoint()
         msg_point.positions = [point.pitch_rad, point.yaw_rad]
         msg_point.velocities = [point.pitch_vel_rad_s, point.yaw_vel_rad_s]
